@@ -1,0 +1,59 @@
+"""Starting LAMMPS in-process: the one place that knows how.
+
+The PyPI ``lammps`` wheel links ``liblammps.so`` against MPICH's
+``libmpi.so.12`` but only fixes ``LD_LIBRARY_PATH`` for its ``lmp``
+subprocess; loading it in-process fails with ``OSError: libmpi.so.12``.
+We load the MPI library of the ``mpich`` wheel globally first, so that the
+dynamic linker finds it already resident. The ``bond_style gel`` plugin is
+found by LAMMPS itself through the ``lammps.plugins`` entry point.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import functools
+from importlib import metadata
+from pathlib import Path
+
+
+@functools.cache
+def mpi_library() -> Path:
+    """Path of the ``libmpi.so.12`` shipped by the ``mpich`` wheel."""
+    try:
+        files = metadata.files("mpich") or []
+    except metadata.PackageNotFoundError as exc:
+        raise RuntimeError(
+            "the 'mpich' package is missing: install lmpgel with its "
+            "dependencies (pip install .), which brings lammps[mpi]"
+        ) from exc
+    for entry in files:
+        if entry.name == "libmpi.so.12":
+            return Path(entry.locate()).resolve()
+    raise RuntimeError("the 'mpich' package ships no libmpi.so.12")
+
+
+@functools.cache
+def load_mpi() -> None:
+    """Make MPICH's shared library resident before ``liblammps.so`` loads."""
+    ctypes.CDLL(str(mpi_library()), mode=ctypes.RTLD_GLOBAL)
+
+
+def start(log: str | Path | None = None, screen: bool = False, args: list[str] | None = None):
+    """A new ``lammps.lammps`` instance with the gel plugin available.
+
+    Parameters
+    ----------
+    log
+        LAMMPS log file, or ``None`` for no log.
+    screen
+        Echo LAMMPS output to the terminal.
+    args
+        Further LAMMPS command-line arguments.
+    """
+    load_mpi()
+    import lammps  # noqa: PLC0415  (needs the MPI library loaded first)
+
+    cmdargs = ["-log", str(log) if log else "none", "-nocite"]
+    if not screen:
+        cmdargs += ["-screen", "none"]
+    return lammps.lammps(cmdargs=cmdargs + list(args or []))
