@@ -82,21 +82,27 @@ class Sample:
             "",
         ]
         for axis, (lo, hi) in zip("xyz", self.box):
-            lines.append(f"{lo!r} {hi!r} {axis}lo {axis}hi")
+            lines.append(f"{_num(lo)} {_num(hi)} {axis}lo {axis}hi")
         lines += ["", "Atoms # bpm/sphere", ""]
         for k in range(n):
             x, y, z = self.positions[k]
-            lines.append(f"{k + 1} 0 {types[k]} {2 * self.radii[k]!r} {density[k]!r} {x!r} {y!r} {z!r}")
+            values = (2 * self.radii[k], density[k], x, y, z)
+            lines.append(f"{k + 1} 0 {types[k]} " + " ".join(map(_num, values)))
         if velocities is not None or omegas is not None:
             v = np.zeros((n, 3)) if velocities is None else velocities
             w = np.zeros((n, 3)) if omegas is None else omegas
             lines += ["", "Velocities", ""]
-            lines += [f"{k + 1} " + " ".join(repr(float(c)) for c in (*v[k], *w[k])) for k in range(n)]
+            lines += [f"{k + 1} " + " ".join(map(_num, (*v[k], *w[k]))) for k in range(n)]
         if self.n_bonds:
             lines += ["", "Bonds", ""]
             lines += [f"{m + 1} {bond_types[m]} {i + 1} {j + 1}" for m, (i, j) in enumerate(self.bonds)]
         path.write_text("\n".join(lines) + "\n")
         return path
+
+
+def _num(value) -> str:
+    """A float as the shortest text that reads back to the same double."""
+    return repr(float(value))
 
 
 def bounding_box(positions: np.ndarray, radii: np.ndarray, dim: int, margin: float = 0.0) -> np.ndarray:

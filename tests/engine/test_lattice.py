@@ -1,0 +1,88 @@
+"""Lattice elasticity: a perfect 2D hexagonal packing has the moduli of lattice theory.
+
+For a triangular lattice of discs with bond spacing D, normal stiffness
+K_n and shear (contact-point tangential) stiffness K_s, free rotations and
+uniform strain, lattice theory gives the 2D Young's modulus (force per
+length) and the Poisson ratio
+
+    E t = 2 sqrt(3) K_n (K_n + K_s) / (3 K_n + K_s)
+    nu  = (K_n - K_s) / (3 K_n + K_s),
+
+exact for the perfect lattice (affine deformation is an equilibrium: every
+disc is a centre of symmetry, and the free edges carry no traction in
+uniaxial stress). The patch is pulled slowly by its two end columns, which
+move at constant x velocity and are free in y; moduli are taken from
+*increments* between two times in the linear regime, so the constant
+Kelvin-Voigt stress eta K d(eps)/dt and the start-up offset cancel.
+Tolerances: 2 % on E t and 0.02 on nu, the finite-size and inertial
+residuals of a 40 x 24 patch pulled at strain rate 5e-6 (measured well
+inside both).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from lmpgel.samples import hexagonal
+from lammps_scripts import header, gel, integrate, write_state, run_lmp, read_state
+
+NX, NY = 40, 24
+SPEED = 1e-4          # each clamp [D/time]
+DT = 0.02
+SEGMENT = 5000         # steps between the two measurements
+
+
+def lattice_theory(kn, ks):
+    modulus = 2 * np.sqrt(3) * kn * (kn + ks) / (3 * kn + ks)
+    poisson = (kn - ks) / (3 * kn + ks)
+    return modulus, poisson
+
+
+def affine_strain(reference, current, mask):
+    """Least-squares displacement gradient (eps_xx, eps_yy) of the masked discs."""
+    X = np.column_stack([reference[mask], np.ones(mask.sum())])
+    gradient, *_ = np.linalg.lstsq(X, current[mask] - reference[mask], rcond=None)
+    return gradient[0, 0], gradient[1, 1]
+
+
+@pytest.mark.parametrize("ks", [1.0, 0.5, 0.2])
+def test_hexagonal_moduli(tmp_path, ks):
+    kn = 1.0
+    sample = hexagonal(NX, NY)
+    x0 = sample.positions[:, :2]
+    width = x0[:, 0].max()
+    centre = 0.5 * width
+    strain_rate = 2 * SPEED / width
+    v = np.zeros((sample.n_particles, 3))
+    v[:, 0] = strain_rate * (x0[:, 0] - centre)     # start on the affine velocity field
+    data = sample.write_lammps_data(tmp_path / "lattice.data", velocities=v)
+    script = (
+        header(data, 2) + gel(f"{kn} {ks} 1e9 1e9 0.5 0.5 30 0.8")
+        + "pair_style zero 1.0\npair_coeff * *\n"
+        + "region left block INF 0.9 INF INF INF INF\n"
+        + f"region right block {width - 0.9} INF INF INF INF INF\n"
+        + "group left region left\ngroup right region right\n"
+        + f"velocity left set {-SPEED} NULL NULL\nvelocity right set {SPEED} NULL NULL\n"
+        + "fix hold_left left setforce 0.0 NULL NULL\nfix hold_right right setforce 0.0 NULL NULL\n"
+        + integrate(2, DT)
+        + f"run {SEGMENT}\n" + write_state("a.dump")
+        + 'print "CLAMPS $(f_hold_left[1]:%.17g) $(f_hold_right[1]:%.17g)"\n'
+        + f"run {SEGMENT}\n" + write_state("b.dump")
+        + 'print "CLAMPS $(f_hold_left[1]:%.17g) $(f_hold_right[1]:%.17g)"\n'
+    )
+    log = run_lmp(tmp_path, script)
+    forces = [tuple(map(float, line.split()[1:3])) for line in log.splitlines() if line.startswith("CLAMPS")]
+    tension = [0.5 * (left - right) for left, right in forces]
+    a, b = read_state(tmp_path / "a.dump"), read_state(tmp_path / "b.dump")
+    interior = (x0[:, 0] > 0.25 * width) & (x0[:, 0] < 0.75 * width)
+    strains = [affine_strain(x0, np.column_stack([s["x"], s["y"]]), interior) for s in (a, b)]
+    d_exx = strains[1][0] - strains[0][0]
+    d_eyy = strains[1][1] - strains[0][1]
+    height = NY * np.sqrt(3) / 2          # each row carries sqrt(3)/2 D of the cross-section
+    modulus = (tension[1] - tension[0]) / height / d_exx
+    poisson = -d_eyy / d_exx
+    expected_modulus, expected_poisson = lattice_theory(kn, ks)
+    assert d_exx > 1e-4, "the patch must have been stretched"
+    assert modulus == pytest.approx(expected_modulus, rel=0.02)
+    assert poisson == pytest.approx(expected_poisson, abs=0.02)

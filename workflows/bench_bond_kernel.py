@@ -1,0 +1,120 @@
+"""Cost of one bond-step: `bond_style gel` against LAMMPS's own bond styles.
+
+All styles run the same pull of the same 2D hexagonal lattice in one
+invocation, one after the other, so that the ratios are measured side by
+side on this (shared, noisy) machine. The cost is LAMMPS's own "Bond" time
+from the timing breakdown of the log, divided by bonds x steps. The
+reference kernel's cost on the same lattice is printed too.
+
+    python workflows/bench_bond_kernel.py            # 100 x 100 discs, 29,601 bonds
+    python workflows/bench_bond_kernel.py --nx 60 --ny 60 --steps 500
+
+Every style gets stiffness 1 (LJ units, disc diameter 1, mass from density
+1) and strengths far above what the pull reaches, so no bond breaks and all
+styles do the same work per step.
+"""
+
+from __future__ import annotations
+
+import argparse
+import re
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+from lmpgel.lammps import start
+from lmpgel.samples import hexagonal
+
+#: style -> (bond_coeff arguments, integrator); stiffness 1, unbreakable.
+STYLES = {
+    "gel": ("1.0 1.0 1e9 1e9 0.0 0.0 30.0 0.5", "nve/sphere disc"),
+    "bpm/rotational": ("1.0 1.0 1.0 1.0 1e9 1e9 1e9 1e9 0 0 0 0", "nve/bpm/sphere disc"),
+    "bpm/spring": ("1.0 1e9 0.0", "nve/sphere disc"),
+    "harmonic": ("0.5 1.0", "nve/sphere disc"),
+}
+
+#: end speed of each clamp [length/time]: strain 2e-5 per time unit.
+PULL_SPEED = 1e-3
+
+
+def pull_script(data: Path, style: str, steps: int, width: float) -> str:
+    coeff, integrator = STYLES[style]
+    return f"""
+units           lj
+dimension       2
+boundary        s s p
+atom_style      bpm/sphere
+newton          on off
+special_bonds   lj 0 1 1 coul 1 1 1
+comm_modify     vel yes cutoff 3.0
+read_data       {data}
+bond_style      {style}
+bond_coeff      1 {coeff}
+set             group all density/disc 1.0
+pair_style      zero 1.0
+pair_coeff      * *
+region          left block INF 1.0 INF INF INF INF
+region          right block {width - 1.0} INF INF INF INF INF
+group           left region left
+group           right region right
+group           free subtract all left right
+fix             pull_left left move linear -{PULL_SPEED} 0 0
+fix             pull_right right move linear {PULL_SPEED} 0 0
+fix             integrate free {integrator}
+timestep        0.05
+thermo          {steps}
+run             {steps}
+"""
+
+
+def bond_seconds(log: Path) -> float:
+    """The average "Bond" time of LAMMPS's timing breakdown in a log."""
+    match = re.search(r"^Bond\s*\|\s*\S+\s*\|\s*(\S+)", log.read_text(), re.MULTILINE)
+    if match is None:
+        raise RuntimeError(f"no Bond timing in {log}")
+    return float(match.group(1))
+
+
+def reference_ns_per_bond_step(sample, steps: int) -> float:
+    """The reference kernel's wall time per bond-step on the same lattice."""
+    from lmpgel.reference import bench_bond_step  # noqa: PLC0415
+
+    return bench_bond_step(sample, steps)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--nx", type=int, default=100, help="discs per row")
+    parser.add_argument("--ny", type=int, default=100, help="rows")
+    parser.add_argument("--steps", type=int, default=1000, help="LAMMPS steps per style")
+    parser.add_argument("--reference-steps", type=int, default=20, help="reference-kernel steps")
+    args = parser.parse_args()
+
+    sample = hexagonal(args.nx, args.ny)
+    print(f"lattice: {sample.n_particles} discs, {sample.n_bonds} bonds, {args.steps} steps")
+    cost = {}
+    with tempfile.TemporaryDirectory() as tmp:
+        data = sample.write_lammps_data(Path(tmp) / "lattice.data")
+        width = float(sample.positions[:, 0].max())
+        for style in STYLES:
+            log = Path(tmp) / f"log.{style.replace('/', '_')}"
+            lmp = start(log=log)
+            lmp.commands_string(pull_script(data, style, args.steps, width))
+            lmp.close()
+            cost[style] = 1e9 * bond_seconds(log) / (sample.n_bonds * args.steps)
+    started = time.perf_counter()
+    cost["reference kernel"] = reference_ns_per_bond_step(sample, args.reference_steps)
+    print(f"(reference kernel: {time.perf_counter() - started:.1f} s)")
+
+    print(f"{'style':<18}{'ns/bond-step':>14}{'/ gel':>10}")
+    for style, ns in cost.items():
+        print(f"{style:<18}{ns:>14.2f}{ns / cost['gel']:>10.2f}")
+    print(f"gel / bpm/rotational = {cost['gel'] / cost['bpm/rotational']:.3f}  (goal <= 0.15)")
+    print(f"gel / harmonic       = {cost['gel'] / cost['harmonic']:.3f}  (goal <= 3)")
+    print(f"gel / bpm/spring     = {cost['gel'] / cost['bpm/spring']:.3f}")
+
+
+if __name__ == "__main__":
+    main()
