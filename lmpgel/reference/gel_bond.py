@@ -1,0 +1,292 @@
+"""The ``gel`` bond: eqs 1-5 of the paper, vectorised over bonds.
+
+This module is the executable form of ``docs/physics.md`` ("One force
+evaluation of a bond"); the numbered items below are the items of that
+page and the equations are numbered as in the paper:
+
+* eq 1  normal force as two sub-springs (``F_n`` and bending moment ``M``),
+* eq 2  incremental shear force ``F_s``,
+* eq 3  Kelvin-Voigt dashpots ``F^vs = eta K v``,
+* eq 4  tension break ``F_n >= n_bond``,
+* eq 5  Mohr-Coulomb shear break ``|F_s| >= s_bond - F_n tan(phi)``.
+
+All arrays are in the atom-ID orientation of the spec: ``i`` is the
+particle with the smaller ID, ``d = x_j - x_i``, ``n = d / r``, tension
+positive. Units are those of the caller (consistent set; the coefficient
+units in brackets below assume SI).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+#: Break modes stored in events and in :attr:`BondState.mode`.
+INTACT, TENSION, SHEAR = 0, 1, 2
+MODE_NAMES = {TENSION: "tension", SHEAR: "shear"}
+
+CRITERIA = ("total", "spring")
+
+
+@dataclass(frozen=True)
+class GelBondCoeffs:
+    """Coefficients of one bond type, in ``bond_coeff`` order.
+
+    Parameters
+    ----------
+    K_n
+        Normal stiffness [N/m] (both sub-springs together, eq 1).
+    K_s
+        Shear stiffness [N/m] (eq 2).
+    n_bond
+        Tension strength [N] (eq 4).
+    s_bond
+        Shear strength at zero normal force [N] (eq 5).
+    eta_n, eta_s
+        Normal and shear viscosity [s] (eq 3, ``F^vs = eta K v``).
+    phi_degrees
+        Friction angle [degrees] (eq 5), in [0, 90).
+    lam
+        Sub-spring spacing factor, ``l_k = lam * 2 min(r_i, r_j)``, in (0, 1].
+    """
+
+    K_n: float
+    K_s: float
+    n_bond: float
+    s_bond: float
+    eta_n: float
+    eta_s: float
+    phi_degrees: float
+    lam: float
+
+    def __post_init__(self):
+        for name in ("K_n", "K_s", "n_bond", "s_bond"):
+            if not getattr(self, name) > 0.0:
+                raise ValueError(f"gel bond {name} must be > 0, got {getattr(self, name)!r}")
+        for name in ("eta_n", "eta_s"):
+            if not getattr(self, name) >= 0.0:
+                raise ValueError(f"gel bond {name} must be >= 0, got {getattr(self, name)!r}")
+        if not 0.0 <= self.phi_degrees < 90.0:
+            raise ValueError(f"gel bond phi_degrees must be in [0, 90), got {self.phi_degrees!r}")
+        if not 0.0 < self.lam <= 1.0:
+            raise ValueError(f"gel bond lambda must be in (0, 1], got {self.lam!r}")
+
+    def as_bond_coeff(self, btype: int) -> str:
+        """The LAMMPS ``bond_coeff`` line for this type."""
+        return (f"bond_coeff {btype} {self.K_n!r} {self.K_s!r} {self.n_bond!r} {self.s_bond!r} "
+                f"{self.eta_n!r} {self.eta_s!r} {self.phi_degrees!r} {self.lam!r}")
+
+
+class CoeffTable:
+    """Per-type coefficient arrays, indexed by bond type (type 0 unused)."""
+
+    FIELDS = ("K_n", "K_s", "n_bond", "s_bond", "eta_n", "eta_s", "phi_degrees", "lam")
+
+    def __init__(self, coeffs: dict[int, GelBondCoeffs]):
+        if not coeffs:
+            raise ValueError("at least one bond type needs coefficients")
+        ntypes = max(coeffs)
+        if min(coeffs) < 1:
+            raise ValueError("bond types start at 1")
+        self.coeffs = dict(coeffs)
+        for name in self.FIELDS:
+            arr = np.full(ntypes + 1, np.nan)
+            for t, c in coeffs.items():
+                arr[t] = getattr(c, name)
+            setattr(self, name, arr)
+        # tan(phi) with phi in degrees, as the plugin computes it
+        self.tan_phi = np.tan(self.phi_degrees * (np.pi / 180.0))
+
+
+class BondState:
+    """Bonds and their history (physics.md, "Per-bond state").
+
+    Attributes
+    ----------
+    i, j
+        (B,) particle indices, oriented so that ``ids[i] < ids[j]``.
+    btype
+        (B,) bond type; 0 once broken.
+    F_n
+        (B,) elastic normal force ``F_1 + F_2`` [N], tension positive.
+    M
+        (B, 3) elastic bending moment [N m], perpendicular to ``n``.
+    F_s
+        (B, 3) elastic shear force [N], in the tangent plane.
+    """
+
+    def __init__(self, i, j, btype, ids):
+        i = np.asarray(i, dtype=np.int64)
+        j = np.asarray(j, dtype=np.int64)
+        swap = ids[i] > ids[j]
+        self.i = np.where(swap, j, i)
+        self.j = np.where(swap, i, j)
+        if np.any(self.i == self.j):
+            raise ValueError("a bond joins a particle to itself")
+        self.btype = np.asarray(btype, dtype=np.int64).copy()
+        nb = len(self.i)
+        self.F_n = np.zeros(nb)
+        self.M = np.zeros((nb, 3))
+        self.F_s = np.zeros((nb, 3))
+
+    def __len__(self):
+        return len(self.i)
+
+    @property
+    def intact(self) -> np.ndarray:
+        return self.btype > 0
+
+
+def _dot(a, b):
+    return a[:, 0] * b[:, 0] + a[:, 1] * b[:, 1] + a[:, 2] * b[:, 2]
+
+
+def _norm(a):
+    return np.sqrt(_dot(a, a))
+
+
+def _cross(a, b):
+    return np.stack(
+        (a[:, 1] * b[:, 2] - a[:, 2] * b[:, 1],
+         a[:, 2] * b[:, 0] - a[:, 0] * b[:, 2],
+         a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]), axis=1)
+
+
+def rotate_into_plane(X, n):
+    """Objectivity (eq 2 note): project ``X`` onto the plane normal to ``n``
+    and give it back its length (physics.md item 2)."""
+    m = _norm(X)
+    X = X - _dot(X, n)[:, None] * n
+    p = _norm(X)
+    scale = np.divide(m, p, out=np.ones_like(m), where=p > 0.0)
+    return X * scale[:, None]
+
+
+@dataclass
+class BondResult:
+    """What one evaluation of the bonds produced."""
+
+    force_i: np.ndarray     # (B, 3) force on i (zero for bonds broken or broken now)
+    torque_i: np.ndarray    # (B, 3)
+    torque_j: np.ndarray    # (B, 3)
+    energy: float           # strain energy of the bonds intact after this step
+    dissipated: float       # dashpot work of this step
+    released: float         # strain energy of the bonds broken this step
+    broken: np.ndarray      # indices (into the bond arrays) broken this step
+    modes: np.ndarray       # their modes (TENSION or SHEAR)
+
+
+def compute_bonds(state: BondState, table: CoeffTable, x, v, omega, radius, dt: float,
+                  setup: bool, criterion: str = "total", dim: int = 3) -> BondResult:
+    """One force evaluation of all intact bonds (physics.md, items 1-8).
+
+    ``v`` and ``omega`` are the velocities LAMMPS holds during the force
+    computation (half-step velocities in a step, the current ones in set-up).
+    With ``setup=True`` the increments (item 3), breaking (item 4) and the
+    dissipation (item 8) are skipped, so the stored state does not advance.
+    The state arrays of ``state`` are updated in place.
+    """
+    if criterion not in CRITERIA:
+        raise ValueError(f"criterion must be one of {CRITERIA}, got {criterion!r}")
+    nb = len(state)
+    zeros3 = np.zeros((nb, 3))
+    result = BondResult(zeros3, zeros3.copy(), zeros3.copy(), 0.0, 0.0, 0.0,
+                        np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64))
+    live = np.flatnonzero(state.btype > 0)
+    if live.size == 0:
+        return result
+    i, j, t = state.i[live], state.j[live], state.btype[live]
+    K_n, K_s = table.K_n[t], table.K_s[t]
+
+    # 1. geometry and kinematics
+    d = x[j] - x[i]
+    r = _norm(d)
+    n = d / r[:, None]
+    r_i, r_j = radius[i], radius[j]
+    w_i, w_j = omega[i], omega[j]
+    v_rel = (v[j] - v[i]) - _cross(r_i[:, None] * w_i + r_j[:, None] * w_j, n)
+    v_n = _dot(v_rel, n)
+    v_s = v_rel - v_n[:, None] * n
+    w_rel = w_j - w_i
+    if dim == 2:
+        w_b = w_rel                                      # about z only
+    else:
+        w_b = w_rel - _dot(w_rel, n)[:, None] * n        # bending part; no twist stiffness
+    l_k = table.lam[t] * 2.0 * np.minimum(r_i, r_j)
+    k_b = K_n * l_k * l_k / 4.0                          # bending stiffness from eq 1
+
+    # history of the live bonds
+    F_n = state.F_n[live]
+    M = state.M[live]
+    F_s = state.F_s[live]
+
+    # 2. objectivity: stored vectors rotated into the current frame
+    F_s = rotate_into_plane(F_s, n)
+    if dim == 3:
+        M = rotate_into_plane(M, n)
+
+    broken_now = np.zeros(live.size, dtype=bool)
+    modes = np.zeros(live.size, dtype=np.int64)
+    if not setup:
+        # 3. increments.
+        # eq 1, per sub-spring dF_1,2 = 1/2 K_n v_n dt +- 1/4 K_n l_k theta_dot dt,
+        #   summed: dF_n = K_n v_n dt; differenced (M = (F_1 - F_2) l_k / 2): dM = k_b w_b dt
+        F_n = F_n + K_n * v_n * dt
+        M = M + k_b[:, None] * w_b * dt
+        # eq 2
+        F_s = F_s + K_s[:, None] * v_s * dt
+
+        # 4. breaking, tension first
+        if criterion == "total":
+            tension = F_n >= table.n_bond[t]                                  # eq 4
+        else:
+            F_max = F_n / 2.0 + _norm(M) / l_k                                # max(F_1, F_2)
+            tension = F_max >= table.n_bond[t] / 2.0
+        shear = _norm(F_s) >= table.s_bond[t] - F_n * table.tan_phi[t]       # eq 5
+        broken_now = tension | shear
+        modes = np.where(tension, TENSION, np.where(shear, SHEAR, INTACT))
+
+    # 7. strain energy (all live bonds, with this step's state)
+    E = F_n * F_n / (2.0 * K_n) + _dot(M, M) / (2.0 * k_b) + _dot(F_s, F_s) / (2.0 * K_s)
+
+    # 5. dashpots, eq 3 (never accumulated, not part of the breaking checks)
+    Fvs_n = table.eta_n[t] * K_n * v_n
+    Fvs_s = (table.eta_s[t] * K_s)[:, None] * v_s
+
+    # 6. forces and torques
+    N = F_n + Fvs_n
+    S = F_s + Fvs_s
+    f_i = N[:, None] * n + S
+    nxS = _cross(n, S)
+    t_i = r_i[:, None] * nxS + M
+    t_j = r_j[:, None] * nxS - M
+
+    keep = ~broken_now
+    f_i[broken_now] = 0.0
+    t_i[broken_now] = 0.0
+    t_j[broken_now] = 0.0
+    result.force_i[live] = f_i
+    result.torque_i[live] = t_i
+    result.torque_j[live] = t_j
+    result.energy = float(np.sum(E[keep]))
+
+    # 8. energy bookkeeping
+    if not setup:
+        result.dissipated = float(np.sum(
+            ((table.eta_n[t] * K_n * v_n * v_n) + (table.eta_s[t] * K_s * _dot(v_s, v_s)))[keep]
+        ) * dt)
+        result.released = float(np.sum(E[broken_now]))
+
+    # store the history; broken bonds are gone for good
+    F_n[broken_now] = 0.0
+    M[broken_now] = 0.0
+    F_s[broken_now] = 0.0
+    state.F_n[live] = F_n
+    state.M[live] = M
+    state.F_s[live] = F_s
+    gone = live[broken_now]
+    state.btype[gone] = 0
+    result.broken = gone
+    result.modes = modes[broken_now]
+    return result
