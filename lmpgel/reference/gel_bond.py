@@ -68,14 +68,14 @@ class GelBondCoeffs:
             if not getattr(self, name) >= 0.0:
                 raise ValueError(f"gel bond {name} must be >= 0, got {getattr(self, name)!r}")
         if not 0.0 <= self.phi_degrees < 90.0:
-            raise ValueError(f"gel bond phi_degrees must be in [0, 90), got {self.phi_degrees!r}")
+            raise ValueError(f"gel bond phi_degrees must be in [0, 90), got {float(self.phi_degrees)!r}")
         if not 0.0 < self.lam <= 1.0:
-            raise ValueError(f"gel bond lambda must be in (0, 1], got {self.lam!r}")
+            raise ValueError(f"gel bond lambda must be in (0, 1], got {float(self.lam)!r}")
 
     def as_bond_coeff(self, btype: int) -> str:
         """The LAMMPS ``bond_coeff`` line for this type."""
-        return (f"bond_coeff {btype} {self.K_n!r} {self.K_s!r} {self.n_bond!r} {self.s_bond!r} "
-                f"{self.eta_n!r} {self.eta_s!r} {self.phi_degrees!r} {self.lam!r}")
+        return (f"bond_coeff {btype} {float(self.K_n)!r} {float(self.K_s)!r} {float(self.n_bond)!r} {float(self.s_bond)!r} "
+                f"{float(self.eta_n)!r} {float(self.eta_s)!r} {float(self.phi_degrees)!r} {float(self.lam)!r}")
 
 
 class CoeffTable:

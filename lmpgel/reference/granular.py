@@ -63,9 +63,9 @@ class GranularContact:
         if self.k_t is None:
             object.__setattr__(self, "k_t", 2.0 / 7.0 * self.k_n)
         if not self.k_n > 0.0:
-            raise ValueError(f"contact k_n must be > 0, got {self.k_n!r}")
+            raise ValueError(f"contact k_n must be > 0, got {float(self.k_n)!r}")
         if not self.k_t > 0.0:
-            raise ValueError(f"contact k_t must be > 0, got {self.k_t!r}")
+            raise ValueError(f"contact k_t must be > 0, got {float(self.k_t)!r}")
         for name in ("eta_n", "x_gammat", "mu"):
             if not getattr(self, name) >= 0.0:
                 raise ValueError(f"contact {name} must be >= 0, got {getattr(self, name)!r}")
@@ -73,8 +73,8 @@ class GranularContact:
     # -- LAMMPS commands ---------------------------------------------------
     def model_args(self) -> str:
         """The granular model arguments shared by ``pair_coeff`` and ``fix wall/gran``."""
-        s = (f"hooke {self.k_n!r} {self.eta_n!r} "
-             f"tangential linear_history {self.k_t!r} {self.x_gammat!r} {self.mu!r} "
+        s = (f"hooke {float(self.k_n)!r} {float(self.eta_n)!r} "
+             f"tangential linear_history {float(self.k_t)!r} {float(self.x_gammat)!r} {float(self.mu)!r} "
              f"damping velocity")
         return s + (" limit_damping" if self.limit_damping else "")
 
@@ -119,7 +119,8 @@ def _rotate_rescale(h, n):
 
 
 def granular_forces(law: GranularContact, dx, radsum, radi, radj_torque, vi, vj, wi, wj,
-                    ri_w, rj_w, history, dt: float, history_update: bool, pair: bool):
+                    ri_w, rj_w, history, dt: float, history_update: bool, pair: bool,
+                    info: dict | None = None):
     """``GranularModel::calculate_forces`` for a batch of touching contacts.
 
     Parameters
@@ -136,6 +137,8 @@ def granular_forces(law: GranularContact, dx, radsum, radi, radj_torque, vi, vj,
         (C,) radii multiplying the angular velocities (wall: r_i and 0).
     history
         (C, 3) tangential history, updated in place when ``history_update``.
+    info
+        If a dict, receives ``"sliding"``: (C,) bool, contacts at the Coulomb cap.
 
     Returns
     -------
@@ -187,6 +190,8 @@ def granular_forces(law: GranularContact, dx, radsum, radi, radj_torque, vi, vj,
             history[cap] = (-1.0 / k) * (fs[cap] - fdamp[cap])
         fs[over & ~cap] = 0.0
 
+    if info is not None:
+        info["sliding"] = over
     forces = Fntot[:, None] * nx + fs
     torq = -_cross(nx, fs)
     if pair:
@@ -284,6 +289,8 @@ class FlatWall:
         rsq = _dot(dx, dx)
         touch = mask & (rsq < radius * radius)
         history[~touch] = 0.0
+        self.n_touching = int(np.count_nonzero(touch))
+        self.n_sliding = 0
         F = np.zeros_like(x)
         T = np.zeros_like(x)
         idx = np.flatnonzero(touch)
@@ -291,9 +298,11 @@ class FlatWall:
             h = history[idx]
             zeros = np.zeros((idx.size, 3))
             rad = radius[idx]
+            info = {}
             f, t, _ = granular_forces(
                 self.law, dx[idx], rad, rad, None, v[idx], zeros, omega[idx], zeros,
-                rad, np.zeros(idx.size), h, dt, history_update, pair=False)
+                rad, np.zeros(idx.size), h, dt, history_update, pair=False, info=info)
+            self.n_sliding = int(np.count_nonzero(info["sliding"]))
             history[idx] = h
             F[idx] = f
             T[idx] = t

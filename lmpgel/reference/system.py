@@ -177,6 +177,8 @@ class System:
         self.events: list[Event] = []
         self.wall_force = {w.name: np.zeros(3) for w in self.walls}
         self.group_force = {g.name: np.zeros(3) for g in self.moving}
+        self.n_contacts = 0      # touching pairs at the last evaluation
+        self.n_sliding = 0       # of which at the Coulomb cap
         self._is_setup = False
 
     # ------------------------------------------------------------------ forces
@@ -195,12 +197,15 @@ class System:
             j = np.where(swap, a, b)
             keys = self.ids[i] * (int(self.ids.max()) + 1) + self.ids[j]
             hist = self.contacts.lookup(keys)
+            self.n_contacts, self.n_sliding = len(keys), 0
             if len(i):
                 ri, rj = self.radius[i], self.radius[j]
+                info = {}
                 fc, ti, tj = granular.granular_forces(
                     self.contact, self.x[i] - self.x[j], ri + rj, ri, rj,
                     self.v[i], self.v[j], self.omega[i], self.omega[j], ri, rj,
-                    hist, self.dt, history_update, pair=True)
+                    hist, self.dt, history_update, pair=True, info=info)
+                self.n_sliding = int(np.count_nonzero(info["sliding"]))
                 _scatter(f, i, fc)
                 _scatter(f, j, -fc)
                 _scatter(t, i, ti)
