@@ -23,11 +23,11 @@ law), :mod:`.neighbors`, :mod:`.system` (scene and integrator),
 
 from .gel_bond import BondState, GelBondCoeffs, compute_bonds
 from .granular import FlatWall, GranularContact, granular_forces
-from .lattice import bond_step_ns, hex_lattice_2d
+from .lattice import bench_bond_step, bond_step_ns, hex_lattice_2d
 from .system import Event, MovingGroup, Records, System, from_arrays, sphere_mass
 
 __all__ = [
     "BondState", "Event", "FlatWall", "GelBondCoeffs", "GranularContact", "MovingGroup",
-    "Records", "System", "bond_step_ns", "compute_bonds", "from_arrays", "granular_forces",
+    "Records", "System", "bench_bond_step", "bond_step_ns", "compute_bonds", "from_arrays", "granular_forces",
     "hex_lattice_2d", "sphere_mass",
 ]

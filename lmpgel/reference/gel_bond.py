@@ -124,6 +124,7 @@ class BondState:
         self.j = np.where(swap, i, j)
         if np.any(self.i == self.j):
             raise ValueError("a bond joins a particle to itself")
+        self.both = np.concatenate((self.i, self.j))   # for scattering forces
         self.btype = np.asarray(btype, dtype=np.int64).copy()
         nb = len(self.i)
         self.F_n = np.zeros(nb)
@@ -138,8 +139,11 @@ class BondState:
         return self.btype > 0
 
 
+# Vectors are handled as (3, B) arrays, one column per bond: each component
+# is contiguous, which keeps numpy fast, and a[0], a[1], a[2] read as x, y, z.
+
 def _dot(a, b):
-    return a[:, 0] * b[:, 0] + a[:, 1] * b[:, 1] + a[:, 2] * b[:, 2]
+    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
 
 
 def _norm(a):
@@ -147,29 +151,28 @@ def _norm(a):
 
 
 def _cross(a, b):
-    return np.stack(
-        (a[:, 1] * b[:, 2] - a[:, 2] * b[:, 1],
-         a[:, 2] * b[:, 0] - a[:, 0] * b[:, 2],
-         a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]), axis=1)
+    return np.stack((a[1] * b[2] - a[2] * b[1],
+                     a[2] * b[0] - a[0] * b[2],
+                     a[0] * b[1] - a[1] * b[0]))
 
 
 def rotate_into_plane(X, n):
-    """Objectivity (eq 2 note): project ``X`` onto the plane normal to ``n``
-    and give it back its length (physics.md item 2)."""
+    """Objectivity (eq 2 note): project ``X`` (3, B) onto the plane normal to
+    ``n`` and give it back its length (physics.md item 2)."""
     m = _norm(X)
-    X = X - _dot(X, n)[:, None] * n
+    X = X - _dot(X, n) * n
     p = _norm(X)
     scale = np.divide(m, p, out=np.ones_like(m), where=p > 0.0)
-    return X * scale[:, None]
+    return X * scale
 
 
 @dataclass
 class BondResult:
-    """What one evaluation of the bonds produced."""
+    """What one evaluation of the bonds produced ((B, 3) arrays, bond order)."""
 
-    force_i: np.ndarray     # (B, 3) force on i (zero for bonds broken or broken now)
-    torque_i: np.ndarray    # (B, 3)
-    torque_j: np.ndarray    # (B, 3)
+    force_i: np.ndarray     # force on i; the force on j is -force_i (zero if broken)
+    torque_i: np.ndarray
+    torque_j: np.ndarray
     energy: float           # strain energy of the bonds intact after this step
     dissipated: float       # dashpot work of this step
     released: float         # strain energy of the bonds broken this step
@@ -181,61 +184,67 @@ def compute_bonds(state: BondState, table: CoeffTable, x, v, omega, radius, dt: 
                   setup: bool, criterion: str = "total", dim: int = 3) -> BondResult:
     """One force evaluation of all intact bonds (physics.md, items 1-8).
 
-    ``v`` and ``omega`` are the velocities LAMMPS holds during the force
-    computation (half-step velocities in a step, the current ones in set-up).
-    With ``setup=True`` the increments (item 3), breaking (item 4) and the
+    ``x``, ``v``, ``omega`` are (N, 3) per-particle arrays; ``v`` and
+    ``omega`` are the velocities LAMMPS holds during the force computation
+    (half-step velocities in a step, the current ones in set-up). With
+    ``setup=True`` the increments (item 3), breaking (item 4) and the
     dissipation (item 8) are skipped, so the stored state does not advance.
     The state arrays of ``state`` are updated in place.
     """
     if criterion not in CRITERIA:
         raise ValueError(f"criterion must be one of {CRITERIA}, got {criterion!r}")
     nb = len(state)
-    zeros3 = np.zeros((nb, 3))
-    result = BondResult(zeros3, zeros3.copy(), zeros3.copy(), 0.0, 0.0, 0.0,
+    result = BondResult(np.zeros((nb, 3)), np.zeros((nb, 3)), np.zeros((nb, 3)), 0.0, 0.0, 0.0,
                         np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64))
-    live = np.flatnonzero(state.btype > 0)
-    if live.size == 0:
-        return result
+    intact = state.btype > 0
+    if intact.all():
+        live = slice(None)          # the usual case: no gather needed
+    else:
+        live = np.flatnonzero(intact)
+        if live.size == 0:
+            return result
     i, j, t = state.i[live], state.j[live], state.btype[live]
     K_n, K_s = table.K_n[t], table.K_s[t]
+    X, V, W = (np.ascontiguousarray(a.T) for a in (x, v, omega))
 
     # 1. geometry and kinematics
-    d = x[j] - x[i]
+    x_i, x_j = np.take(X, i, axis=1), np.take(X, j, axis=1)
+    d = x_j - x_i
     r = _norm(d)
-    n = d / r[:, None]
+    n = d / r
     r_i, r_j = radius[i], radius[j]
-    w_i, w_j = omega[i], omega[j]
-    v_rel = (v[j] - v[i]) - _cross(r_i[:, None] * w_i + r_j[:, None] * w_j, n)
+    w_i, w_j = np.take(W, i, axis=1), np.take(W, j, axis=1)
+    v_rel = (np.take(V, j, axis=1) - np.take(V, i, axis=1)) - _cross(r_i * w_i + r_j * w_j, n)
     v_n = _dot(v_rel, n)
-    v_s = v_rel - v_n[:, None] * n
+    v_s = v_rel - v_n * n
     w_rel = w_j - w_i
     if dim == 2:
-        w_b = w_rel                                      # about z only
+        w_b = w_rel                              # about z only
     else:
-        w_b = w_rel - _dot(w_rel, n)[:, None] * n        # bending part; no twist stiffness
+        w_b = w_rel - _dot(w_rel, n) * n         # bending part; no twisting stiffness
     l_k = table.lam[t] * 2.0 * np.minimum(r_i, r_j)
-    k_b = K_n * l_k * l_k / 4.0                          # bending stiffness from eq 1
+    k_b = K_n * l_k * l_k / 4.0                  # bending stiffness from eq 1
 
-    # history of the live bonds
-    F_n = state.F_n[live]
-    M = state.M[live]
-    F_s = state.F_s[live]
+    # history of the live bonds, as (3, B) copies
+    F_n = state.F_n[live].copy()
+    M = state.M[live].T.copy()
+    F_s = state.F_s[live].T.copy()
 
     # 2. objectivity: stored vectors rotated into the current frame
     F_s = rotate_into_plane(F_s, n)
     if dim == 3:
         M = rotate_into_plane(M, n)
 
-    broken_now = np.zeros(live.size, dtype=bool)
-    modes = np.zeros(live.size, dtype=np.int64)
+    broken_now = np.zeros(len(F_n), dtype=bool)
+    modes = np.zeros(len(F_n), dtype=np.int64)
     if not setup:
         # 3. increments.
         # eq 1, per sub-spring dF_1,2 = 1/2 K_n v_n dt +- 1/4 K_n l_k theta_dot dt,
         #   summed: dF_n = K_n v_n dt; differenced (M = (F_1 - F_2) l_k / 2): dM = k_b w_b dt
         F_n = F_n + K_n * v_n * dt
-        M = M + k_b[:, None] * w_b * dt
+        M = M + k_b * w_b * dt
         # eq 2
-        F_s = F_s + K_s[:, None] * v_s * dt
+        F_s = F_s + K_s * v_s * dt
 
         # 4. breaking, tension first
         if criterion == "total":
@@ -252,41 +261,40 @@ def compute_bonds(state: BondState, table: CoeffTable, x, v, omega, radius, dt: 
 
     # 5. dashpots, eq 3 (never accumulated, not part of the breaking checks)
     Fvs_n = table.eta_n[t] * K_n * v_n
-    Fvs_s = (table.eta_s[t] * K_s)[:, None] * v_s
+    Fvs_s = table.eta_s[t] * K_s * v_s
 
     # 6. forces and torques
     N = F_n + Fvs_n
     S = F_s + Fvs_s
-    f_i = N[:, None] * n + S
+    f_i = N * n + S
     nxS = _cross(n, S)
-    t_i = r_i[:, None] * nxS + M
-    t_j = r_j[:, None] * nxS - M
+    t_i = r_i * nxS + M
+    t_j = r_j * nxS - M
 
+    any_broken = bool(broken_now.any())
     keep = ~broken_now
-    f_i[broken_now] = 0.0
-    t_i[broken_now] = 0.0
-    t_j[broken_now] = 0.0
-    result.force_i[live] = f_i
-    result.torque_i[live] = t_i
-    result.torque_j[live] = t_j
+    if any_broken:
+        for arr in (f_i, t_i, t_j, M, F_s):      # a broken bond exerts nothing, stores nothing
+            arr[:, broken_now] = 0.0
+        F_n[broken_now] = 0.0
+    result.force_i[live] = f_i.T
+    result.torque_i[live] = t_i.T
+    result.torque_j[live] = t_j.T
     result.energy = float(np.sum(E[keep]))
 
     # 8. energy bookkeeping
     if not setup:
-        result.dissipated = float(np.sum(
-            ((table.eta_n[t] * K_n * v_n * v_n) + (table.eta_s[t] * K_s * _dot(v_s, v_s)))[keep]
-        ) * dt)
+        power = table.eta_n[t] * K_n * v_n * v_n + table.eta_s[t] * K_s * _dot(v_s, v_s)
+        result.dissipated = float(np.sum(power[keep])) * dt
         result.released = float(np.sum(E[broken_now]))
 
-    # store the history; broken bonds are gone for good
-    F_n[broken_now] = 0.0
-    M[broken_now] = 0.0
-    F_s[broken_now] = 0.0
+    # store the history; broken bonds are gone for good (type 0)
     state.F_n[live] = F_n
-    state.M[live] = M
-    state.F_s[live] = F_s
-    gone = live[broken_now]
-    state.btype[gone] = 0
-    result.broken = gone
-    result.modes = modes[broken_now]
+    state.M[live] = M.T
+    state.F_s[live] = F_s.T
+    if any_broken:
+        gone = np.arange(nb)[live][broken_now]
+        state.btype[gone] = 0
+        result.broken = gone
+        result.modes = modes[broken_now]
     return result

@@ -48,6 +48,38 @@ def hex_lattice_2d(nx: int, ny: int, radius: float = 0.5e-3):
     return x, bonds
 
 
+def bench_bond_step(sample, steps: int = 20, seed: int = 0) -> float:
+    """The kernel's wall time per bond-step [ns] on a given sample.
+
+    ``sample`` is anything with ``positions`` (N, 3), ``radii`` (N,),
+    ``bonds`` (B, 2) zero-based pairs and ``dim`` (e.g. a
+    ``lmpgel.samples.Sample``). The particles get small random velocities
+    and spins and are advanced ``steps`` steps, bonds only.
+    """
+    from .system import from_arrays  # noqa: PLC0415 (avoid a cycle)
+
+    x = np.asarray(sample.positions, dtype=float)
+    dim = int(sample.dim)
+    rng = np.random.default_rng(seed)
+    v = np.zeros_like(x)
+    v[:, :dim] = rng.normal(scale=1e-3, size=(len(x), dim))
+    w = np.zeros_like(x)
+    if dim == 2:
+        w[:, 2] = rng.normal(scale=1.0, size=len(x))
+    else:
+        w[:] = rng.normal(scale=1.0, size=w.shape)
+    pairs = np.asarray(sample.bonds, dtype=np.int64).reshape(-1, 2)
+    bonds = np.column_stack((pairs, np.ones(len(pairs), dtype=np.int64)))
+    coeffs = GelBondCoeffs(9e3, 9e3, 9e3, 9e3, 0.01, 0.01, 30.0, 1.0)
+    system = from_arrays(x, np.asarray(sample.radii, dtype=float), v=v, omega=w, density=1e3,
+                         dt=1e-7, dim=dim, bonds=bonds, bond_coeffs=coeffs)
+    system.setup()
+    t0 = time.perf_counter()
+    for _ in range(steps):
+        system.advance()
+    return (time.perf_counter() - t0) / (len(pairs) * steps) * 1e9
+
+
 def bond_step_ns(nx: int = 100, ny: int = 100, nsteps: int = 50, seed: int = 0,
                  contact: bool = False) -> dict:
     """Measure the reference kernel's cost in ns per bond-step.

@@ -165,7 +165,8 @@ class System:
             g.x0 = self.x[g.index].copy()
             g.step0 = 0
             self.fixed_mask[g.index] = True
-        self.free = ~self.fixed_mask
+        # integrated particles (a slice when all are: cheaper than a mask)
+        self.free = slice(None) if not self.moving else np.flatnonzero(~self.fixed_mask)
 
         self.inertia = INERTIA_DISC if dim == 2 else INERTIA_SPHERE
         self.step = 0
@@ -206,10 +207,8 @@ class System:
                     self.v[i], self.v[j], self.omega[i], self.omega[j], ri, rj,
                     hist, self.dt, history_update, pair=True, info=info)
                 self.n_sliding = int(np.count_nonzero(info["sliding"]))
-                _scatter(f, i, fc)
-                _scatter(f, j, -fc)
-                _scatter(t, i, ti)
-                _scatter(t, j, tj)
+                _scatter(f, np.concatenate((i, j)), np.concatenate((fc, -fc)))
+                _scatter(t, np.concatenate((i, j)), np.concatenate((ti, tj)))
             self.contacts.store(keys, hist)
 
         # gel bonds (eqs 1-5)
@@ -217,10 +216,9 @@ class System:
             res = gel_bond.compute_bonds(self.bonds, self.table, self.x, self.v, self.omega,
                                          self.radius, self.dt, setup, self.criterion, self.dim)
             bi, bj = self.bonds.i, self.bonds.j
-            _scatter(f, bi, res.force_i)
-            _scatter(f, bj, -res.force_i)
-            _scatter(t, bi, res.torque_i)
-            _scatter(t, bj, res.torque_j)
+            both = self.bonds.both
+            _scatter(f, both, np.concatenate((res.force_i, -res.force_i)))
+            _scatter(t, both, np.concatenate((res.torque_i, res.torque_j)))
             self.ebond = res.energy
             self.dissipated += res.dissipated
             self.released += res.released
@@ -338,9 +336,9 @@ class System:
 
 
 def _scatter(target, index, values):
-    """target[index] += values, with repeated indices summed."""
-    for k in range(target.shape[1]):
-        target[:, k] += np.bincount(index, weights=values[:, k], minlength=len(target))
+    """target[index] += values, with repeated indices summed (in order)."""
+    flat = (index[:, None] * 3 + np.arange(3)).ravel()
+    target += np.bincount(flat, weights=values.ravel(), minlength=target.size).reshape(target.shape)
 
 
 def from_arrays(x, radius, *, v=None, omega=None, density=None, mass=None, ids=None,
