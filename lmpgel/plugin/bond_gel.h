@@ -1,0 +1,59 @@
+/* -*- c++ -*- ----------------------------------------------------------
+   lmpgel: bond_style gel plugin for LAMMPS.
+
+   bond_style gel [criterion total|spring]
+   bond_coeff T K_n K_s n_bond s_bond eta_n eta_s phi_degrees lambda
+
+   Incremental parallel bond of the hydrogel model (eqs 1-5 of the paper),
+   exactly as specified in docs/physics.md; interface in docs/plugin.md.
+------------------------------------------------------------------------- */
+
+#ifndef LMPGEL_BOND_GEL_H
+#define LMPGEL_BOND_GEL_H
+
+#include "bond.h"
+
+namespace LAMMPS_NS {
+
+class BondGel : public Bond {
+ public:
+  enum { TOTAL = 0, SPRING = 1 };
+
+  BondGel(class LAMMPS *);
+  ~BondGel() override;
+  void compute(int, int) override;
+  void settings(int, char **) override;
+  void coeff(int, char **) override;
+  void init_style() override;
+  double equilibrium_distance(int) override;
+  void write_restart(FILE *) override;
+  void read_restart(FILE *) override;
+  void write_restart_settings(FILE *) override;
+  void read_restart_settings(FILE *) override;
+  void write_data(FILE *) override;
+  double single(int, double, int, int, double &) override;
+  double memory_usage() override;
+
+ protected:
+  int criterion;
+
+  // per-type coefficients as given
+  double *kn, *ks, *nbond, *sbond, *etan, *etas, *phi, *lambda;
+  // derived per-type constants of the kernel
+  double *cn, *cs, *tanphi, *lam2, *half_inv_kn, *half_inv_ks;
+
+  char *id_fix;
+  class FixGelBonds *fix;
+
+  double *r_estimate;    // per-type bond-length estimate for equilibrium_distance()
+  int r_estimate_done;
+
+  void allocate();
+  void create_fix();
+  void derive(int);
+  template <int DIM, int SETUP, int CRIT> void eval();
+};
+
+}    // namespace LAMMPS_NS
+
+#endif

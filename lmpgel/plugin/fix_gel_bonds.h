@@ -1,0 +1,99 @@
+/* -*- c++ -*- ----------------------------------------------------------
+   lmpgel: bond_style gel plugin for LAMMPS.
+
+   Fix GEL_BONDS: internal fix created by bond_style gel (fix ID GEL_BONDS).
+   It owns
+   - the per-bond history (F_n, M[3], F_s[3]) as per-atom arrays over the
+     bond slots of each atom, so that it migrates with the atoms and is
+     written to and read from restart files (idiom of fix BOND_HISTORY);
+   - a per-bondlist copy of that history (bondstore) that the bond style
+     works on, refreshed after every neighbor-list build and written back
+     to the atoms before atoms are exchanged;
+   - the cumulative energy and break counters (global vector) and the
+     list of break events (local array).
+   Users never create it; it is documented in docs/plugin.md.
+------------------------------------------------------------------------- */
+
+#ifndef LMPGEL_FIX_GEL_BONDS_H
+#define LMPGEL_FIX_GEL_BONDS_H
+
+#include "fix.h"
+
+namespace LAMMPS_NS {
+
+class FixGelBonds : public Fix {
+  friend class BondGel;
+
+ public:
+  // history values per bond: F_n, M_x, M_y, M_z, F_s,x, F_s,y, F_s,z
+  static constexpr int NHIST = 7;
+  // columns of a break event: step, id_i, id_j, mode, x, y, z
+  static constexpr int NEVENT = 7;
+  enum { TENSION = 1, SHEAR = 2 };
+
+  FixGelBonds(class LAMMPS *, int, char **);
+  ~FixGelBonds() override;
+  int setmask() override;
+
+  void setup_pre_exchange() override;
+  void pre_exchange() override;
+  void min_pre_exchange() override;
+  void setup_post_neighbor() override;
+  void post_neighbor() override;
+  void min_post_neighbor() override;
+  void post_run() override;
+
+  double compute_vector(int) override;
+
+  void write_restart(FILE *) override;
+  void restart(char *) override;
+
+  void grow_arrays(int) override;
+  void copy_arrays(int, int, int) override;
+  void set_arrays(int) override;
+  int pack_exchange(int, double *) override;
+  int unpack_exchange(int, double *) override;
+  int pack_restart(int, double *) override;
+  void unpack_restart(int, int) override;
+  int size_restart(int) override;
+  int maxsize_restart() override;
+
+  double memory_usage() override;
+
+  // history of the bond between local atom i and the atom with ID jtag
+  // (nullptr if not found); brings the per-atom arrays up to date first
+  const double *atom_history(int i, tagint jtag);
+
+ protected:
+  int nslot;     // bond slots per atom (atom->bond_per_atom)
+  int stride;    // doubles per atom in hist = nslot * NHIST
+  double **hist;    // per-atom history [nmax][stride]
+  int nmax_hist;    // rows of hist allocated so far
+
+  int maxbond;           // allocated rows of bondstore / bondslot
+  int nstore;            // rows valid (= neighbor->nbondlist when valid)
+  double **bondstore;    // per-bondlist history [maxbond][NHIST]
+  int **bondslot;        // slot of the bond in bondlist[n][0], [n][1] (-1: ghost)
+  int store_valid;       // bondstore/bondslot match the current bondlist
+  int store_dirty;       // bondstore newer than the per-atom arrays
+
+  // cumulative totals of this rank (MPI-summed on output)
+  double e_dissipated, e_released;
+  double n_tension, n_shear;
+
+  // break events recorded by this rank
+  int nevents, maxevents;
+  double **events;
+
+  void refresh_store();
+  void write_back();
+  int find_slot(int, tagint) const;
+  void break_bond(int n, int mode, double energy, int owner, const double *xmid, tagint itag,
+                  tagint jtag);
+  void grow_events(int);
+  double count_intact() const;
+};
+
+}    // namespace LAMMPS_NS
+
+#endif

@@ -1,0 +1,54 @@
+/* ----------------------------------------------------------------------
+   lmpgel: bond_style gel plugin for LAMMPS.
+
+   Registration with LAMMPS: one DSO, two styles. "bond gel" is the user
+   style; "fix GEL_BONDS" is the internal history keeper that bond_style
+   gel creates (like BPM's BOND_HISTORY); it is registered so that LAMMPS
+   can re-create it from a restart file.
+------------------------------------------------------------------------- */
+
+#include "lammpsplugin.h"
+#include "gel_version.h"
+
+#include "bond_gel.h"
+#include "fix_gel_bonds.h"
+
+using namespace LAMMPS_NS;
+
+// LMPGEL_LAMMPS_VERSION is the version string of the LAMMPS wheel this
+// plugin is compiled against (e.g. "22 Jul 2025"), set by CMake; LAMMPS
+// compares it with its own to warn about mismatches.
+#ifndef LMPGEL_LAMMPS_VERSION
+#error "LMPGEL_LAMMPS_VERSION must be defined by the build"
+#endif
+
+static Bond *bond_gel_creator(LAMMPS *lmp)
+{
+  return new BondGel(lmp);
+}
+
+static Fix *fix_gel_bonds_creator(LAMMPS *lmp, int narg, char **arg)
+{
+  return new FixGelBonds(lmp, narg, arg);
+}
+
+extern "C" void lammpsplugin_init(void *lmp, void *handle, void *regfunc)
+{
+  auto register_plugin = (lammpsplugin_regfunc) regfunc;
+  lammpsplugin_t plugin;
+
+  plugin.version = LMPGEL_LAMMPS_VERSION;
+  plugin.style = "bond";
+  plugin.name = "gel";
+  plugin.info = "lmpgel bond style gel (incremental hydrogel bond)";
+  plugin.author = "lmpgel developers";
+  plugin.creator.v1 = (lammpsplugin_factory1 *) &bond_gel_creator;
+  plugin.handle = handle;
+  (*register_plugin)(&plugin, lmp);
+
+  plugin.style = "fix";
+  plugin.name = "GEL_BONDS";
+  plugin.info = "lmpgel fix GEL_BONDS (internal history of bond style gel)";
+  plugin.creator.v2 = (lammpsplugin_factory2 *) &fix_gel_bonds_creator;
+  (*register_plugin)(&plugin, lmp);
+}
