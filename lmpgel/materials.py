@@ -1,0 +1,185 @@
+"""Gel materials: bond law (eqs 1-5 of the paper), density, contacts and walls.
+
+A :class:`Material` holds validated values in model units (millimetre,
+kilogram, second, millinewton; see :mod:`lmpgel.parameters` and
+``docs/units.md``). In these units the paper's numbers are used as they
+are: K_n = K_s = 0.9e4 mN/mm (= N/m) and n_bond = s_bond = 0.9e4 mN for the
+high cross-link gel, so a bond breaks at n_bond/K_n = 1 mm of elongation.
+
+Example
+-------
+>>> from lmpgel.materials import material
+>>> gel = material("low", kn=5000.0)           # the low preset, stiffer
+>>> gel.bond_coeff(1)
+'1 5000.0 4500.0 3000.0 3000.0 0.01 0.01 30.0 1.0'
+>>> material({"units": "SI", "kn": 4500.0, "n_bond": 3.0}).n_bond   # 3 N -> mN
+3000.0
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import tomllib
+from pathlib import Path
+from typing import Mapping
+
+from .parameters import Parameter, ParameterError, ParameterSet, parameter_table
+
+P = Parameter
+#: The parameters of a material, in the order of the paper then contacts and walls.
+PARAMETERS: tuple[Parameter, ...] = (
+    P("kn", "mN/mm", 0.9e4, "normal bond stiffness K_n (eq 1)", low=0.0, low_open=True),
+    P("ks", "mN/mm", 0.9e4, "shear bond stiffness K_s (eq 2)", low=0.0, low_open=True),
+    P("n_bond", "mN", 0.9e4, "tensile bond strength n_bond, a force (eq 4)", low=0.0, low_open=True),
+    P("s_bond", "mN", 0.9e4, "shear bond strength s_bond, a force (eq 5)", low=0.0, low_open=True),
+    P("eta_n", "s", 0.01, "normal viscosity eta_n: dashpot F = eta_n K_n v_n (eq 3)", low=0.0),
+    P("eta_s", "s", 0.01, "shear viscosity eta_s: dashpot F = eta_s K_s v_s (eq 3)", low=0.0),
+    P("friction_angle", "deg", 30.0, "bond friction angle phi of the Mohr-Coulomb shear break (eq 5)",
+      low=0.0, high=90.0, high_open=True),
+    P("lambda", "-", 1.0, "sub-spring spacing l_k = lambda * 2 min(r_i, r_j) (eq 1)",
+      low=0.0, high=1.0, low_open=True),
+    P("criterion", "-", "total", "tension break: 'total' F_n >= n_bond (eq 4) or 'spring' per sub-spring",
+      kind=str, choices=("total", "spring")),
+    P("density", "kg/mm^3", 1e-6, "gel density (water 1e-6 kg/mm^3 = 1000 kg/m^3)", low=0.0, low_open=True),
+    P("contact_kn_ratio", "-", 1.0, "particle contact normal stiffness k_c as a multiple of K_n",
+      low=0.0, low_open=True),
+    P("contact_kt_ratio", "-", 1.0, "contact tangential stiffness as a multiple of k_c",
+      low=0.0, low_open=True),
+    P("contact_friction", "-", 0.5, "Coulomb friction coefficient between particles", low=0.0, high=1e4),
+    P("contact_damping_time", "s", 0.01,
+      "contact viscosity: damping coefficient = time x stiffness, normal and tangential", low=0.0),
+    P("wall_kn_ratio", "-", 1.0, "punch/substrate normal stiffness as a multiple of K_n",
+      low=0.0, low_open=True),
+    P("wall_kt_ratio", "-", 1.0, "wall tangential stiffness as a multiple of the wall normal stiffness",
+      low=0.0, low_open=True),
+    P("wall_friction", "-", 0.5, "Coulomb friction coefficient between particles and punch/substrate",
+      low=0.0, high=1e4),
+    P("wall_damping_time", "s", 0.01, "wall viscosity: damping coefficient = time x wall stiffness", low=0.0),
+)
+
+#: The paper's cross-link presets (its section 3), in model units.
+PRESETS: dict[str, dict] = {
+    "high": {"kn": 0.9e4, "ks": 0.9e4, "n_bond": 0.9e4, "s_bond": 0.9e4, "eta_n": 0.01, "eta_s": 0.01},
+    "low": {"kn": 0.45e4, "ks": 0.45e4, "n_bond": 0.3e4, "s_bond": 0.3e4, "eta_n": 0.01, "eta_s": 0.01},
+}
+
+
+class Material(ParameterSet):
+    """A validated gel material (model units). Build one with :func:`material`."""
+
+    kind = "material"
+
+    def __init__(self, values: Mapping | None = None, si: bool = False, name: str = "custom"):
+        self.name = name
+        super().__init__(PARAMETERS, values, si=si)
+
+    # -- what LAMMPS needs ---------------------------------------------
+    def bond_coeff(self, bond_type: int = 1) -> str:
+        """``bond_coeff`` arguments of ``bond_style gel`` (pinned order)."""
+        v = self._values
+        return " ".join(_num(x) for x in (bond_type, v["kn"], v["ks"], v["n_bond"], v["s_bond"], v["eta_n"],
+                                          v["eta_s"], v["friction_angle"], v["lambda"]))
+
+    @property
+    def contact(self) -> dict:
+        """Particle-particle contact law in LAMMPS terms (``pair_style granular``)."""
+        return self._granular("contact")
+
+    @property
+    def wall(self) -> dict:
+        """Particle-wall law (``fix wall/gran[/region] granular``)."""
+        return self._granular("wall")
+
+    def _granular(self, prefix: str) -> dict:
+        v = self._values
+        k_n = v[f"{prefix}_kn_ratio"] * v["kn"]
+        k_t = v[f"{prefix}_kt_ratio"] * k_n
+        damping = v[f"{prefix}_damping_time"] * k_n
+        law = {"k_n": k_n, "eta_n": damping, "k_t": k_t,
+               # tangential damping = x_gammat * eta_n = damping time x k_t
+               "x_gammat": v[f"{prefix}_kt_ratio"], "mu": v[f"{prefix}_friction"]}
+        law["args"] = (f"hooke {_num(k_n)} {_num(damping)} tangential linear_history {_num(k_t)} "
+                       f"{_num(law['x_gammat'])} {_num(law['mu'])} damping velocity limit_damping")
+        return law
+
+    @property
+    def break_elongation(self) -> float:
+        """Normal elongation at which a bond breaks in pure tension, n_bond / K_n [mm]."""
+        return self["n_bond"] / self["kn"]
+
+    def describe(self) -> dict:
+        return {"name": self.name, **super().describe()}
+
+
+def _num(x) -> str:
+    if isinstance(x, int) and not isinstance(x, bool):
+        return str(x)
+    return repr(float(x))
+
+
+def read_material_file(path: str | Path) -> dict:
+    """Raw contents of a material file (TOML or JSON).
+
+    Keys are parameter names; two optional keys steer the reading:
+    ``base`` (a preset to start from, default ``high``) and ``units``
+    (``"model"``, the default, or ``"SI"``: metre, newton, pascal, kg/m^3).
+    """
+    path = Path(path)
+    if not path.exists():
+        raise ParameterError(f"material file {str(path)!r} does not exist (presets: {', '.join(PRESETS)})")
+    text = path.read_text()
+    try:
+        if path.suffix.lower() == ".json":
+            data = json.loads(text)
+        else:
+            data = tomllib.loads(text)
+    except (json.JSONDecodeError, tomllib.TOMLDecodeError) as exc:
+        raise ParameterError(f"material file {str(path)!r} cannot be read: {exc}") from None
+    data.setdefault("name", path.stem)
+    return data
+
+
+def material(spec: "str | Path | Mapping | Material | None" = "high", **overrides) -> Material:
+    """A :class:`Material` from a preset name, a file, a mapping or a Material.
+
+    Parameters
+    ----------
+    spec
+        ``"high"`` or ``"low"`` (the paper's presets), a path to a TOML/JSON
+        file, a mapping of parameter values (may carry ``base``, ``units``
+        and ``name`` like a file), or an existing :class:`Material`.
+    overrides
+        Parameter values in model units applied last.
+    """
+    if spec is None:
+        spec = "high"
+    if isinstance(spec, Material):
+        result = Material(spec.as_dict(), name=spec.name)
+        return result.update(overrides) if overrides else result
+    if isinstance(spec, (str, Path)) and str(spec) in PRESETS:
+        result = Material(PRESETS[str(spec)], name=str(spec))
+        return result.update(overrides) if overrides else result
+    data = dict(read_material_file(spec) if isinstance(spec, (str, Path)) else spec)
+    base = data.pop("base", "high")
+    units = str(data.pop("units", "model")).lower()
+    name = str(data.pop("name", "custom"))
+    if base not in PRESETS:
+        raise ParameterError(f"material base {base!r} is not a preset; presets: {', '.join(PRESETS)}")
+    if units not in ("model", "si"):
+        raise ParameterError(f"material units {units!r}: use 'model' (mm, kg, s, mN) or 'SI'")
+    result = Material(PRESETS[base], name=name)
+    result.update(data, si=(units == "si"))
+    return result.update(overrides) if overrides else result
+
+
+def bond_strain_at_break(mat: Material, diameter: float) -> float:
+    """Bond strain at a pure tension break for two particles of ``diameter`` [mm]."""
+    if not diameter > 0 or not math.isfinite(diameter):
+        raise ParameterError(f"diameter = {diameter!r} mm: must be > 0")
+    return mat.break_elongation / diameter
+
+
+def docs_table() -> str:
+    """Markdown table of the material parameters (used by docs/units.md)."""
+    return parameter_table(PARAMETERS)

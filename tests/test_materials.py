@@ -1,0 +1,91 @@
+"""Materials: presets, SI input, validation messages, the LAMMPS coefficient lines."""
+
+from __future__ import annotations
+
+import doctest
+import json
+
+import pytest
+
+from lmpgel import materials
+from lmpgel.materials import PARAMETERS, PRESETS, material
+from lmpgel.parameters import ParameterError
+
+
+def test_presets_are_the_papers_numbers():
+    high, low = material("high"), material("low")
+    assert (high.kn, high.ks, high.n_bond, high.s_bond) == (9000.0, 9000.0, 9000.0, 9000.0)
+    assert (low.kn, low.ks, low.n_bond, low.s_bond) == (4500.0, 4500.0, 3000.0, 3000.0)
+    assert high.eta_n == low.eta_s == 0.01
+    # a bond breaks at 1 mm (high) and 2/3 mm (low) of elongation
+    assert high.break_elongation == pytest.approx(1.0)
+    assert low.break_elongation == pytest.approx(2 / 3)
+
+
+def test_bond_coeff_follows_the_pinned_order():
+    m = material("high", friction_angle=25.0, **{"lambda": 0.8})
+    # bond_coeff T K_n K_s n_bond s_bond eta_n eta_s phi_degrees lambda
+    assert m.bond_coeff(2).split() == ["2", "9000.0", "9000.0", "9000.0", "9000.0", "0.01", "0.01", "25.0", "0.8"]
+
+
+def test_contact_and_wall_laws_scale_with_the_bond():
+    m = material("low", contact_kn_ratio=2.0, contact_damping_time=0.02, wall_kt_ratio=0.5)
+    assert m.contact["k_n"] == 9000.0 and m.contact["eta_n"] == pytest.approx(180.0)
+    assert m.wall["k_t"] == pytest.approx(0.5 * 4500.0)
+    words = m.contact["args"].split()
+    assert words[0] == "hooke" and "linear_history" in words and words[-3:] == ["damping", "velocity", "limit_damping"]
+
+
+def test_si_input_is_converted(tmp_path):
+    path = tmp_path / "soft.toml"
+    path.write_text('units = "SI"\nbase = "low"\nkn = 4500.0\nn_bond = 3.0\ndensity = 1100.0\n')
+    m = material(path)
+    assert m.name == "soft"
+    assert m.kn == 4500.0                 # N/m = mN/mm
+    assert m.n_bond == pytest.approx(3000.0)  # 3 N = 3000 mN
+    assert m.density == pytest.approx(1.1e-6)  # kg/m^3 -> kg/mm^3
+    assert m.s_bond == PRESETS["low"]["s_bond"]
+
+
+def test_model_units_json_file(tmp_path):
+    path = tmp_path / "gel.json"
+    path.write_text(json.dumps({"kn": 1000.0, "criterion": "spring"}))
+    m = material(path)
+    assert m.kn == 1000.0 and m.criterion == "spring" and m.ks == 9000.0
+
+
+@pytest.mark.parametrize("key, value, words", [
+    ("kn", -1.0, ["kn", "mN/mm", "> 0"]),
+    ("n_bond", 0.0, ["n_bond", "mN", "> 0"]),
+    ("friction_angle", 90.0, ["friction_angle", "deg", "< 90"]),
+    ("lambda", 1.5, ["lambda", "<= 1"]),
+    ("eta_n", "fast", ["eta_n", "not a number", "s"]),
+    ("criterion", "max", ["criterion", "total, spring"]),
+    ("density", float("nan"), ["density", "kg/mm^3"]),
+])
+def test_invalid_values_name_parameter_range_and_unit(key, value, words):
+    with pytest.raises(ParameterError) as error:
+        material("high", **{key: value})
+    for word in words:
+        assert word in str(error.value)
+
+
+def test_unknown_keys_and_files_are_refused(tmp_path):
+    with pytest.raises(ParameterError, match="unknown material parameter 'young'"):
+        material({"young": 1.0})
+    with pytest.raises(ParameterError, match="does not exist"):
+        material(tmp_path / "missing.toml")
+    with pytest.raises(ParameterError, match="units"):
+        material({"units": "imperial"})
+
+
+def test_every_parameter_has_unit_description_and_valid_default():
+    for p in PARAMETERS:
+        assert p.description and p.unit
+        assert p.validate(p.default) == p.default
+    assert "| `kn` |" in materials.docs_table()
+
+
+def test_docstring_example():
+    failures, _ = doctest.testmod(materials)
+    assert failures == 0
