@@ -72,10 +72,17 @@ class GelBondCoeffs:
         if not 0.0 < self.lam <= 1.0:
             raise ValueError(f"gel bond lambda must be in (0, 1], got {float(self.lam)!r}")
 
+    @classmethod
+    def from_material(cls, mat) -> "GelBondCoeffs":
+        """The bond coefficients of an ``lmpgel.materials.Material`` (its units)."""
+        return cls(mat["kn"], mat["ks"], mat["n_bond"], mat["s_bond"], mat["eta_n"], mat["eta_s"],
+                   mat["friction_angle"], mat["lambda"])
+
     def as_bond_coeff(self, btype: int) -> str:
         """The LAMMPS ``bond_coeff`` line for this type."""
-        return (f"bond_coeff {btype} {float(self.K_n)!r} {float(self.K_s)!r} {float(self.n_bond)!r} {float(self.s_bond)!r} "
-                f"{float(self.eta_n)!r} {float(self.eta_s)!r} {float(self.phi_degrees)!r} {float(self.lam)!r}")
+        values = (self.K_n, self.K_s, self.n_bond, self.s_bond, self.eta_n, self.eta_s,
+                  self.phi_degrees, self.lam)
+        return f"bond_coeff {btype} " + " ".join(repr(float(c)) for c in values)
 
 
 class CoeffTable:
@@ -158,11 +165,12 @@ def _cross(a, b):
 
 def rotate_into_plane(X, n):
     """Objectivity (eq 2 note): project ``X`` (3, B) onto the plane normal to
-    ``n`` and give it back its length (physics.md item 2)."""
-    m = _norm(X)
+    ``n`` and give it back its length (physics.md item 2):
+    ``X <- (X - (X.n) n) sqrt(|X|^2 / |X - (X.n) n|^2)``."""
+    m2 = _dot(X, X)
     X = X - _dot(X, n) * n
-    p = _norm(X)
-    scale = np.divide(m, p, out=np.ones_like(m), where=p > 0.0)
+    p2 = _dot(X, X)
+    scale = np.sqrt(np.divide(m2, p2, out=np.ones_like(m2), where=p2 > 0.0))
     return X * scale
 
 
@@ -210,8 +218,7 @@ def compute_bonds(state: BondState, table: CoeffTable, x, v, omega, radius, dt: 
     # 1. geometry and kinematics
     x_i, x_j = np.take(X, i, axis=1), np.take(X, j, axis=1)
     d = x_j - x_i
-    r = _norm(d)
-    n = d / r
+    n = d * (1.0 / _norm(d))
     r_i, r_j = radius[i], radius[j]
     w_i, w_j = np.take(W, i, axis=1), np.take(W, j, axis=1)
     v_rel = (np.take(V, j, axis=1) - np.take(V, i, axis=1)) - _cross(r_i * w_i + r_j * w_j, n)
@@ -222,8 +229,9 @@ def compute_bonds(state: BondState, table: CoeffTable, x, v, omega, radius, dt: 
         w_b = w_rel                              # about z only
     else:
         w_b = w_rel - _dot(w_rel, n) * n         # bending part; no twisting stiffness
-    l_k = table.lam[t] * 2.0 * np.minimum(r_i, r_j)
-    k_b = K_n * l_k * l_k / 4.0                  # bending stiffness from eq 1
+    r_min = np.minimum(r_i, r_j)                 # l_k = lambda 2 r_min
+    lam2 = table.lam[t] * table.lam[t]
+    k_b = K_n * lam2 * (r_min * r_min)           # bending stiffness K_n l_k^2 / 4 (eq 1)
 
     # history of the live bonds, as (3, B) copies
     F_n = state.F_n[live].copy()
@@ -250,18 +258,23 @@ def compute_bonds(state: BondState, table: CoeffTable, x, v, omega, radius, dt: 
         if criterion == "total":
             tension = F_n >= table.n_bond[t]                                  # eq 4
         else:
-            F_max = F_n / 2.0 + _norm(M) / l_k                                # max(F_1, F_2)
-            tension = F_max >= table.n_bond[t] / 2.0
-        shear = _norm(F_s) >= table.s_bond[t] - F_n * table.tan_phi[t]       # eq 5
+            # max(F_1, F_2) = F_n/2 + |M|/l_k >= n_bond/2, i.e. (l_k/2 = lambda r_min)
+            # |M| >= lambda r_min (n_bond - F_n), compared squared
+            rest = table.n_bond[t] - F_n
+            tension = (rest <= 0.0) | (_dot(M, M) >= lam2 * (r_min * r_min) * rest * rest)
+        # eq 5 with tension positive, |F_s| >= s_bond - F_n tan(phi), compared squared
+        strength = table.s_bond[t] - F_n * table.tan_phi[t]
+        shear = ~tension & ((strength <= 0.0) | (_dot(F_s, F_s) >= strength * strength))
         broken_now = tension | shear
         modes = np.where(tension, TENSION, np.where(shear, SHEAR, INTACT))
 
     # 7. strain energy (all live bonds, with this step's state)
-    E = F_n * F_n / (2.0 * K_n) + _dot(M, M) / (2.0 * k_b) + _dot(F_s, F_s) / (2.0 * K_s)
+    E = F_n * F_n * (0.5 / K_n) + 0.5 * _dot(M, M) / k_b + _dot(F_s, F_s) * (0.5 / K_s)
 
     # 5. dashpots, eq 3 (never accumulated, not part of the breaking checks)
-    Fvs_n = table.eta_n[t] * K_n * v_n
-    Fvs_s = table.eta_s[t] * K_s * v_s
+    c_n, c_s = table.eta_n[t] * K_n, table.eta_s[t] * K_s
+    Fvs_n = c_n * v_n
+    Fvs_s = c_s * v_s
 
     # 6. forces and torques
     N = F_n + Fvs_n
@@ -284,14 +297,16 @@ def compute_bonds(state: BondState, table: CoeffTable, x, v, omega, radius, dt: 
 
     # 8. energy bookkeeping
     if not setup:
-        power = table.eta_n[t] * K_n * v_n * v_n + table.eta_s[t] * K_s * _dot(v_s, v_s)
+        power = Fvs_n * v_n + c_s * _dot(v_s, v_s)
         result.dissipated = float(np.sum(power[keep])) * dt
         result.released = float(np.sum(E[broken_now]))
 
-    # store the history; broken bonds are gone for good (type 0)
-    state.F_n[live] = F_n
-    state.M[live] = M.T
-    state.F_s[live] = F_s.T
+    # store the history (not in set-up: it must not change the state);
+    # broken bonds are gone for good (type 0)
+    if not setup:
+        state.F_n[live] = F_n
+        state.M[live] = M.T
+        state.F_s[live] = F_s.T
     if any_broken:
         gone = np.arange(nb)[live][broken_now]
         state.btype[gone] = 0

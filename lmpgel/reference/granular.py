@@ -70,6 +70,14 @@ class GranularContact:
             if not getattr(self, name) >= 0.0:
                 raise ValueError(f"contact {name} must be >= 0, got {getattr(self, name)!r}")
 
+    @classmethod
+    def from_material(cls, mat, which: str = "contact") -> "GranularContact":
+        """The particle-particle (``which="contact"``) or particle-wall
+        (``"wall"``) law of an ``lmpgel.materials.Material`` (its units)."""
+        law = getattr(mat, which)
+        return cls(law["k_n"], law["eta_n"], law["k_t"], law["x_gammat"], law["mu"],
+                   limit_damping=True)
+
     # -- LAMMPS commands ---------------------------------------------------
     def model_args(self) -> str:
         """The granular model arguments shared by ``pair_coeff`` and ``fix wall/gran``."""

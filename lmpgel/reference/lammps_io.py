@@ -121,8 +121,9 @@ def commands(system: System, data_file: str | Path, atom_style: str | None = Non
     out = ["units si", f"dimension {system.dim}",
            "boundary s s s" if system.dim == 3 else "boundary s s p",
            f"atom_style {atom_style}", "atom_modify map array",
-           "comm_modify vel yes",
-           "newton on"]
+           f"comm_modify vel yes cutoff {_f(5 * rmax + skin)}",
+           # bond_style gel needs newton_bond off (both ranks of a split bond compute it)
+           "newton on off" if len(system.bonds) else "newton on"]
     if len(system.bonds):
         out.append(f"bond_style gel criterion {system.criterion}")
     out.append(f"read_data {data_file}")

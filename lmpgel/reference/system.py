@@ -226,7 +226,7 @@ class System:
                 ii, jj = bi[k], bj[k]
                 self.events.append(Event(self.step, int(self.ids[ii]), int(self.ids[jj]),
                                          gel_bond.MODE_NAMES[int(mode)],
-                                         0.5 * (self.x[ii] + self.x[jj])))
+                                         self.x[ii] + 0.5 * (self.x[jj] - self.x[ii])))
         else:
             self.ebond = 0.0
 

@@ -259,3 +259,22 @@ def test_kelvin_voigt_damped_oscillation():
     E0 = 0.5 * m * v0 ** 2
     total = rec["ke"] + rec["ebond"] + rec["dissipated"]
     np.testing.assert_allclose(total, E0, rtol=1e-2)
+
+
+@pytest.mark.parametrize("field, value", [("K_n", 0.0), ("s_bond", -1.0), ("eta_n", -0.1),
+                                          ("phi_degrees", 90.0), ("lam", 1.5)])
+def test_invalid_coefficients_are_refused(field, value):
+    """Coefficients are validated where they enter (STYLE habit 2)."""
+    base = dict(K_n=1.0, K_s=1.0, n_bond=1.0, s_bond=1.0, eta_n=0.0, eta_s=0.0,
+                phi_degrees=30.0, lam=1.0)
+    base[field] = value
+    with pytest.raises(ValueError, match=field if field != "lam" else "lambda"):
+        ref.GelBondCoeffs(**base)
+
+
+def test_coefficients_from_a_material_match_its_bond_coeff_line():
+    """The kernel reads the same numbers LAMMPS gets from lmpgel.materials."""
+    materials = pytest.importorskip("lmpgel.materials")
+    mat = materials.material("low")
+    assert ref.GelBondCoeffs.from_material(mat).as_bond_coeff(1) == "bond_coeff " + mat.bond_coeff(1)
+    assert ref.GranularContact.from_material(mat).model_args() == mat.contact["args"]
