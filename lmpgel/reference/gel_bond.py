@@ -2,7 +2,8 @@
 
 This module is the executable form of ``docs/physics.md`` ("One force
 evaluation of a bond"); the numbered items below are the items of that
-page and the equations are numbered as in the paper:
+page and the equations are numbered as in the paper and come in its order
+(after the objectivity rotation of item 2, which precedes them):
 
 * eq 1  normal force as two sub-springs (``F_n`` and bending moment ``M``),
 * eq 2  incremental shear force ``F_s``,
@@ -22,7 +23,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-#: Break modes stored in events and in :attr:`BondState.mode`.
+#: Break modes (events carry their names).
 INTACT, TENSION, SHEAR = 0, 1, 2
 MODE_NAMES = {TENSION: "tension", SHEAR: "shear"}
 
@@ -243,26 +244,33 @@ def compute_bonds(state: BondState, table: CoeffTable, x, v, omega, radius, dt: 
     if dim == 3:
         M = rotate_into_plane(M, n)
 
-    broken_now = np.zeros(len(F_n), dtype=bool)
-    modes = np.zeros(len(F_n), dtype=np.int64)
     if not setup:
-        # 3. increments.
-        # eq 1, per sub-spring dF_1,2 = 1/2 K_n v_n dt +- 1/4 K_n l_k theta_dot dt,
+        # 3. increments (item 3), skipped in set-up.
+        # eq 1, per sub-spring dF_1,2 = 1/2 K_n v_n dt +- 1/4 K_n l_k theta_dot dt;
         #   summed: dF_n = K_n v_n dt; differenced (M = (F_1 - F_2) l_k / 2): dM = k_b w_b dt
         F_n = F_n + K_n * v_n * dt
         M = M + k_b * w_b * dt
         # eq 2
         F_s = F_s + K_s * v_s * dt
 
-        # 4. breaking, tension first
+    # eq 3 (item 5): Kelvin-Voigt dashpots, never accumulated, not part of the breaking checks
+    c_n, c_s = table.eta_n[t] * K_n, table.eta_s[t] * K_s
+    Fvs_n = c_n * v_n
+    Fvs_s = c_s * v_s
+
+    broken_now = np.zeros(len(F_n), dtype=bool)
+    modes = np.zeros(len(F_n), dtype=np.int64)
+    if not setup:
+        # eq 4 (item 4): tension break, tested first
         if criterion == "total":
-            tension = F_n >= table.n_bond[t]                                  # eq 4
+            tension = F_n >= table.n_bond[t]
         else:
             # max(F_1, F_2) = F_n/2 + |M|/l_k >= n_bond/2, i.e. (l_k/2 = lambda r_min)
             # |M| >= lambda r_min (n_bond - F_n), compared squared
             rest = table.n_bond[t] - F_n
             tension = (rest <= 0.0) | (_dot(M, M) >= lam2 * (r_min * r_min) * rest * rest)
-        # eq 5 with tension positive, |F_s| >= s_bond - F_n tan(phi), compared squared
+        # eq 5: Mohr-Coulomb shear break with tension positive,
+        # |F_s| >= s_bond - F_n tan(phi), compared squared
         strength = table.s_bond[t] - F_n * table.tan_phi[t]
         shear = ~tension & ((strength <= 0.0) | (_dot(F_s, F_s) >= strength * strength))
         broken_now = tension | shear
@@ -270,11 +278,6 @@ def compute_bonds(state: BondState, table: CoeffTable, x, v, omega, radius, dt: 
 
     # 7. strain energy (all live bonds, with this step's state)
     E = F_n * F_n * (0.5 / K_n) + 0.5 * _dot(M, M) / k_b + _dot(F_s, F_s) * (0.5 / K_s)
-
-    # 5. dashpots, eq 3 (never accumulated, not part of the breaking checks)
-    c_n, c_s = table.eta_n[t] * K_n, table.eta_s[t] * K_s
-    Fvs_n = c_n * v_n
-    Fvs_s = c_s * v_s
 
     # 6. forces and torques
     N = F_n + Fvs_n
