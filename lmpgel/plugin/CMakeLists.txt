@@ -32,7 +32,9 @@ target_compile_definitions(gelplugin PRIVATE LAMMPS_SMALLBIG)
 target_compile_features(gelplugin PRIVATE cxx_std_17)
 # plain IEEE arithmetic (no fast-math, no FMA beyond the x86-64 baseline),
 # so results match the reference kernel to round-off
-target_compile_options(gelplugin PRIVATE -fno-math-errno -Wall -Wextra -Wno-unused-parameter)
+target_compile_options(gelplugin PRIVATE -fno-math-errno -Wall -Wextra -Wno-unused-parameter
+  # error messages name files relative to the project, not the build machine
+  "-fmacro-prefix-map=${PROJECT_SOURCE_DIR}/=")
 # LAMMPS auto-loads files matching '*plugin.so' from LAMMPS_PLUGIN_PATH
 set_target_properties(gelplugin PROPERTIES PREFIX "" SUFFIX ".so")
 
