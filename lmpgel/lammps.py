@@ -11,6 +11,8 @@ found by LAMMPS itself through the ``lammps.plugins`` entry point.
 from __future__ import annotations
 
 import ctypes
+import os
+import sys
 import functools
 from importlib import metadata
 from pathlib import Path
@@ -57,3 +59,22 @@ def start(log: str | Path | None = None, screen: bool = False, args: list[str] |
     if not screen:
         cmdargs += ["-screen", "none"]
     return lammps.lammps(cmdargs=cmdargs + list(args or []))
+
+
+def mpiexec(command: list[str], nprocs: int) -> tuple[list[str], dict[str, str]]:
+    """``command`` under ``mpiexec -n nprocs`` (unchanged if 1), with its environment.
+
+    MPICH busy-polls while it waits for messages; with more ranks than cores
+    (a laptop, or this project's 2-core CI) that starves the ranks doing
+    work and a run becomes 20x slower. There we ask MPICH to sleep briefly
+    when progress polling finds nothing (``MPIR_CVAR_CH4_PROGRESS_THROTTLE``);
+    with a core per rank nothing changes.
+    """
+    environment = dict(os.environ)
+    if nprocs <= 1:
+        return list(command), environment
+    if nprocs > (os.cpu_count() or 1):
+        environment.setdefault("MPIR_CVAR_CH4_PROGRESS_THROTTLE", "1")
+        environment.setdefault("MPIR_CVAR_CH4_PROGRESS_THROTTLE_NO_PROGRESS_COUNT", "1")
+    launcher = Path(sys.executable).with_name("mpiexec")
+    return [str(launcher), "-n", str(nprocs), *command], environment

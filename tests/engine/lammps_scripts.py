@@ -14,9 +14,10 @@ from pathlib import Path
 
 import numpy as np
 
+from lmpgel.lammps import mpiexec
+
 BIN = Path(sys.executable).parent
 LMP = BIN / "lmp"
-MPIEXEC = BIN / "mpiexec"
 
 #: Dump columns read back by :func:`read_state`.
 STATE_COLUMNS = "id x y z vx vy vz omegax omegay omegaz fx fy fz tqx tqy tqz"
@@ -48,6 +49,11 @@ def integrate(dim: int, dt: float, group: str = "all") -> str:
     return f"fix             integrate {group} nve/sphere{disc}\ntimestep        {dt}\n"
 
 
+def thermo(every: int, columns: str) -> str:
+    """Thermo output of whole-system totals (``norm no``: LJ units would divide by atoms)."""
+    return f"thermo          {every}\nthermo_style    custom {columns}\nthermo_modify   norm no\n"
+
+
 def write_state(path: Path) -> str:
     return (f"write_dump      all custom {path} {STATE_COLUMNS} "
             "modify sort id format float %.17g\n")
@@ -57,10 +63,8 @@ def run_lmp(directory: Path, script: str, nprocs: int = 1, name: str = "in.test"
     """Run ``script`` with the wheel's ``lmp`` (under ``mpiexec -n nprocs`` if > 1); return the log."""
     directory.mkdir(parents=True, exist_ok=True)
     (directory / name).write_text(script)
-    command = [str(LMP), "-in", name, "-log", "log.lammps", "-nocite"]
-    if nprocs > 1:
-        command = [str(MPIEXEC), "-n", str(nprocs)] + command
-    done = subprocess.run(command, cwd=directory, capture_output=True, text=True, timeout=600)
+    command, environment = mpiexec([str(LMP), "-in", name, "-log", "log.lammps", "-nocite"], nprocs)
+    done = subprocess.run(command, cwd=directory, env=environment, capture_output=True, text=True, timeout=600)
     log = (directory / "log.lammps").read_text() if (directory / "log.lammps").exists() else ""
     if done.returncode != 0:
         raise RuntimeError(f"{' '.join(command)} failed ({done.returncode}):\n{done.stdout[-3000:]}\n{done.stderr[-3000:]}")
@@ -75,18 +79,16 @@ def read_state(path: Path) -> dict[str, np.ndarray]:
 
 
 def thermo_last(log: str, name: str) -> float:
-    """Last value of thermo column ``name`` in a LAMMPS log."""
-    header_line, value = None, None
+    """Last value of thermo column ``name`` in a LAMMPS log (rows between "Step" and "Loop time")."""
+    columns, value = None, None
     for line in log.splitlines():
         words = line.split()
         if words and words[0] == "Step":
-            header_line = words
-            continue
-        if header_line and len(words) == len(header_line):
-            try:
-                value = float(words[header_line.index(name)])
-            except ValueError:
-                header_line = None
+            columns = words
+        elif line.startswith("Loop time"):
+            columns = None
+        elif columns and len(words) == len(columns) and name in columns:
+            value = float(words[columns.index(name)])
     if value is None:
         raise ValueError(f"no thermo column {name!r} in log")
     return value

@@ -14,9 +14,14 @@ uniaxial stress). The patch is pulled slowly by its two end columns, which
 move at constant x velocity and are free in y; moduli are taken from
 *increments* between two times in the linear regime, so the constant
 Kelvin-Voigt stress eta K d(eps)/dt and the start-up offset cancel.
-Tolerances: 2 % on E t and 0.02 on nu, the finite-size and inertial
-residuals of a 40 x 24 patch pulled at strain rate 5e-6 (measured well
-inside both).
+The stress is measured twice: from the clamp reaction over the
+cross-section, which includes the softer free edges (a 1/NY effect: the
+edge discs lack neighbours and rotate), and from the virial of the bonds
+(`compute stress/atom`) of the discs in the central quarter, which is the
+bulk lattice and also checks the bond virial. Measured (40 x 24, strain
+rate 5e-6): clamps 1.35 %, 1.0 %, 0.5 % below theory for K_s/K_n = 1,
+0.5, 0.2; virial within 0.3 %; nu within 0.001. Tolerances: 2 % for the
+clamp modulus (the issue's bound), 1 % for the virial modulus, 0.02 for nu.
 """
 
 from __future__ import annotations
@@ -52,6 +57,7 @@ def test_hexagonal_moduli(tmp_path, ks):
     sample = hexagonal(NX, NY)
     x0 = sample.positions[:, :2]
     width = x0[:, 0].max()
+    height = NY * np.sqrt(3) / 2          # each row carries sqrt(3)/2 D of the cross-section
     centre = 0.5 * width
     strain_rate = 2 * SPEED / width
     v = np.zeros((sample.n_particles, 3))
@@ -65,24 +71,30 @@ def test_hexagonal_moduli(tmp_path, ks):
         + "group left region left\ngroup right region right\n"
         + f"velocity left set {-SPEED} NULL NULL\nvelocity right set {SPEED} NULL NULL\n"
         + "fix hold_left left setforce 0.0 NULL NULL\nfix hold_right right setforce 0.0 NULL NULL\n"
+        + f"region core block {0.25 * width} {0.75 * width} {0.25 * height} {0.75 * height} INF INF\n"
+        + "group core region core\ncompute stress all stress/atom NULL\n"
+        + "compute core_stress core reduce sum c_stress[1]\n"
         + integrate(2, DT)
         + f"run {SEGMENT}\n" + write_state("a.dump")
-        + 'print "CLAMPS $(f_hold_left[1]:%.17g) $(f_hold_right[1]:%.17g)"\n'
+        + 'print "MEASURED $(f_hold_left[1]:%.17g) $(f_hold_right[1]:%.17g) $(c_core_stress:%.17g) $(count(core))"\n'
         + f"run {SEGMENT}\n" + write_state("b.dump")
-        + 'print "CLAMPS $(f_hold_left[1]:%.17g) $(f_hold_right[1]:%.17g)"\n'
+        + 'print "MEASURED $(f_hold_left[1]:%.17g) $(f_hold_right[1]:%.17g) $(c_core_stress:%.17g) $(count(core))"\n'
     )
     log = run_lmp(tmp_path, script)
-    forces = [tuple(map(float, line.split()[1:3])) for line in log.splitlines() if line.startswith("CLAMPS")]
-    tension = [0.5 * (left - right) for left, right in forces]
+    measured = [list(map(float, line.split()[1:])) for line in log.splitlines() if line.startswith("MEASURED")]
+    tension = [0.5 * (left - right) for left, right, *_ in measured]
+    # stress/atom is stress x area per disc; a disc of the lattice covers sqrt(3)/2 D^2
+    core_stress = [virial / (n_core * np.sqrt(3) / 2) for *_, virial, n_core in measured]
     a, b = read_state(tmp_path / "a.dump"), read_state(tmp_path / "b.dump")
     interior = (x0[:, 0] > 0.25 * width) & (x0[:, 0] < 0.75 * width)
     strains = [affine_strain(x0, np.column_stack([s["x"], s["y"]]), interior) for s in (a, b)]
     d_exx = strains[1][0] - strains[0][0]
     d_eyy = strains[1][1] - strains[0][1]
-    height = NY * np.sqrt(3) / 2          # each row carries sqrt(3)/2 D of the cross-section
     modulus = (tension[1] - tension[0]) / height / d_exx
+    core_modulus = (core_stress[1] - core_stress[0]) / d_exx
     poisson = -d_eyy / d_exx
     expected_modulus, expected_poisson = lattice_theory(kn, ks)
     assert d_exx > 1e-4, "the patch must have been stretched"
     assert modulus == pytest.approx(expected_modulus, rel=0.02)
+    assert core_modulus == pytest.approx(expected_modulus, rel=0.01)
     assert poisson == pytest.approx(expected_poisson, abs=0.02)

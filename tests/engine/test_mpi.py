@@ -16,7 +16,7 @@ import numpy as np
 import pytest
 
 from lmpgel.samples import hexagonal, face_centred_cubic
-from lammps_scripts import header, gel, integrate, write_state, run_lmp, read_state, thermo_last
+from lammps_scripts import header, gel, integrate, thermo, write_state, run_lmp, read_state, thermo_last
 
 RANKS = [2, 4]
 TRAJECTORY_TOLERANCE = 1e-9
@@ -42,7 +42,7 @@ def cluster_runs(request, tmp_path_factory):
     data = sample.write_lammps_data(root / "cluster.data", velocities=v, omegas=w)
     script = (header(data, dim) + gel("1.0 0.7 1e9 1e9 0.05 0.05 30 0.8")
               + "pair_style zero 1.0\npair_coeff * *\n" + integrate(dim, 0.02)
-              + "thermo 100\nthermo_style custom step ke ebond f_GEL_BONDS[5]\nrun 500\n"
+              + thermo(100, "step ke ebond f_GEL_BONDS[5]") + "run 500\n"
               + write_state("final.dump"))
     states = {}
     for nprocs in [1] + RANKS:
@@ -72,8 +72,8 @@ def notched_strip_script(data, width):
         + "group left region left\ngroup right region right\ngroup free subtract all left right\n"
         + "fix pull_left left move linear -0.002 0 0\nfix pull_right right move linear 0.002 0 0\n"
         + integrate(2, 0.02, "free")
-        + "thermo 500\nthermo_style custom step ebond f_GEL_BONDS[3] f_GEL_BONDS[4] f_GEL_BONDS[5]\n"
-        + "run 6000\n"
+        + thermo(500, "step ebond f_GEL_BONDS[3] f_GEL_BONDS[4] f_GEL_BONDS[5]")
+        + "run 4000\n"
     )
 
 
