@@ -211,3 +211,44 @@ def read_dump(path: str | Path) -> dict[int, np.ndarray]:
         else:
             k += 1
     return frames
+
+
+def run_lammps(system: System, workdir: str | Path, nsteps: int, every: int, start) -> dict:
+    """Run ``system`` in LAMMPS for one ``run nsteps`` from the kernel's exact state.
+
+    ``start`` makes the LAMMPS instance (:func:`lmpgel.lammps.start`). Returns
+    ``frames`` (:func:`read_dump`, every ``every`` steps, wall contact forces
+    included), and with bonds also ``counters`` (``{step: (tension, shear,
+    intact)}`` from ``f_GEL_BONDS[3..5]``) and ``events`` (rows of the
+    plugin's break-event array: step, id_i, id_j, mode, x, y, z).
+    """
+    workdir = Path(workdir)
+    data = write_data(system, workdir / "in.data")
+    lmp = start(log=workdir / "log.lammps")
+    lmp.commands_string(commands(system, data))
+    push_state(system, lmp)
+    dump = workdir / "traj.dump"
+    lmp.commands_string(dump_command("d", every, dump, walls=len(system.walls)))
+    bonded = len(system.bonds) > 0
+    if bonded:
+        lmp.command(f"fix counters all ave/time {every} 1 {every} f_GEL_BONDS[3] f_GEL_BONDS[4] "
+                    f"f_GEL_BONDS[5] file {workdir / 'counters.txt'}")  # integers: %g is exact
+    lmp.command(f"run {nsteps}")
+    result = {"frames": read_dump(dump)}
+    if bonded:
+        result["events"] = _events(lmp)
+        table = np.loadtxt(workdir / "counters.txt", ndmin=2)
+        result["counters"] = {int(r[0]): tuple(int(round(c)) for c in r[1:]) for r in table}
+    lmp.close()
+    return result
+
+
+def _events(lmp) -> np.ndarray:
+    """The plugin's break events (local array of fix GEL_BONDS), sorted by step and IDs."""
+    from lammps import LMP_STYLE_LOCAL, LMP_TYPE_ARRAY, LMP_SIZE_ROWS  # noqa: PLC0415
+
+    rows = lmp.extract_fix("GEL_BONDS", LMP_STYLE_LOCAL, LMP_SIZE_ROWS)
+    if not rows:
+        return np.zeros((0, 7))
+    table = np.array(lmp.numpy.extract_fix("GEL_BONDS", LMP_STYLE_LOCAL, LMP_TYPE_ARRAY), ndmin=2)
+    return table[np.lexsort((table[:, 2], table[:, 1], table[:, 0]))]

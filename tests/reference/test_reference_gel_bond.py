@@ -274,7 +274,8 @@ def test_invalid_coefficients_are_refused(field, value):
 
 def test_coefficients_from_a_material_match_its_bond_coeff_line():
     """The kernel reads the same numbers LAMMPS gets from lmpgel.materials."""
-    materials = pytest.importorskip("lmpgel.materials")
+    from lmpgel import materials
+
     mat = materials.material("low")
     assert ref.GelBondCoeffs.from_material(mat).as_bond_coeff(1) == "bond_coeff " + mat.bond_coeff(1)
     assert ref.GranularContact.from_material(mat).model_args() == mat.contact["args"]

@@ -20,18 +20,11 @@ import numpy as np
 import pytest
 
 from lmpgel import reference as ref
+from lmpgel.lammps import start
 from lmpgel.reference import lammps_io
 
 RTOL = 1e-10
 R0 = 1.0e-3
-
-
-def lammps_or_skip():
-    try:
-        from lmpgel.lammps import start
-        return start
-    except Exception as exc:      # pragma: no cover - environment without LAMMPS
-        pytest.skip(f"LAMMPS not available: {exc}")
 
 
 def assembly(dim, n_side, v_scale, w_scale, spacing=1.9, seed=1):
@@ -62,16 +55,7 @@ def box_walls(x, law, dim, gap=0.8 * R0):
 def compare(tmp_path, system, nsteps=1000, every=100):
     """Run LAMMPS and the kernel from the same state; return the worst
     relative differences per quantity and some activity counts."""
-    start = lammps_or_skip()
-    data = lammps_io.write_data(system, tmp_path / "in.data")
-    lmp = start(log=tmp_path / "log.lammps")
-    lmp.commands_string(lammps_io.commands(system, data))
-    lammps_io.push_state(system, lmp)
-    dump = tmp_path / "traj.dump"
-    lmp.commands_string(lammps_io.dump_command("d", every, dump, walls=len(system.walls)))
-    lmp.command(f"run {nsteps}")
-    lmp.close()
-    frames = lammps_io.read_dump(dump)
+    frames = lammps_io.run_lammps(system, tmp_path, nsteps, every, start)["frames"]
 
     worst = {k: 0.0 for k in ("x", "v", "omega", "f", "torque", "wall")}
     activity = {"contacts": 0, "sliding": 0, "wall_touching": 0, "wall_sliding": 0}
@@ -168,16 +152,7 @@ def test_prescribed_velocity_group_matches_lammps(tmp_path):
     w0 = s.omega[bottom].copy()
     x0 = s.x[bottom].copy()
     forces = {}
-    start = lammps_or_skip()
-    data = lammps_io.write_data(s, tmp_path / "in.data")
-    lmp = start(log=tmp_path / "log.lammps")
-    lmp.commands_string(lammps_io.commands(s, data))
-    lammps_io.push_state(s, lmp)
-    dump = tmp_path / "traj.dump"
-    lmp.commands_string(lammps_io.dump_command("d", 100, dump))
-    lmp.command("run 1000")
-    lmp.close()
-    frames = lammps_io.read_dump(dump)
+    frames = lammps_io.run_lammps(s, tmp_path, 1000, 100, start)["frames"]
     in_group = np.isin(np.sort(s.ids), s.ids[bottom])
 
     def check(sy):

@@ -1,0 +1,149 @@
+"""The plugin against the reference kernel, step by step.
+
+The same state is run for one LAMMPS ``run`` (``bond_style gel`` plugin,
+``pair_style granular``, ``fix wall/gran``, ``fix move``, ``fix
+nve/sphere``) and in :mod:`lmpgel.reference`, and compared by atom ID
+every ``EVERY`` steps: positions, velocities, spins, forces, torques, the
+broken/intact bond counters, and at the end the list of break events (same
+bonds, same steps, same modes).
+
+Tolerance: 1e-9 relative to the largest magnitude of each quantity. Both
+codes evaluate the same formulas in the same order of operations; they
+differ only in the order in which the forces on an atom are summed
+(LAMMPS: bond and neighbour lists), a few units of 2^-53 per step, which
+the contacts and bonds carry to at most 3e-11 (forces, spins) after 1000
+to 3000 steps (measured: (a) f 2.6e-11, (b) omega 2.4e-11, (c) omega
+2.8e-12; positions below 3e-15). Any modelling difference (a lever arm,
+a half-step velocity, a missing rotation of the history) shows at 1e-6 or
+more. Breaking is a threshold, so rounding could in principle move a
+break by a step; the scenes are not tuned to sit on a threshold and the
+events must agree exactly.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from lmpgel import reference as ref
+from lmpgel.lammps import start
+from lmpgel.reference import lammps_io
+from lmpgel.samples import face_centred_cubic, hexagonal
+
+RTOL = 1e-9
+EVERY = 100
+D = 1e-3            # particle diameter [m]
+DENSITY = 1e3       # [kg/m^3], per area in 2D [kg/m^2]
+COLUMNS = {"x": slice(1, 4), "v": slice(4, 7), "omega": slice(7, 10), "f": slice(10, 13),
+           "torque": slice(13, 16)}
+
+
+def contact_law():
+    return ref.GranularContact(k_n=2e3, eta_n=2e-3, k_t=1.5e3, x_gammat=0.5, mu=0.4)
+
+
+def random_motion(n, dim, speed, spin, seed):
+    rng = np.random.default_rng(seed)
+    v, w = speed * rng.standard_normal((n, 3)), spin * rng.standard_normal((n, 3))
+    if dim == 2:
+        v[:, 2] = 0.0
+        w[:, :2] = 0.0
+    return v, w
+
+
+def kernel_system(sample, coeffs, dim, v, w, dt, walls=(), moving=(), seed=5):
+    """The kernel system of a sample, with shuffled atom IDs (so ID order is not index order)."""
+    ids = np.random.default_rng(seed).permutation(sample.n_particles) + 1
+    bonds = np.column_stack([sample.bonds, np.ones(sample.n_bonds, dtype=int)])
+    return ref.from_arrays(sample.positions * D, sample.radii * D, v=v, omega=w, density=DENSITY,
+                           ids=ids, dt=dt, dim=dim, bonds=bonds, bond_coeffs=coeffs,
+                           contact=contact_law(), walls=walls, moving=moving)
+
+
+def stable_dt(system, fraction=0.02):
+    return fraction * np.sqrt(system.mass.min() / 2e3)
+
+
+def compare(tmp_path, system, nsteps):
+    """Run both; return the worst relative difference per quantity and both runs' records."""
+    lammps = lammps_io.run_lammps(system, tmp_path, nsteps, EVERY, start)
+    frames, counters = lammps["frames"], lammps["counters"]
+    worst = dict.fromkeys(COLUMNS, 0.0)
+    kernel_counters = {}
+
+    def check(sy):
+        if sy.step not in frames:
+            return
+        theirs = frames[sy.step]
+        order = np.argsort(sy.ids)
+        assert np.array_equal(theirs[:, 0].astype(int), sy.ids[order])
+        for name, columns in COLUMNS.items():
+            scale = np.abs(theirs[:, columns]).max()
+            if scale > 0:
+                error = np.abs(getattr(sy, name)[order] - theirs[:, columns]).max() / scale
+                worst[name] = max(worst[name], error)
+        tension = sum(e.mode == "tension" for e in sy.events)
+        kernel_counters[sy.step] = (tension, len(sy.events) - tension, int(sy.bonds.intact.sum()))
+
+    system.run(nsteps, every=1, callback=check)
+    assert len(counters) == nsteps // EVERY + 1     # fix ave/time reports steps 0, EVERY, ...
+    assert {s: kernel_counters[s] for s in counters} == counters, "bond counters differ"
+    kernel_events = sorted((e.step, e.id_i, e.id_j, 1 if e.mode == "tension" else 2) for e in system.events)
+    lammps_events = [tuple(int(c) for c in row[:4]) for row in lammps["events"]]
+    assert kernel_events == lammps_events, "break events differ"
+    return worst, kernel_events
+
+
+def assert_close(worst):
+    for name, error in worst.items():
+        assert error < RTOL, f"{name}: relative difference {error:.2e}"
+
+
+def test_intact_2d_cluster(tmp_path):
+    """(a) A bonded 2D cluster, random velocities and spins, contacts on, no breaking, 1000 steps."""
+    sample = hexagonal(10, 10)
+    v, w = random_motion(sample.n_particles, 2, speed=2e-3, spin=4.0, seed=1)
+    coeffs = ref.GelBondCoeffs(K_n=1e3, K_s=7e2, n_bond=1e9, s_bond=1e9, eta_n=1e-4, eta_s=1e-4,
+                               phi_degrees=30.0, lam=0.8)
+    system = kernel_system(sample, coeffs, 2, v, w, dt=1.0)
+    system.dt = stable_dt(system)
+    worst, events = compare(tmp_path, system, 1000)
+    assert events == []
+    assert_close(worst)
+
+
+def test_2d_rupture(tmp_path):
+    """(b) A small 2D strip pulled apart by its end columns (fix move) until bonds break."""
+    sample = hexagonal(14, 6)
+    x = sample.positions[:, 0]
+    left, right = np.flatnonzero(x < 0.9), np.flatnonzero(x > x.max() - 0.9)
+    v, w = random_motion(sample.n_particles, 2, speed=1e-4, spin=0.1, seed=2)
+    pull = 0.05        # [m/s] each end
+    moving = [ref.MovingGroup(left, (-pull, 0.0, 0.0), "left"), ref.MovingGroup(right, (pull, 0.0, 0.0), "right")]
+    v[left], v[right] = (-pull, 0, 0), (pull, 0, 0)
+    coeffs = ref.GelBondCoeffs(K_n=1e3, K_s=1e3, n_bond=0.02, s_bond=0.03, eta_n=2e-5, eta_s=2e-5,
+                               phi_degrees=20.0, lam=0.8)
+    system = kernel_system(sample, coeffs, 2, v, w, dt=1.0, moving=moving)
+    system.dt = stable_dt(system)
+    worst, events = compare(tmp_path, system, 3000)
+    assert len(events) >= 5, f"the strip must break: {len(events)} events"
+    assert_close(worst)
+
+
+def test_3d_cluster_against_wall(tmp_path):
+    """(c) A 3D bonded cluster pressed onto a frictional floor by its moving top layer."""
+    sample = face_centred_cubic(3, 3, 3)
+    z = sample.positions[:, 2]
+    top = np.flatnonzero(z > z.max() - 0.1)
+    v, w = random_motion(sample.n_particles, 3, speed=1e-3, spin=2.0, seed=3)
+    press = (0.0, 0.0, -0.05)
+    v[top] = press
+    floor = ref.FlatWall("z", float(z.min() * D - 0.45 * D), None, contact_law(), "floor")
+    coeffs = ref.GelBondCoeffs(K_n=1e3, K_s=8e2, n_bond=0.05, s_bond=0.02, eta_n=2e-5, eta_s=2e-5,
+                               phi_degrees=30.0, lam=0.8)
+    system = kernel_system(sample, coeffs, 3, v, w, dt=1.0, walls=[floor],
+                           moving=[ref.MovingGroup(top, press, "top")])
+    system.dt = stable_dt(system)
+    worst, _ = compare(tmp_path, system, 2000)
+    assert system.walls[0].n_touching > 0, "the cluster must reach the floor"
+    assert_close(worst)
