@@ -22,8 +22,6 @@ import tempfile
 import time
 from pathlib import Path
 
-import numpy as np
-
 from lmpgel.lammps import start
 from lmpgel.samples import hexagonal
 
