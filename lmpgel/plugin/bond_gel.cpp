@@ -37,29 +37,58 @@
 
 using namespace LAMMPS_NS;
 
+#if defined(__GNUC__)
+#define _noalias __restrict__
+#else
+#define _noalias
+#endif
+
 static constexpr double DEG2RAD = 3.14159265358979323846 / 180.0;
 static const char ID_FIX[] = "GEL_BONDS";
 
 /* ----------------------------------------------------------------------
-   step 2 (objectivity): X <- X - (X.n) n, then back to its old length
+   step 2 (objectivity): X <- X - (X.n) n, then back to its old length m.
+   Arithmetic arranged for a short dependency chain (this is the hot loop):
+   - with d = r n and rsqinv = 1/r^2: (X.n) n = (X.d) rsqinv d, so the
+     projection does not wait for sqrt and 1/r;
+   - the projected length is |X'|^2 = m^2 (1 - e), e = (X.n)^2 / m^2, so the
+     rescaling factor is 1/sqrt(1 - e). A bond turns little per step, e is
+     tiny, and 1 + e/2 + 3e^2/8 equals 1/sqrt(1 - e) to within 5e^3/16 <
+     4e-19 (below double round-off) for e < 1e-6; larger e (and the case
+     X parallel to n) take the exact sqrt of m^2 / |X'|^2.
+   Either way the result is that of the plain formula to round-off.
 ------------------------------------------------------------------------- */
 
-static inline void rotate_into_plane(double &x, double &y, double &z, double nx, double ny,
-                                     double nz)
+static constexpr double SERIES_MAX = 1.0e-6;
+
+template <int DIM>
+static inline void rotate_into_plane(double &x, double &y, double &z, double dx, double dy,
+                                     double dz, double rsqinv, double minv2)
 {
-  const double m2 = x * x + y * y + z * z;
-  if (m2 == 0.0) return;
-  const double d = x * nx + y * ny + z * nz;
-  x -= d * nx;
-  y -= d * ny;
-  z -= d * nz;
-  const double p2 = x * x + y * y + z * z;
-  if (p2 > 0.0) {
-    const double s = sqrt(m2 / p2);
-    x *= s;
-    y *= s;
-    z *= s;
+  // minv2 = 1/|X|^2 (computed ahead, in pass 1), 0 if X = 0
+  if (minv2 == 0.0) return;
+  const double xd = (DIM == 3) ? x * dx + y * dy + z * dz : x * dx + y * dy;
+  const double t = xd * rsqinv;
+  x -= t * dx;
+  y -= t * dy;
+  if (DIM == 3) z -= t * dz;
+  const double e = t * xd * minv2;
+  double s;
+  if (e < SERIES_MAX) {
+    s = 1.0 + e * (0.5 + 0.375 * e);
+  } else {
+    const double p2 = (DIM == 3) ? x * x + y * y + z * z : x * x + y * y;
+    if (!(p2 > 0.0)) return;    // X was parallel to n: its projection is zero
+    s = sqrt(1.0 / (minv2 * p2));
   }
+  x *= s;
+  y *= s;
+  if (DIM == 3) z *= s;
+}
+
+static inline double inverse_or_zero(double a)
+{
+  return (a > 0.0) ? 1.0 / a : 0.0;
 }
 
 /* ---------------------------------------------------------------------- */
@@ -303,173 +332,273 @@ void BondGel::init_style()
 /* ----------------------------------------------------------------------
    one evaluation of all bonds, docs/physics.md steps 1-8
    DIM: 2 or 3; SETUP: the set-up evaluation of a run (no increments,
-   no breaking, nothing stored); CRIT: TOTAL or SPRING tension criterion
+   no breaking, nothing stored); CRIT: TOTAL or SPRING tension criterion.
+
+   In 2D (dimension 2: z of positions and velocities, x and y of angular
+   velocities, and hence z of F_s and x, y of M are all zero) the terms
+   that are exactly zero are left out; the remaining arithmetic is the 3D
+   arithmetic, so both give bit-identical results on 2D states.
 ------------------------------------------------------------------------- */
 
 template <int DIM, int SETUP, int CRIT> void BondGel::eval()
 {
-  double **x = atom->x;
-  double **v = atom->v;
-  double **omega = atom->omega;
-  double **f = atom->f;
-  double **torque = atom->torque;
-  const double *radius = atom->radius;
-  const tagint *tag = atom->tag;
-  int **bondlist = neighbor->bondlist;
   const int nbondlist = neighbor->nbondlist;
+  if (nbondlist == 0) return;
+
+  // flat views of the per-atom arrays (LAMMPS allocates them contiguously):
+  // one load per access instead of a pointer load plus a data load
+  const double *_noalias x = atom->x[0];
+  const double *_noalias v = atom->v[0];
+  const double *_noalias omega = atom->omega[0];
+  double *_noalias f = atom->f[0];
+  double *_noalias torque = atom->torque[0];
+  const double *_noalias radius = atom->radius;
+  const tagint *_noalias tag = atom->tag;
+  int **bondlist = neighbor->bondlist;
   const int nlocal = atom->nlocal;
   const int newton_bond = force->newton_bond;
   const double dt = update->dt;
-  double **bondstore = fix->bondstore;
+  double *_noalias bondstore = fix->bondstore[0];
   const int eflag = eflag_either;
+  constexpr int NH = FixGelBonds::NHIST;
+  // per-type constants as local pointers (not re-read through 'this')
+  const double *_noalias kn_ = kn;
+  const double *_noalias ks_ = ks;
+  const double *_noalias lam2_ = lam2;
+  const double *_noalias cn_ = cn;
+  const double *_noalias cs_ = cs;
+  const double *_noalias nbond_ = nbond;
+  const double *_noalias sbond_ = sbond;
+  const double *_noalias tanphi_ = tanphi;
+  const double *_noalias hkn_ = half_inv_kn;
+  const double *_noalias hks_ = half_inv_ks;
 
   double dissipated = 0.0;
 
-  for (int n = 0; n < nbondlist; n++) {
-    const int type = bondlist[n][2];
-    if (type <= 0) continue;
+  // Two passes over blocks of bonds. Pass 1 does the divisions and the
+  // sqrt (long-latency operations that everything else waits for) in a
+  // short loop body, so that the CPU overlaps many bonds; pass 2 does the
+  // rest with their results at hand.
+  constexpr int BLOCK = 128;
+  int blk_n[BLOCK], blk_i[BLOCK], blk_j[BLOCK];
+  double blk_d[BLOCK][3], blk_rinv[BLOCK], blk_rsqinv[BLOCK];
+  double blk_sinv[BLOCK], blk_minv[BLOCK];    // 1/|F_s|^2, 1/|M|^2 (or 0)
 
-    // atom-ID order: i has the smaller ID (same operands on both ranks)
-    int i = bondlist[n][0];
-    int j = bondlist[n][1];
-    if (tag[j] < tag[i]) {
-      const int tmp = i;
-      i = j;
-      j = tmp;
-    }
+  for (int n0 = 0; n0 < nbondlist; n0 += BLOCK) {
+    const int n1 = (n0 + BLOCK < nbondlist) ? n0 + BLOCK : nbondlist;
 
-    // step 1: geometry, d = x_j - x_i (closest image, from the bond list)
-    const double dx = x[j][0] - x[i][0];
-    const double dy = x[j][1] - x[i][1];
-    const double dz = x[j][2] - x[i][2];
-    const double rinv = 1.0 / sqrt(dx * dx + dy * dy + dz * dz);
-    const double nx = dx * rinv;
-    const double ny = dy * rinv;
-    const double nz = dz * rinv;
-
-    // v_rel = (v_j - v_i) - (r_i w_i + r_j w_j) x n
-    const double ri = radius[i];
-    const double rj = radius[j];
-    const double *wi = omega[i];
-    const double *wj = omega[j];
-    const double ax = ri * wi[0] + rj * wj[0];
-    const double ay = ri * wi[1] + rj * wj[1];
-    const double az = ri * wi[2] + rj * wj[2];
-    const double vrx = v[j][0] - v[i][0] - (ay * nz - az * ny);
-    const double vry = v[j][1] - v[i][1] - (az * nx - ax * nz);
-    const double vrz = v[j][2] - v[i][2] - (ax * ny - ay * nx);
-    const double vn = vrx * nx + vry * ny + vrz * nz;
-    const double vsx = vrx - vn * nx;
-    const double vsy = vry - vn * ny;
-    const double vsz = vrz - vn * nz;
-
-    double *h = bondstore[n];
-    double fn = h[0];
-    double mx = h[1], my = h[2], mz = h[3];
-    double sx = h[4], sy = h[5], sz = h[6];
-
-    // step 2: objectivity, stored vectors into the current frame
-    // (2D: M has z only and n lies in the plane, so M is unchanged)
-    rotate_into_plane(sx, sy, sz, nx, ny, nz);
-    if (DIM == 3) rotate_into_plane(mx, my, mz, nx, ny, nz);
-
-    const double rmin = (ri < rj) ? ri : rj;
-    const double rmin2 = rmin * rmin;
-    const double kb = kn[type] * lam2[type] * rmin2;    // K_n l_k^2 / 4
-
-    if (!SETUP) {
-      // step 3: increments, eq 1 (normal, bending) and eq 2 (shear)
-      fn += kn[type] * vn * dt;
-      const double wrx = wj[0] - wi[0];
-      const double wry = wj[1] - wi[1];
-      const double wrz = wj[2] - wi[2];
-      if (DIM == 3) {
-        const double wn = wrx * nx + wry * ny + wrz * nz;
-        mx += kb * (wrx - wn * nx) * dt;
-        my += kb * (wry - wn * ny) * dt;
-        mz += kb * (wrz - wn * nz) * dt;
+    // ---- pass 1: pair order and geometry (step 1)
+    int nblk = 0;
+    for (int n = n0; n < n1; n++) {
+      const int *bond = bondlist[n];
+      if (bond[2] <= 0) continue;
+      // atom-ID order: i has the smaller ID (same operands on both ranks);
+      // branch-free, since after atom sorting the swap is a coin toss
+      const int a = bond[0];
+      const int b = bond[1];
+      const bool swap = tag[b] < tag[a];
+      const int i = swap ? b : a;
+      const int j = swap ? a : b;
+      // d = x_j - x_i (closest image, as in the bond list)
+      const double dx = x[3 * j + 0] - x[3 * i + 0];
+      const double dy = x[3 * j + 1] - x[3 * i + 1];
+      const double dz = (DIM == 3) ? x[3 * j + 2] - x[3 * i + 2] : 0.0;
+      const double rsq = (DIM == 3) ? dx * dx + dy * dy + dz * dz : dx * dx + dy * dy;
+      const double *h = &bondstore[NH * n];
+      blk_n[nblk] = n;
+      blk_i[nblk] = i;
+      blk_j[nblk] = j;
+      blk_d[nblk][0] = dx;
+      blk_d[nblk][1] = dy;
+      blk_d[nblk][2] = dz;
+      // 1/r^2, 1/|F_s|^2 and (3D) 1/|M|^2 from a single division of their
+      // product (0 for a zero vector); separate divisions if the product
+      // could leave the normal range
+      const double s2 = (DIM == 3) ? h[4] * h[4] + h[5] * h[5] + h[6] * h[6] : h[4] * h[4] + h[5] * h[5];
+      const double m2 = (DIM == 3) ? h[1] * h[1] + h[2] * h[2] + h[3] * h[3] : 0.0;
+      const double ps = (s2 > 0.0) ? s2 : 1.0;
+      const double pm = (m2 > 0.0) ? m2 : 1.0;
+      const double prod = rsq * ps * pm;
+      double rsqinv, sinv, minv;
+      if (prod > 1.0e-250 && prod < 1.0e250) {
+        const double inv = 1.0 / prod;
+        rsqinv = ps * pm * inv;
+        sinv = (s2 > 0.0) ? rsq * pm * inv : 0.0;
+        minv = (m2 > 0.0) ? rsq * ps * inv : 0.0;
       } else {
-        mz += kb * wrz * dt;
+        rsqinv = 1.0 / rsq;
+        sinv = inverse_or_zero(s2);
+        minv = inverse_or_zero(m2);
       }
-      sx += ks[type] * vsx * dt;
-      sy += ks[type] * vsy * dt;
-      sz += ks[type] * vsz * dt;
+      blk_rsqinv[nblk] = rsqinv;
+      blk_rinv[nblk] = sqrt(rsqinv);
+      blk_sinv[nblk] = sinv;
+      blk_minv[nblk] = minv;
+      nblk++;
+    }
 
-      // step 4: breaking, eq 4 (tension, tested first) then eq 5 (shear)
-      const double m2 = mx * mx + my * my + mz * mz;
-      const double s2 = sx * sx + sy * sy + sz * sz;
-      int mode = 0;
-      if (CRIT == TOTAL) {
-        if (fn >= nbond[type]) mode = FixGelBonds::TENSION;
+    // ---- pass 2: steps 2-8
+    for (int k = 0; k < nblk; k++) {
+      const int n = blk_n[k];
+      const int i = blk_i[k];
+      const int j = blk_j[k];
+      const int type = bondlist[n][2];
+      const double kn_t = kn_[type], ks_t = ks_[type], lam2_t = lam2_[type];
+      const double cn_t = cn_[type], cs_t = cs_[type];
+      const double dx = blk_d[k][0];
+      const double dy = blk_d[k][1];
+      const double dz = blk_d[k][2];
+      const double rsqinv = blk_rsqinv[k];
+      const double rinv = blk_rinv[k];
+      const double nx = dx * rinv;
+      const double ny = dy * rinv;
+      const double nz = dz * rinv;
+      const double ri = radius[i];
+      const double rj = radius[j];
+      const double *wi = &omega[3 * i];
+      const double *wj = &omega[3 * j];
+      double *h = &bondstore[NH * n];
+
+      // v_rel = (v_j - v_i) - (r_i w_i + r_j w_j) x n; v_n = v_rel.n; v_s = v_rel - v_n n
+      double vrx, vry, vrz, vn;
+      if constexpr (DIM == 3) {
+        const double ax = ri * wi[0] + rj * wj[0];
+        const double ay = ri * wi[1] + rj * wj[1];
+        const double az = ri * wi[2] + rj * wj[2];
+        vrx = v[3 * j + 0] - v[3 * i + 0] - (ay * nz - az * ny);
+        vry = v[3 * j + 1] - v[3 * i + 1] - (az * nx - ax * nz);
+        vrz = v[3 * j + 2] - v[3 * i + 2] - (ax * ny - ay * nx);
+        vn = vrx * nx + vry * ny + vrz * nz;
       } else {
-        // max(F_1, F_2) = F_n/2 + |M|/l_k >= n_bond/2  <=>  |M| >= lambda rmin (n_bond - F_n)
-        const double rest = nbond[type] - fn;
-        if (rest <= 0.0 || m2 >= lam2[type] * rmin2 * rest * rest) mode = FixGelBonds::TENSION;
+        const double az = ri * wi[2] + rj * wj[2];
+        vrx = v[3 * j + 0] - v[3 * i + 0] - (-(az * ny));
+        vry = v[3 * j + 1] - v[3 * i + 1] - (az * nx);
+        vrz = 0.0;
+        vn = vrx * nx + vry * ny;
       }
-      if (!mode) {
-        // |F_s| >= s_bond - F_n tan(phi)
-        const double strength = sbond[type] - fn * tanphi[type];
-        if (strength <= 0.0 || s2 >= strength * strength) mode = FixGelBonds::SHEAR;
+      const double vsx = vrx - vn * nx;
+      const double vsy = vry - vn * ny;
+      const double vsz = (DIM == 3) ? vrz - vn * nz : 0.0;
+
+      double fn = h[0];
+      double mx = 0.0, my = 0.0, mz = h[3];
+      double sx = h[4], sy = h[5], sz = 0.0;
+      if constexpr (DIM == 3) {
+        mx = h[1];
+        my = h[2];
+        sz = h[6];
       }
-      if (mode) {
-        const double energy = fn * fn * half_inv_kn[type] + 0.5 * m2 / kb + s2 * half_inv_ks[type];
-        const double xmid[3] = {x[i][0] + 0.5 * dx, x[i][1] + 0.5 * dy, x[i][2] + 0.5 * dz};
-        fix->break_bond(n, mode, energy, i < nlocal, xmid, tag[i], tag[j]);
-        continue;
+
+      // step 2: objectivity, stored vectors into the current frame
+      // (2D: M has z only and n lies in the plane, so M is unchanged)
+      rotate_into_plane<DIM>(sx, sy, sz, dx, dy, dz, rsqinv, blk_sinv[k]);
+      if constexpr (DIM == 3) rotate_into_plane<DIM>(mx, my, mz, dx, dy, dz, rsqinv, blk_minv[k]);
+
+      const double rmin = (ri < rj) ? ri : rj;
+      const double rmin2 = rmin * rmin;
+      const double kb = kn_t * lam2_t * rmin2;    // K_n l_k^2 / 4
+
+      if constexpr (!SETUP) {
+        // step 3: increments, eq 1 (normal, bending) and eq 2 (shear)
+        fn += kn_t * vn * dt;
+        if constexpr (DIM == 3) {
+          const double wrx = wj[0] - wi[0];
+          const double wry = wj[1] - wi[1];
+          const double wrz = wj[2] - wi[2];
+          const double wn = wrx * nx + wry * ny + wrz * nz;
+          mx += kb * (wrx - wn * nx) * dt;
+          my += kb * (wry - wn * ny) * dt;
+          mz += kb * (wrz - wn * nz) * dt;
+          sz += ks_t * vsz * dt;
+        } else {
+          mz += kb * (wj[2] - wi[2]) * dt;
+        }
+        sx += ks_t * vsx * dt;
+        sy += ks_t * vsy * dt;
+
+        // step 4: breaking, eq 4 (tension, tested first) then eq 5 (shear)
+        const double m2 = (DIM == 3) ? mx * mx + my * my + mz * mz : mz * mz;
+        const double s2 = (DIM == 3) ? sx * sx + sy * sy + sz * sz : sx * sx + sy * sy;
+        int mode = 0;
+        if constexpr (CRIT == TOTAL) {
+          if (fn >= nbond_[type]) mode = FixGelBonds::TENSION;
+        } else {
+          // max(F_1, F_2) = F_n/2 + |M|/l_k >= n_bond/2  <=>  |M| >= lambda rmin (n_bond - F_n)
+          const double rest = nbond_[type] - fn;
+          if (rest <= 0.0 || m2 >= lam2_t * rmin2 * rest * rest) mode = FixGelBonds::TENSION;
+        }
+        if (!mode) {
+          // |F_s| >= s_bond - F_n tan(phi)
+          const double strength = sbond_[type] - fn * tanphi_[type];
+          if (strength <= 0.0 || s2 >= strength * strength) mode = FixGelBonds::SHEAR;
+        }
+        if (mode) {
+          const double energy = fn * fn * hkn_[type] + 0.5 * m2 / kb + s2 * hks_[type];
+          const double xmid[3] = {x[3 * i + 0] + 0.5 * dx, x[3 * i + 1] + 0.5 * dy,
+                                  x[3 * i + 2] + 0.5 * dz};
+          fix->break_bond(n, mode, energy, i < nlocal, xmid, tag[i], tag[j]);
+          continue;
+        }
+
+        h[0] = fn;
+        h[3] = mz;
+        h[4] = sx;
+        h[5] = sy;
+        if constexpr (DIM == 3) {
+          h[1] = mx;
+          h[2] = my;
+          h[6] = sz;
+        }
       }
 
-      h[0] = fn;
-      h[1] = mx;
-      h[2] = my;
-      h[3] = mz;
-      h[4] = sx;
-      h[5] = sy;
-      h[6] = sz;
-    }
+      // step 5: Kelvin-Voigt dashpots, eq 3
+      const double fnv = cn_t * vn;
+      const double tn = fn + fnv;
+      const double tx = sx + cs_t * vsx;
+      const double ty = sy + cs_t * vsy;
+      const double tz = (DIM == 3) ? sz + cs_t * vsz : 0.0;
+      if (!SETUP && i < nlocal) {
+        const double vs2 = (DIM == 3) ? vsx * vsx + vsy * vsy + vsz * vsz : vsx * vsx + vsy * vsy;
+        dissipated += (fnv * vn + cs_t * vs2) * dt;
+      }
 
-    // step 5: Kelvin-Voigt dashpots, eq 3
-    const double fnv = cn[type] * vn;
-    const double tn = fn + fnv;
-    const double tx = sx + cs[type] * vsx;
-    const double ty = sy + cs[type] * vsy;
-    const double tz = sz + cs[type] * vsz;
-    if (!SETUP && i < nlocal)
-      dissipated += (fnv * vn + cs[type] * (vsx * vsx + vsy * vsy + vsz * vsz)) * dt;
+      // step 6: f_i = N n + S = -f_j; t_i = r_i n x S + M; t_j = r_j n x S - M
+      const double fx = tn * nx + tx;
+      const double fy = tn * ny + ty;
+      const double fz = (DIM == 3) ? tn * nz + tz : 0.0;
+      const double cz = nx * ty - ny * tx;
 
-    // step 6: f_i = N n + S = -f_j; t_i = r_i n x S + M; t_j = r_j n x S - M
-    const double fx = tn * nx + tx;
-    const double fy = tn * ny + ty;
-    const double fz = tn * nz + tz;
-    const double cx = ny * tz - nz * ty;
-    const double cy = nz * tx - nx * tz;
-    const double cz = nx * ty - ny * tx;
+      if (i < nlocal) {
+        f[3 * i + 0] += fx;
+        f[3 * i + 1] += fy;
+        torque[3 * i + 2] += ri * cz + mz;
+        if constexpr (DIM == 3) {
+          f[3 * i + 2] += fz;
+          torque[3 * i + 0] += ri * (ny * tz - nz * ty) + mx;
+          torque[3 * i + 1] += ri * (nz * tx - nx * tz) + my;
+        }
+      }
+      if (j < nlocal) {
+        f[3 * j + 0] -= fx;
+        f[3 * j + 1] -= fy;
+        torque[3 * j + 2] += rj * cz - mz;
+        if constexpr (DIM == 3) {
+          f[3 * j + 2] -= fz;
+          torque[3 * j + 0] += rj * (ny * tz - nz * ty) - mx;
+          torque[3 * j + 1] += rj * (nz * tx - nx * tz) - my;
+        }
+      }
 
-    if (i < nlocal) {
-      f[i][0] += fx;
-      f[i][1] += fy;
-      f[i][2] += fz;
-      torque[i][0] += ri * cx + mx;
-      torque[i][1] += ri * cy + my;
-      torque[i][2] += ri * cz + mz;
-    }
-    if (j < nlocal) {
-      f[j][0] -= fx;
-      f[j][1] -= fy;
-      f[j][2] -= fz;
-      torque[j][0] += rj * cx - mx;
-      torque[j][1] += rj * cy - my;
-      torque[j][2] += rj * cz - mz;
-    }
-
-    // step 7: strain energy; virial of f_i at separation x_i - x_j
-    if (evflag) {
-      double ebond = 0.0;
-      if (eflag)
-        ebond = fn * fn * half_inv_kn[type] + 0.5 * (mx * mx + my * my + mz * mz) / kb +
-            (sx * sx + sy * sy + sz * sz) * half_inv_ks[type];
-      ev_tally_xyz(i, j, nlocal, newton_bond, ebond, fx, fy, fz, -dx, -dy, -dz);
-    }
-  }
+      // step 7: strain energy; virial of f_i at separation x_i - x_j
+      if (evflag) {
+        double ebond = 0.0;
+        if (eflag)
+          ebond = fn * fn * hkn_[type] + 0.5 * (mx * mx + my * my + mz * mz) / kb +
+              (sx * sx + sy * sy + sz * sz) * hks_[type];
+        ev_tally_xyz(i, j, nlocal, newton_bond, ebond, fx, fy, fz, -dx, -dy, -dz);
+      }
+    }    // pass 2
+  }      // blocks
 
   // step 8: dissipated energy (released energy is tallied in break_bond)
   if (!SETUP) {
