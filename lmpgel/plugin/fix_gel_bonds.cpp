@@ -100,8 +100,41 @@ int FixGelBonds::setmask()
 
 /* ---------------------------------------------------------------------- */
 
+void FixGelBonds::init()
+{
+  check_layout();
+}
+
+/* ----------------------------------------------------------------------
+   the number of bond slots per atom can grow after this fix was created
+   (e.g. read_data extra/bond/per/atom); re-lay the per-atom arrays
+------------------------------------------------------------------------- */
+
+void FixGelBonds::check_layout()
+{
+  if (atom->bond_per_atom == nslot) return;
+  if (store_valid && store_dirty) write_back();
+  store_valid = 0;
+
+  const int newslot = atom->bond_per_atom;
+  const int newstride = newslot * NHIST;
+  const int keep = ((newslot < nslot) ? newslot : nslot) * NHIST;
+  double **old = hist;
+  hist = nullptr;
+  memory->create(hist, nmax_hist, (newstride > 0) ? newstride : 1, "gel:hist");
+  for (int i = 0; i < nmax_hist; i++) {
+    for (int k = 0; k < keep; k++) hist[i][k] = old[i][k];
+    for (int k = keep; k < newstride; k++) hist[i][k] = 0.0;
+  }
+  memory->destroy(old);
+  nslot = newslot;
+  stride = newstride;
+  maxexchange = stride;
+}
+
 void FixGelBonds::setup_pre_exchange()
 {
+  check_layout();
   pre_exchange();
 }
 
@@ -195,11 +228,22 @@ void FixGelBonds::refresh_store()
 
     const int s0 = (i0 < nlocal) ? find_slot(i0, tag[i1]) : -1;
     const int s1 = (i1 < nlocal) ? find_slot(i1, tag[i0]) : -1;
-    if ((i0 < nlocal && s0 < 0) || (i1 < nlocal && s1 < 0))
-      error->one(FLERR, "Bond style gel: bond {}-{} is missing from the bond list of one atom",
-                 tag[i0], tag[i1]);
-    if (s0 < 0 && s1 < 0)
-      error->one(FLERR, "Bond style gel: bond {}-{} has no local atom", tag[i0], tag[i1]);
+    if ((i0 < nlocal && s0 < 0) || (i1 < nlocal && s1 < 0) || (s0 < 0 && s1 < 0)) {
+      // one local atom no longer holds the bond: it was broken by the
+      // copy of this bond on another rank (or across a periodic boundary)
+      // whose arithmetic differed by round-off. Broken for good here too.
+      for (int a = 0; a < 2; a++) {
+        const int ia = bondlist[n][a];
+        const int sa = (a == 0) ? s0 : s1;
+        if (sa < 0) continue;
+        atom->bond_type[ia][sa] = 0;
+        for (int k = 0; k < NHIST; k++) hist[ia][sa * NHIST + k] = 0.0;
+      }
+      bondlist[n][2] = 0;
+      bondslot[n][0] = bondslot[n][1] = -1;
+      for (int k = 0; k < NHIST; k++) store[k] = 0.0;
+      continue;
+    }
 
     bondslot[n][0] = s0;
     bondslot[n][1] = s1;

@@ -34,6 +34,7 @@ class FixGelBonds : public Fix {
   FixGelBonds(class LAMMPS *, int, char **);
   ~FixGelBonds() override;
   int setmask() override;
+  void init() override;
 
   void setup_pre_exchange() override;
   void pre_exchange() override;
@@ -85,6 +86,7 @@ class FixGelBonds : public Fix {
   int nevents, maxevents;
   double **events;
 
+  void check_layout();
   void refresh_store();
   void write_back();
   int find_slot(int, tagint) const;
