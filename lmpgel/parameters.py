@@ -180,7 +180,10 @@ class ParameterSet(Mapping):
 
     kind = "parameter"
 
-    def __init__(self, parameters: Iterable[Parameter], values: Mapping | None = None, si: bool = False):
+    def __init__(self, parameters: Iterable[Parameter], values: Mapping | None = None, si: bool = False,
+                 kind: str | None = None):
+        if kind:
+            self.kind = kind
         self.parameters = {p.name: p for p in parameters}
         self._values = {name: p.validate(p.default) for name, p in self.parameters.items()}
         self.update(values or {}, si=si)

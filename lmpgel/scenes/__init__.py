@@ -1,0 +1,264 @@
+"""The paper's two experiments as scenes: what each needs, nothing more.
+
+A scene takes a material and its own parameters (validated, with units:
+:data:`COMMON` plus the scene's), builds the sample, chooses the time step
+(:mod:`lmpgel.timestep`) and renders its LAMMPS script from
+``templates/<scene>.lammps.j2``. It never runs anything: the runner does.
+
+>>> from lmpgel.scenes import scene
+>>> s = scene("puncture", material="low", resolution=4.0)
+>>> s.params.punch_width, s.params.dim
+(10.0, 2)
+"""
+
+from __future__ import annotations
+
+import math
+from functools import cached_property
+
+from .. import __version__
+from ..materials import Material, material as make_material
+from ..packings import SHAPES, coordination, packing
+from ..parameters import Parameter, ParameterError, ParameterSet
+from ..samples import Sample
+from ..timestep import Stability, stability
+
+P = Parameter
+#: Parameters every scene has (geometry of the sample, loading, output, numerics).
+COMMON: tuple[Parameter, ...] = (
+    P("dim", "-", 2, "dimension: 2 (discs, the paper's figures) or 3 (spheres)", kind=int, choices=(2, 3)),
+    P("packing", "-", "random", "sample packing: dense random polydisperse, or hexagonal (fcc in 3D)",
+      kind=str, choices=("random", "hexagonal")),
+    P("resolution", "mm", None, "mean particle diameter (auto: 2 mm in 2D, 6 mm in 3D)",
+      low=0.0, low_open=True, auto="auto"),
+    P("radius_ratio", "-", 2.0, "largest to smallest particle radius of the random packing", low=1.0, high=2.0),
+    P("seed", "-", 1, "random seed of the packing", kind=int, low=0),
+    P("width", "mm", 60.0, "sample width (3D cylinder: diameter)", low=0.0, low_open=True),
+    P("height", "mm", 80.0, "sample height, along the loading axis y", low=0.0, low_open=True),
+    P("depth", "mm", None, "3D block depth (auto: = width)", low=0.0, low_open=True, auto="auto"),
+    P("shape", "-", None, "3D sample shape: cylinder or block (auto: the scene's)", kind=str,
+      choices=("cylinder", "block"), auto="auto"),
+    P("thickness", "mm", 1.0, "2D: thickness the discs stand for (mass and stress per this thickness)",
+      low=0.0, low_open=True),
+    P("speed", "mm/s", 2.0, "loading speed (punch speed; tensile: clamp separation speed)", low=0.0, low_open=True),
+    P("stroke", "mm", None, "largest loading displacement (auto: the scene's)", low=0.0, low_open=True, auto="auto"),
+    P("output_interval", "mm", 0.05, "displacement between two rows of the time series", low=0.0, low_open=True),
+    P("dump_interval", "mm", 2.0, "displacement between two particle dumps", low=0.0, low_open=True),
+    P("restart_interval", "mm", 4.0, "displacement between two restart files (0: none)", low=0.0),
+    P("stop_fraction", "-", 0.2, "stop after fracture: force below this fraction of its peak ...",
+      low=0.0, high=1.0, low_open=True, high_open=True),
+    P("stop_displacement", "mm", 2.0, "... over this further displacement", low=0.0, low_open=True),
+    P("timestep", "s", None, "time step (auto: safety x stability limit)", low=0.0, low_open=True, auto="auto"),
+    P("safety", "-", 0.5, "automatic time step as a fraction of the stability limit", low=0.0, high=1.0,
+      low_open=True),
+    P("mass_scale", "-", None, "density scaling factor (auto: smallest that fits the stroke in step_budget)",
+      low=1.0, auto="auto"),
+    P("step_budget", "-", 150000, "steps the whole stroke may take when mass_scale is auto", kind=int, low=100),
+    P("quasi_static_limit", "-", 0.05, "largest kinetic / strain energy before the peak for a quasi-static run",
+      low=0.0, low_open=True),
+)
+
+#: Particle-wall and bond gap tolerance used by the random packing.
+BOND_GAP = 0.05
+
+
+class Scene:
+    """Base class of the scenes; subclasses set :attr:`name`, :attr:`PARAMETERS` and the geometry."""
+
+    name = "scene"
+    PARAMETERS: tuple[Parameter, ...] = ()
+    defaults: dict = {}
+
+    def __init__(self, material: "str | Material | dict | None" = "high", **params):
+        self.material = material if isinstance(material, Material) else make_material(material)
+        table = COMMON + self.PARAMETERS
+        self.params = ParameterSet(table, {**self.defaults, **params}, kind=f"{self.name}")
+        self._check()
+
+    # -- parameters ----------------------------------------------------
+    @classmethod
+    def all_parameters(cls) -> tuple[Parameter, ...]:
+        return COMMON + cls.PARAMETERS
+
+    @property
+    def dim(self) -> int:
+        return self.params.dim
+
+    @property
+    def resolution(self) -> float:
+        return self.params.resolution or (2.0 if self.dim == 2 else 6.0)
+
+    @property
+    def shape(self) -> str:
+        if self.dim == 2:
+            return "rectangle"
+        return self.params.shape or self.default_shape
+
+    default_shape = "cylinder"
+
+    @property
+    def depth(self) -> float | None:
+        if self.dim == 2:
+            return None
+        return self.params.width if self.shape == "cylinder" else (self.params.depth or self.params.width)
+
+    @property
+    def stroke(self) -> float:
+        return self.params.stroke or self.default_stroke()
+
+    def default_stroke(self) -> float:
+        raise NotImplementedError
+
+    def _check(self) -> None:
+        """Geometry checks that need more than one parameter (before any work is done)."""
+        p = self.params
+        sizes = [p.width, p.height] + ([self.depth] if self.dim == 3 else [])
+        largest = self.resolution * (2 * p.radius_ratio / (1 + p.radius_ratio) if p.packing == "random" else 1.0)
+        if 2 * largest > min(sizes):
+            raise ParameterError(f"resolution = {self.resolution:g} mm: particles up to {largest:g} mm do not fit "
+                                 f"twice across the sample (smallest size {min(sizes):g} mm)")
+        if p.stop_displacement >= self.stroke:
+            raise ParameterError(f"stop_displacement = {p.stop_displacement:g} mm must be less than the stroke "
+                                 f"{self.stroke:g} mm")
+
+    def parameters(self) -> dict:
+        """Every resolved parameter with its unit (for the run folder)."""
+        described = self.params.describe()
+        described["resolution"]["value"] = self.resolution
+        described["stroke"]["value"] = self.stroke
+        if self.dim == 3:
+            described["shape"]["value"] = self.shape
+            described["depth"]["value"] = self.depth
+        return described
+
+    # -- sample and numerics ---------------------------------------------
+    @cached_property
+    def sample(self) -> Sample:
+        p = self.params
+        options = dict(radius_ratio=p.radius_ratio, seed=p.seed, bond_gap=BOND_GAP) if p.packing == "random" else {}
+        try:
+            sample = packing(p.packing, self.dim, p.width, p.height, self.resolution,
+                             shape=self.shape if self.dim == 3 else None, depth=self.depth, **options)
+        except ValueError as exc:
+            raise ParameterError(str(exc)) from None
+        if sample.n_bonds == 0:
+            raise ParameterError("the packing has no bonds; use a finer resolution")
+        return sample
+
+    def sample_description(self) -> str:
+        p = self.params
+        kind = (f"random polydisperse, radius ratio {p.radius_ratio:g}, seed {p.seed}" if p.packing == "random"
+                else ("hexagonal" if self.dim == 2 else "fcc") + " lattice")
+        return (f"{kind}, mean diameter {2 * self.sample.radii.mean():.4g} mm, "
+                f"{coordination(self.sample):.2f} bonds per particle")
+
+    @cached_property
+    def stability(self) -> Stability:
+        return stability(self.sample, self.material, thickness=self.params.thickness, walls=self.has_walls)
+
+    has_walls = True
+
+    @cached_property
+    def timestep(self) -> dict:
+        """Time step, mass scale and the record of how they were chosen."""
+        p, st = self.params, self.stability
+        target = self.stroke / (p.speed * p.step_budget)
+        if p.mass_scale is not None:
+            scale, remedy = p.mass_scale, ("density scaling (given)" if p.mass_scale > 1 else "none")
+        else:
+            scale = st.mass_scale_for(target / p.safety)
+            remedy = "density scaling (auto: stroke within step_budget)" if scale > 1 else "none"
+        limit = st.limit(scale)
+        if p.timestep is not None:
+            if p.timestep > limit:
+                raise ParameterError(
+                    f"timestep = {p.timestep:g} s is above the stability limit {limit:.6g} s of this scene "
+                    f"(mass scale {scale:g}; stiffest mode with its dashpots, docs/scenes.md); use at most {limit:.6g} s "
+                    f"or a larger mass_scale")
+            dt = p.timestep
+        else:
+            dt = p.safety * limit
+        return {
+            "dt": dt, "limit": limit, "safety": dt / limit, "mass_scale": scale, "remedy": remedy,
+            "limit_unscaled": st.limit(1.0), "undamped_limit_unscaled": st.undamped_limit(1.0),
+            "damping_ratio_stiffest": st.damping_ratio(scale), "lambda_k": st.lambda_k, "lambda_c": st.lambda_c,
+        }
+
+    def steps(self) -> dict:
+        """Step counts of the output, dumps, restarts and the whole stroke."""
+        p, dt = self.params, self.timestep["dt"]
+        per_mm = 1.0 / (p.speed * dt)
+        output_every = max(1, round(p.output_interval * per_mm))
+        def multiple(interval):
+            return max(1, round(interval * per_mm / output_every)) * output_every
+        max_steps = math.ceil(self.stroke * per_mm / output_every) * output_every
+        return {"output_every": output_every, "dump_every": multiple(p.dump_interval),
+                "restart_every": multiple(p.restart_interval) if p.restart_interval > 0 else 0,
+                "max_steps": max_steps}
+
+    # -- rendering -------------------------------------------------------
+    def geometry(self) -> dict:
+        raise NotImplementedError
+
+    def columns(self) -> list[str]:
+        return ["step", "time", "displacement", "force", "stress", "strain_energy", "kinetic_energy",
+                "dissipated_dashpots", "contact_work", "released_broken", "work", "bonds_intact",
+                "broken_tension", "broken_shear"]
+
+    def context(self, resume: dict | None = None, versions: dict | None = None) -> dict:
+        """Everything the template needs."""
+        sample, mat, p = self.sample, self.material, self.params
+        r_max = float(sample.radii.max())
+        longest = 2 * r_max * (1 + BOND_GAP) + 2 * mat.break_elongation
+        skin = 0.5 * float(sample.radii.min())
+        sample.description = self.sample_description()
+        versions = versions or {"lmpgel": __version__}
+        return {
+            "title": self.title(), "scene": self.name, "dim": self.dim, "versions": versions,
+            "boundary": "s s p" if self.dim == 2 else "s s s",
+            "comm_cutoff": round(longest + skin, 6), "longest_bond": round(longest, 6), "skin": skin,
+            "sample": sample, "data_file": "sample.data", "material": mat, "thickness": p.thickness,
+            "mass_scale": self.timestep["mass_scale"], "dt": self.timestep["dt"], "timestep": self.timestep,
+            "integrate_group": "all", "speed": p.speed, "geometry": self.geometry(),
+            "loader": "punch", "columns": self.columns(),
+            "stop": {"fraction": p.stop_fraction, "displacement": p.stop_displacement},
+            "state": (resume or {}).get("state", {"peak": 0.0, "since": -1.0, "work": 0.0}),
+            "resume": resume, **self.steps(),
+        }
+
+    def title(self) -> str:
+        return f"lmpgel {self.name} test, {self.dim}D, material {self.material.name}"
+
+    @property
+    def template(self) -> str:
+        return f"{self.name}.lammps.j2"
+
+    def render(self, user_templates=None, resume: dict | None = None, versions: dict | None = None) -> str:
+        from ..render import render  # noqa: PLC0415
+        return render(self.template, self.context(resume, versions), user_templates)
+
+    def size_text(self) -> str:
+        p = self.params
+        if self.dim == 2:
+            return f"{p.width:g} x {p.height:g} mm (2D, thickness {p.thickness:g} mm)"
+        if self.shape == "cylinder":
+            return f"cylinder {p.width:g} mm diameter x {p.height:g} mm"
+        return f"block {p.width:g} x {p.height:g} x {self.depth:g} mm"
+
+
+def scene_class(name: str) -> type:
+    """The :class:`Scene` subclass called ``name`` (``puncture`` or ``tensile``)."""
+    from .puncture import Puncture  # noqa: PLC0415
+    from .tensile import Tensile  # noqa: PLC0415
+    scenes = {"puncture": Puncture, "tensile": Tensile}
+    if name not in scenes:
+        raise ParameterError(f"unknown scene {name!r}; choose from {', '.join(scenes)}")
+    return scenes[name]
+
+
+def scene(name: str, material="high", **params) -> Scene:
+    """A scene by name: ``puncture`` or ``tensile``."""
+    return scene_class(name)(material, **params)
+
+
+__all__ = ["COMMON", "Scene", "scene", "scene_class", "SHAPES"]

@@ -1,0 +1,75 @@
+"""Uniaxial tension (paper Figs 3b and 5): the sample's ends held by rigid clamps pulled apart.
+
+The particles whose centres lie within ``clamp_length`` of either end are
+the clamps: ``fix move linear`` carries them apart along y at half the
+clamp separation speed each, without rotation; every other particle is
+integrated. The force is the pull of the sample on the clamps (the sum of
+the forces on each clamp's particles, averaged over the two); stress is
+that force over the initial cross-section, strain the clamp separation
+over the initial gauge length (the distance between the clamp zones).
+There are no walls.
+"""
+
+from __future__ import annotations
+
+import math
+
+from ..parameters import Parameter, ParameterError
+from . import Scene
+
+
+class Tensile(Scene):
+    """The tensile scene. Parameters: :data:`lmpgel.scenes.COMMON` plus ``clamp_length``."""
+
+    name = "tensile"
+    default_shape = "block"
+    has_walls = False
+    PARAMETERS = (
+        Parameter("clamp_length", "mm", None, "length of each clamped end zone (auto: the larger of 5 mm "
+                  "and two particle diameters)", low=0.0, low_open=True, auto="auto"),
+    )
+
+    @property
+    def clamp_length(self) -> float:
+        return self.params.clamp_length or max(5.0, 2 * self.resolution)
+
+    def default_stroke(self) -> float:
+        return 1.0 * self.gauge_length       # engineering strain 1
+
+    @property
+    def gauge_length(self) -> float:
+        return self.params.height - 2 * self.clamp_length
+
+    def _check(self) -> None:
+        if self.gauge_length < 2 * self.resolution:
+            raise ParameterError(f"clamp_length = {self.clamp_length:g} mm leaves a gauge length of "
+                                 f"{self.gauge_length:g} mm, less than two particles "
+                                 f"(height {self.params.height:g} mm)")
+        super()._check()
+
+    def geometry(self) -> dict:
+        p = self.params
+        if self.dim == 2:
+            section = p.width * p.thickness
+        elif self.shape == "cylinder":
+            section = math.pi * p.width**2 / 4
+        else:
+            section = p.width * self.depth
+        return {"size_text": self.size_text(), "clamp_length": self.clamp_length,
+                "lower_top": self.clamp_length, "upper_bottom": p.height - self.clamp_length,
+                "gauge_length": self.gauge_length, "cross_section": section}
+
+    def columns(self) -> list[str]:
+        columns = super().columns()
+        columns.insert(columns.index("stress") + 1, "strain")
+        return columns
+
+    def context(self, resume=None, versions=None) -> dict:
+        context = super().context(resume, versions)
+        context.update(integrate_group="free", loader="clamps")
+        return context
+
+    def parameters(self) -> dict:
+        described = super().parameters()
+        described["clamp_length"]["value"] = self.clamp_length
+        return described

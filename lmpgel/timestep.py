@@ -1,0 +1,174 @@
+"""The stable time step of a bonded, damped packing, and density scaling.
+
+Velocity Verlet as LAMMPS runs it (``fix nve/sphere``) evaluates the
+dashpot forces with the half-step velocity, i.e. explicitly. For one mode of
+stiffness k, damping c and mass m the scheme is stable when
+
+    omega^2 dt^2 + 2 (c/m) dt < 4,         omega^2 = k/m,
+
+(the undamped limit dt < 2/omega when c = 0; the dashpot limit
+dt < 2 m / c when the mode is overdamped). The paper's Kelvin-Voigt
+dashpots (eq 3) are stiffness proportional, c = eta k, so with eta = 0.01 s
+and millimetre particles the fastest modes are overdamped a hundredfold and
+the dashpot limit is far below the undamped one (DESIGN, physics item 3).
+
+:func:`stability` bounds both terms over the whole packing: the largest
+eigenvalue of M^-1/2 K M^-1/2 (``lambda_k``) and of M^-1/2 C M^-1/2
+(``lambda_c``) of the linearised model, with translational and rotational
+degrees of freedom, every bond (normal, shear, bending springs of eqs 1-2
+and the dashpots of eq 3), a contact at every bonded pair (``pair_style
+granular``: normal and tangential spring and damping, in parallel with the
+bond) and a wall contact on every particle. The limit is the dt solving
+``lambda_k dt^2 + 2 lambda_c dt = 4``; runs use ``safety`` times it
+(contacts that form later, nonlinearity).
+
+Density scaling multiplies every mass and moment of inertia by f >= 1: the
+limit grows like f (overdamped) to sqrt(f) (undamped). It leaves statics
+untouched and slows the inertial response, so every run reports the
+quasi-static check (kinetic over strain energy) beside the factor used.
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass
+
+import numpy as np
+from scipy import sparse
+from scipy.sparse.linalg import eigsh
+
+from .materials import Material
+from .samples import Sample
+
+
+@dataclass(frozen=True)
+class Stability:
+    """Bounds of the linearised packing (unscaled masses).
+
+    Attributes
+    ----------
+    lambda_k
+        Largest eigenvalue of M^-1/2 K M^-1/2 [1/s^2].
+    lambda_c
+        Largest eigenvalue of M^-1/2 C M^-1/2 [1/s].
+    """
+
+    lambda_k: float
+    lambda_c: float
+
+    def limit(self, mass_scale: float = 1.0) -> float:
+        """Stable time step [s] with masses multiplied by ``mass_scale``."""
+        k, c = self.lambda_k / mass_scale, self.lambda_c / mass_scale
+        return 4.0 / (c + np.sqrt(c * c + 4.0 * k))      # root of k dt^2 + 2 c dt = 4, cancellation free
+
+    def undamped_limit(self, mass_scale: float = 1.0) -> float:
+        """The limit without dashpots, 2 / omega_max [s]."""
+        return 2.0 / np.sqrt(self.lambda_k / mass_scale)
+
+    def mass_scale_for(self, dt: float) -> float:
+        """Smallest mass factor (>= 1) for which ``dt`` is at the stability limit."""
+        return max(1.0, (self.lambda_k * dt * dt + 2.0 * self.lambda_c * dt) / 4.0)
+
+    def damping_ratio(self, mass_scale: float = 1.0) -> float:
+        """Damping ratio of the stiffest mode, lambda_c / (2 sqrt(lambda_k)) (scales as 1/sqrt(f))."""
+        return self.lambda_c / (2.0 * np.sqrt(self.lambda_k * mass_scale))
+
+    def as_dict(self):
+        return asdict(self)
+
+
+def masses(sample: Sample, density: float, thickness: float = 1.0):
+    """Mass [kg] and moment of inertia [kg mm^2] of every particle (discs in 2D, spheres in 3D)."""
+    r = sample.radii
+    if sample.dim == 2:
+        m = density * thickness * np.pi * r**2
+        return m, 0.5 * m * r**2
+    m = density * 4.0 / 3.0 * np.pi * r**3
+    return m, 0.4 * m * r**2
+
+
+def _bond_matrices(sample: Sample, mat: Material):
+    """Per-bond local stiffness and damping matrices (bonds + contacts at bonded pairs)."""
+    dim = sample.dim
+    i, j = sample.bonds[:, 0], sample.bonds[:, 1]
+    d = sample.positions[j] - sample.positions[i]
+    n = d / np.linalg.norm(d, axis=1)[:, None]
+    ri, rj = sample.radii[i], sample.radii[j]
+    contact = mat.contact
+    kn = mat.kn + contact["k_n"]
+    ks = mat.ks + contact["k_t"]
+    cn = mat.eta_n * mat.kn + contact["eta_n"]
+    cs = mat.eta_s * mat.ks + contact["x_gammat"] * contact["eta_n"]
+    kb = mat.kn * (mat["lambda"] * np.minimum(ri, rj)) ** 2       # K_n l_k^2 / 4
+    nb = len(i)
+    if dim == 2:
+        n2 = n[:, :2]
+        t = np.stack([-n2[:, 1], n2[:, 0]], axis=1)
+        zero, one = np.zeros(nb), np.ones(nb)
+        b_n = np.concatenate([-n2, zero[:, None], n2, zero[:, None]], axis=1)[:, None, :]
+        b_s = np.concatenate([-t, -ri[:, None], t, -rj[:, None]], axis=1)[:, None, :]
+        b_b = np.stack([zero, zero, -one, zero, zero, one], axis=1)[:, None, :]
+    else:
+        proj = np.eye(3)[None] - n[:, :, None] * n[:, None, :]
+        cross = np.zeros((nb, 3, 3))                        # [n]x w = n x w
+        cross[:, 0, 1], cross[:, 0, 2] = -n[:, 2], n[:, 1]
+        cross[:, 1, 0], cross[:, 1, 2] = n[:, 2], -n[:, 0]
+        cross[:, 2, 0], cross[:, 2, 1] = -n[:, 1], n[:, 0]
+        zero3 = np.zeros((nb, 3, 3))
+        b_n = np.concatenate([-n, np.zeros((nb, 3)), n, np.zeros((nb, 3))], axis=1)[:, None, :]
+        b_s = np.concatenate([-proj, ri[:, None, None] * cross, proj, rj[:, None, None] * cross], axis=2)
+        b_b = np.concatenate([zero3, -proj, zero3, proj], axis=2)
+
+    def outer(b, k):
+        return np.einsum("bki,bkj->bij", b, b) * np.broadcast_to(k, (nb,))[:, None, None]
+
+    stiffness = outer(b_n, kn) + outer(b_s, ks) + outer(b_b, kb)
+    damping = outer(b_n, cn) + outer(b_s, cs)
+    return stiffness, damping
+
+
+def stability(sample: Sample, mat: Material, thickness: float = 1.0, walls: bool = True) -> Stability:
+    """Bounds ``lambda_k``, ``lambda_c`` of the packing with unscaled masses (see module doc)."""
+    dim = sample.dim
+    per = 3 if dim == 2 else 6                 # DOFs per particle
+    ntr = 2 if dim == 2 else 3
+    n = sample.n_particles
+    m, inertia = masses(sample, mat.density, thickness)
+    inv_sqrt = 1.0 / np.sqrt(np.column_stack([np.repeat(m[:, None], ntr, axis=1),
+                                              np.repeat(inertia[:, None], per - ntr, axis=1)]).ravel())
+    diag_k = np.zeros(n * per)
+    diag_c = np.zeros(n * per)
+    if walls:
+        wall = mat.wall
+        kw = max(wall["k_n"], wall["k_t"])
+        cw = max(wall["eta_n"], wall["x_gammat"] * wall["eta_n"])
+        r2 = np.repeat((sample.radii**2)[:, None], per - ntr, axis=1)
+        diag_k.reshape(n, per)[:, :ntr] += kw
+        diag_k.reshape(n, per)[:, ntr:] += wall["k_t"] * r2
+        diag_c.reshape(n, per)[:, :ntr] += cw
+        diag_c.reshape(n, per)[:, ntr:] += wall["x_gammat"] * wall["eta_n"] * r2
+    if sample.n_bonds:
+        stiffness, damping = _bond_matrices(sample, mat)
+        dofs = np.concatenate([sample.bonds[:, :1] * per + np.arange(per), sample.bonds[:, 1:] * per + np.arange(per)],
+                              axis=1)
+        rows = np.repeat(dofs[:, :, None], 2 * per, axis=2).ravel()
+        cols = np.repeat(dofs[:, None, :], 2 * per, axis=1).ravel()
+    results = []
+    for local, diag in ((stiffness, diag_k), (damping, diag_c)) if sample.n_bonds else ((None, diag_k), (None, diag_c)):
+        matrix = sparse.diags(diag)
+        if local is not None:
+            matrix = matrix + sparse.coo_matrix((local.ravel(), (rows, cols)), shape=(n * per, n * per)).tocsr()
+        scaled = sparse.diags(inv_sqrt) @ matrix @ sparse.diags(inv_sqrt)
+        results.append(_largest_eigenvalue(scaled.tocsr()))
+    return Stability(lambda_k=results[0], lambda_c=results[1])
+
+
+def _largest_eigenvalue(matrix) -> float:
+    """Largest eigenvalue of a symmetric positive semi-definite sparse matrix (upper-bounded by 0.1 %)."""
+    size = matrix.shape[0]
+    if size <= 400:
+        return float(np.linalg.eigvalsh(matrix.toarray())[-1])
+    try:
+        value = eigsh(matrix, k=1, which="LA", tol=1e-4, return_eigenvectors=False, maxiter=20 * size)[0]
+        return float(value) * 1.001
+    except Exception:   # no convergence: Gershgorin bound, always safe
+        return float(np.abs(matrix).sum(axis=1).max())
