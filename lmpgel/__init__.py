@@ -6,3 +6,12 @@ numpy, pandas or the scene machinery.
 """
 
 __version__ = "0.1.0"
+
+
+def __getattr__(name):
+    """``lmpgel.run`` and ``lmpgel.resume``, imported on first use (keeps this module cheap)."""
+    if name in ("run", "resume"):
+        from . import runner  # noqa: PLC0415
+
+        return getattr(runner, name)
+    raise AttributeError(f"module 'lmpgel' has no attribute {name!r}")

@@ -49,7 +49,7 @@ PARAMETERS: tuple[Parameter, ...] = (
     P("contact_friction", "-", 0.5, "Coulomb friction coefficient between particles", low=0.0, high=1e4),
     P("contact_damping_time", "s", 0.01,
       "contact viscosity: damping coefficient = time x stiffness, normal and tangential", low=0.0),
-    P("wall_kn_ratio", "-", 1.0, "punch/substrate normal stiffness as a multiple of K_n",
+    P("wall_kn_ratio", "-", 10.0, "punch/substrate normal stiffness as a multiple of K_n (rigid next to the gel)",
       low=0.0, low_open=True),
     P("wall_kt_ratio", "-", 1.0, "wall tangential stiffness as a multiple of the wall normal stiffness",
       low=0.0, low_open=True),

@@ -1,0 +1,131 @@
+"""The ``lmpgel`` command line: a thin layer over :func:`lmpgel.run` and :func:`lmpgel.resume`.
+
+::
+
+    lmpgel run [puncture|tensile] [--material high|low|FILE] [--dim 2|3] [--resolution MM]
+               [--np N] [--out DIR] [--set key=value ...] [--templates DIR] [--force] [--quiet]
+    lmpgel resume DIR [--np N] [--quiet]
+    lmpgel parameters [puncture|tensile]      every key --set accepts, with unit, default and range
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+from .parameters import ParameterError
+
+
+def _parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="lmpgel", description="Hydrogel fracture tests (bonded DEM on LAMMPS).")
+    commands = parser.add_subparsers(dest="command", required=True)
+    run = commands.add_parser("run", help="render and run a scene in a new run folder")
+    run.add_argument("scene", nargs="?", default="puncture", choices=("puncture", "tensile"))
+    run.add_argument("--material", default="high", help="high, low (the paper's presets) or a TOML/JSON file")
+    run.add_argument("--dim", type=int, choices=(2, 3), help="2 (default) or 3")
+    run.add_argument("--resolution", help="mean particle diameter [mm] (default: 2 in 2D, 6 in 3D)")
+    run.add_argument("--np", type=int, default=1, dest="nprocs", help="MPI ranks (default 1: in-process)")
+    run.add_argument("--out", help="run folder (default runs/<scene>-<material>-<dim>d-<hash>)")
+    run.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                     help="any scene or material parameter (see 'lmpgel parameters'); repeatable")
+    run.add_argument("--templates", help="a folder of templates that take precedence over the packaged ones")
+    run.add_argument("--force", action="store_true", help="overwrite an existing run folder")
+    run.add_argument("--quiet", action="store_true", help="no progress bar")
+    resume = commands.add_parser("resume", help="continue an interrupted run from its last restart file")
+    resume.add_argument("folder")
+    resume.add_argument("--np", type=int, default=1, dest="nprocs")
+    resume.add_argument("--quiet", action="store_true")
+    params = commands.add_parser("parameters", help="list the parameters of a scene and of materials")
+    params.add_argument("scene", nargs="?", default="puncture", choices=("puncture", "tensile"))
+    return parser
+
+
+def split_settings(scene_name: str, settings: list[str]) -> tuple[dict, dict]:
+    """``key=value`` strings -> (scene parameters, material overrides); unknown keys are refused."""
+    from .materials import PARAMETERS as MATERIAL  # noqa: PLC0415
+    from .scenes import scene_class  # noqa: PLC0415
+    scene_keys = {p.name for p in scene_class(scene_name).all_parameters()}
+    material_keys = {p.name for p in MATERIAL}
+    scene_values, material_values = {}, {}
+    for item in settings:
+        key, sep, value = item.partition("=")
+        key = key.strip()
+        if not sep or not key:
+            raise ParameterError(f"--set {item!r}: expected key=value")
+        if key in scene_keys:
+            scene_values[key] = value.strip()
+        elif key in material_keys:
+            material_values[key] = value.strip()
+        else:
+            known = ", ".join(sorted(scene_keys | material_keys))
+            raise ParameterError(f"--set {key}: unknown parameter of scene {scene_name!r} or of the material; "
+                                 f"known: {known}")
+    return scene_values, material_values
+
+
+def _run(args) -> int:
+    from . import runner  # noqa: PLC0415
+    from .materials import material  # noqa: PLC0415
+    from .scenes import scene  # noqa: PLC0415
+    scene_values, material_values = split_settings(args.scene, args.set)
+    if args.dim is not None:
+        scene_values["dim"] = args.dim
+    if args.resolution is not None:
+        scene_values["resolution"] = args.resolution
+    mat = material(args.material)
+    if material_values:
+        mat.update(material_values)
+    built = scene(args.scene, material=mat, **scene_values)
+    result = runner.run(built, out=args.out, nprocs=args.nprocs, force=args.force, templates=args.templates,
+                        progress=not args.quiet)
+    _report(result)
+    return 0
+
+
+def _report(result) -> None:
+    s = result.summary
+    print(f"lmpgel: {result.folder}: stopped ({s['reason']}) after {s.get('steps', 0)} steps, "
+          f"{s['wall_time']:.1f} s; {s['particles']} particles, {s['bonds']} bonds")
+    if "peak_force" in s:
+        qs = s["quasi_static"]
+        print(f"  peak force {s['peak_force']:.6g} mN at {s['displacement_at_peak']:.4g} mm; "
+              f"bonds intact {s['bonds_intact']} (broken: {s['broken_tension']} tension, {s['broken_shear']} shear)")
+        print(f"  time step {s['timestep']:.4g} s, remedy: {s['remedy']} (mass x {s['mass_scale']:.4g}); "
+              f"quasi-static check: kinetic/strain energy <= {qs['max_kinetic_over_strain_energy_before_peak']:.3g} "
+              f"before the peak ({'ok' if qs['ok'] else 'NOT quasi-static'}, limit {qs['limit']:g})")
+
+
+def _resume(args) -> int:
+    from . import runner  # noqa: PLC0415
+    _report(runner.resume(args.folder, nprocs=args.nprocs, progress=not args.quiet))
+    return 0
+
+
+def _parameters(args) -> int:
+    from .materials import PARAMETERS as MATERIAL  # noqa: PLC0415
+    from .parameters import parameter_table  # noqa: PLC0415
+    from .scenes import scene_class  # noqa: PLC0415
+    print(f"## {args.scene}\n\n{parameter_table(scene_class(args.scene).all_parameters())}\n")
+    print(f"## material (presets: high, low)\n\n{parameter_table(MATERIAL)}")
+    return 0
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = _parser().parse_args(argv)
+    from .runner import RunError  # noqa: PLC0415
+    from .render import TemplateError  # noqa: PLC0415
+    try:
+        return {"run": _run, "resume": _resume, "parameters": _parameters}[args.command](args)
+    except (ParameterError, FileExistsError, TemplateError) as exc:
+        print(f"lmpgel: error: {exc}", file=sys.stderr)
+        return 2
+    except RunError as exc:
+        print(f"lmpgel: run failed: {exc}", file=sys.stderr)
+        return 1
+    except KeyboardInterrupt:
+        print("lmpgel: interrupted; continue with 'lmpgel resume <run folder>'", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())
