@@ -2,12 +2,15 @@
 
 All styles run the same pull of the same 2D hexagonal lattice in one
 invocation, one after the other, so that the ratios are measured side by
-side on this (shared, noisy) machine. The cost is LAMMPS's own "Bond" time
-from the timing breakdown of the log, divided by bonds x steps. The
-reference kernel's cost on the same lattice is printed too.
+side on this (shared, noisy) machine; the round of all styles is repeated
+and each style's fastest round counts (noise only ever adds time). The
+cost is LAMMPS's own "Bond" time from the timing breakdown of the log,
+divided by bonds x steps. The reference kernel's cost on the same lattice
+is printed too.
 
     python workflows/bench_bond_kernel.py            # 100 x 100 discs, 29,601 bonds
     python workflows/bench_bond_kernel.py --nx 60 --ny 60 --steps 500
+    python workflows/bench_bond_kernel.py --dim 3     # fcc block, 20 x 20 x 5 cells
 
 Every style gets stiffness 1 (LJ units, disc diameter 1, mass from density
 1) and strengths far above what the pull reaches, so no bond breaks and all
@@ -23,26 +26,28 @@ import time
 from pathlib import Path
 
 from lmpgel.lammps import start
-from lmpgel.samples import hexagonal
+from lmpgel.samples import face_centred_cubic, hexagonal
 
 #: style -> (bond_coeff arguments, integrator); stiffness 1, unbreakable.
 STYLES = {
-    "gel": ("1.0 1.0 1e9 1e9 0.0 0.0 30.0 0.5", "nve/sphere disc"),
-    "bpm/rotational": ("1.0 1.0 1.0 1.0 1e9 1e9 1e9 1e9 0 0 0 0", "nve/bpm/sphere disc"),
-    "bpm/spring": ("1.0 1e9 0.0", "nve/sphere disc"),
-    "harmonic": ("0.5 1.0", "nve/sphere disc"),
+    "gel": ("1.0 1.0 1e9 1e9 0.0 0.0 30.0 0.5", "nve/sphere"),
+    "bpm/rotational": ("1.0 1.0 1.0 1.0 1e9 1e9 1e9 1e9 0 0 0 0", "nve/bpm/sphere"),
+    "bpm/spring": ("1.0 1e9 0.0", "nve/sphere"),
+    "harmonic": ("0.5 1.0", "nve/sphere"),
 }
 
 #: end speed of each clamp [length/time]: strain 2e-5 per time unit.
 PULL_SPEED = 1e-3
 
 
-def pull_script(data: Path, style: str, steps: int, width: float) -> str:
+def pull_script(data: Path, style: str, steps: int, width: float, dim: int) -> str:
     coeff, integrator = STYLES[style]
+    if dim == 2:
+        integrator += " disc"
     return f"""
 units           lj
-dimension       2
-boundary        s s p
+dimension       {dim}
+boundary        s s {"p" if dim == 2 else "s"}
 atom_style      bpm/sphere
 newton          on off
 special_bonds   lj 0 1 1 coul 1 1 1
@@ -50,7 +55,7 @@ comm_modify     vel yes cutoff 3.0
 read_data       {data}
 bond_style      {style}
 bond_coeff      1 {coeff}
-set             group all density/disc 1.0
+set             group all {"density/disc" if dim == 2 else "density"} 1.0
 pair_style      zero 1.0
 pair_coeff      * *
 region          left block INF 1.0 INF INF INF INF
@@ -84,24 +89,32 @@ def reference_ns_per_bond_step(sample, steps: int) -> float:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--nx", type=int, default=100, help="discs per row")
-    parser.add_argument("--ny", type=int, default=100, help="rows")
+    parser.add_argument("--dim", type=int, choices=(2, 3), default=2,
+                        help="2: hexagonal lattice of discs; 3: fcc block of spheres")
+    parser.add_argument("--nx", type=int, default=None, help="discs per row (2D) / cells (3D)")
+    parser.add_argument("--ny", type=int, default=None, help="rows (2D) / cells (3D)")
     parser.add_argument("--steps", type=int, default=1000, help="LAMMPS steps per style")
+    parser.add_argument("--rounds", type=int, default=3, help="rounds of all styles; the fastest counts")
     parser.add_argument("--reference-steps", type=int, default=20, help="reference-kernel steps")
     args = parser.parse_args()
 
-    sample = hexagonal(args.nx, args.ny)
-    print(f"lattice: {sample.n_particles} discs, {sample.n_bonds} bonds, {args.steps} steps")
-    cost = {}
+    if args.dim == 2:
+        sample = hexagonal(args.nx or 100, args.ny or 100)
+    else:
+        sample = face_centred_cubic(args.nx or 20, args.ny or 20, 5)
+    print(f"{args.dim}D lattice: {sample.n_particles} particles, {sample.n_bonds} bonds, {args.steps} steps")
+    cost = dict.fromkeys(STYLES, float("inf"))
     with tempfile.TemporaryDirectory() as tmp:
         data = sample.write_lammps_data(Path(tmp) / "lattice.data")
         width = float(sample.positions[:, 0].max())
-        for style in STYLES:
-            log = Path(tmp) / f"log.{style.replace('/', '_')}"
-            lmp = start(log=log)
-            lmp.commands_string(pull_script(data, style, args.steps, width))
-            lmp.close()
-            cost[style] = 1e9 * bond_seconds(log) / (sample.n_bonds * args.steps)
+        for _ in range(args.rounds):
+            for style in STYLES:
+                log = Path(tmp) / f"log.{style.replace('/', '_')}"
+                lmp = start(log=log)
+                lmp.commands_string(pull_script(data, style, args.steps, width, args.dim))
+                lmp.close()
+                ns = 1e9 * bond_seconds(log) / (sample.n_bonds * args.steps)
+                cost[style] = min(cost[style], ns)
     started = time.perf_counter()
     cost["reference kernel"] = reference_ns_per_bond_step(sample, args.reference_steps)
     print(f"(reference kernel: {time.perf_counter() - started:.1f} s)")
