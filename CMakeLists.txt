@@ -16,3 +16,7 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
 endif()
 
 add_subdirectory(lmpgel/plugin)
+
+# the Jinja templates of LAMMPS input scripts live at the top level of the
+# repository (DESIGN.md); the installed package carries them as lmpgel/templates
+install(DIRECTORY templates/ DESTINATION lmpgel/templates)
