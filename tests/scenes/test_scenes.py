@@ -1,0 +1,77 @@
+"""Scenes: geometry, parameters with units, the time-step record, validation before any work."""
+
+from __future__ import annotations
+
+import math
+
+import pytest
+
+from lmpgel.parameters import ParameterError
+from lmpgel.scenes import COMMON, scene
+
+COARSE = dict(resolution=6.0)
+
+
+def test_defaults_are_the_papers_puncture():
+    s = scene("puncture", **COARSE)
+    assert (s.params.width, s.params.height, s.params.punch_width, s.dim) == (60.0, 80.0, 10.0, 2)
+    g = s.geometry()
+    top = (s.sample.positions[:, 1] + s.sample.radii).max()
+    assert g["punch_bottom"] == pytest.approx(top)                    # the punch face starts on the sample
+    assert (g["punch_lo"] + g["punch_hi"]) / 2 == pytest.approx(30.0)  # centred
+    assert g["punch_area"] == pytest.approx(10.0 * s.params.thickness)
+    s3 = scene("puncture", dim=3, resolution=8.0, width=40.0, height=50.0)
+    assert s3.shape == "cylinder" and s3.geometry()["punch_area"] == pytest.approx(math.pi * 25.0)
+
+
+def test_tensile_gauge_and_cross_section():
+    s = scene("tensile", **COARSE)
+    g = s.geometry()
+    assert s.clamp_length == 12.0                    # two particle diameters (> 5 mm)
+    assert g["gauge_length"] == pytest.approx(80.0 - 24.0)
+    assert g["cross_section"] == pytest.approx(60.0 * s.params.thickness)
+    assert "strain" in s.columns()
+    s3 = scene("tensile", dim=3, resolution=8.0, width=40.0, height=50.0, depth=30.0)
+    assert s3.shape == "block" and s3.geometry()["cross_section"] == pytest.approx(40.0 * 30.0)
+
+
+def test_time_step_record_and_remedy():
+    s = scene("puncture", **COARSE, step_budget=5000)
+    t = s.timestep
+    assert t["dt"] == pytest.approx(0.5 * t["limit"])
+    assert t["limit_unscaled"] < 1e-3 * t["undamped_limit_unscaled"] * 10  # the dashpots dominate (physics item 3)
+    assert t["mass_scale"] > 1 and t["remedy"].startswith("density scaling")
+    steps = s.steps()
+    assert steps["max_steps"] <= 5000 * 1.05 and steps["max_steps"] % steps["output_every"] == 0
+    unscaled = scene("puncture", **COARSE, mass_scale=1.0)
+    assert unscaled.timestep["remedy"] == "none" and unscaled.timestep["dt"] == pytest.approx(0.5 * t["limit_unscaled"])
+
+
+def test_requested_time_step_above_the_limit_is_refused():
+    s = scene("puncture", **COARSE, mass_scale=100.0, timestep=1.0)
+    with pytest.raises(ParameterError, match=r"above the stability limit [0-9.e-]+ s"):
+        s.timestep
+    ok = scene("puncture", **COARSE, mass_scale=100.0)
+    limit = ok.timestep["limit"]
+    assert scene("puncture", **COARSE, mass_scale=100.0, timestep=0.9 * limit).timestep["dt"] == 0.9 * limit
+
+
+@pytest.mark.parametrize("name, params, message", [
+    ("puncture", dict(punch_width=60.0), "not narrower than the sample"),
+    ("puncture", dict(resolution=40.0), "do not fit"),
+    ("puncture", dict(speed=-2.0), "speed"),
+    ("puncture", dict(stroke=90.0), "through the sample"),
+    ("tensile", dict(clamp_length=39.0), "gauge length"),
+    ("tensile", dict(dim=4), "dim"),
+    ("tensile", dict(punch_width=5.0), "unknown tensile parameter"),
+])
+def test_invalid_scenes_fail_before_any_work(name, params, message):
+    with pytest.raises(ParameterError, match=message):
+        scene(name, **{**COARSE, **params})
+
+
+def test_parameters_carry_units():
+    described = scene("tensile", **COARSE).parameters()
+    assert described["speed"]["unit"] == "mm/s" and described["resolution"]["value"] == 6.0
+    assert described["clamp_length"]["value"] == 12.0 and described["speed"]["si"][1] == "m/s"
+    assert all(p.description for p in COMMON)
