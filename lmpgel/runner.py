@@ -252,7 +252,9 @@ def summarise(folder: Path, reason: str, wall_time: float, nprocs: int, lammps_v
         peak = max(range(len(force)), key=force.__getitem__)
         strain = table["strain_energy"]
         top = max(strain) or 1.0
-        ratios = [k / s for k, s in zip(table["kinetic_energy"][: peak + 1], strain[: peak + 1]) if s > 0.01 * top]
+        # the loading before the peak, once the strain energy has reached 10 % of its peak (the punch or
+        # clamps start at full speed: the start-up transient is not part of the check)
+        ratios = [k / s for k, s in zip(table["kinetic_energy"][: peak + 1], strain[: peak + 1]) if s >= 0.1 * top]
         limit = record["parameters"]["quasi_static_limit"]["value"]
         worst = max(ratios) if ratios else None
         summary.update({

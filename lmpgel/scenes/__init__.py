@@ -14,6 +14,7 @@ A scene takes a material and its own parameters (validated, with units:
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 from functools import cached_property
 
 from .. import __version__
@@ -71,14 +72,15 @@ class Scene:
 
     def __init__(self, material: "str | Material | dict | None" = "high", **params):
         self.material = material if isinstance(material, Material) else make_material(material)
-        table = COMMON + self.PARAMETERS
-        self.params = ParameterSet(table, {**self.defaults, **params}, kind=f"{self.name}")
+        self.params = ParameterSet(self.all_parameters(), params, kind=f"{self.name}")
         self._check()
 
     # -- parameters ----------------------------------------------------
     @classmethod
     def all_parameters(cls) -> tuple[Parameter, ...]:
-        return COMMON + cls.PARAMETERS
+        """:data:`COMMON` (with this scene's own defaults, :attr:`defaults`) and the scene's parameters."""
+        common = tuple(replace(p, default=cls.defaults[p.name]) if p.name in cls.defaults else p for p in COMMON)
+        return common + cls.PARAMETERS
 
     @property
     def dim(self) -> int:

@@ -24,6 +24,9 @@ class Tensile(Scene):
     name = "tensile"
     default_shape = "block"
     has_walls = False
+    #: The hexagonal lattice reproduces the paper's tensile fracture strains at 2 mm
+    #: (low 0.40, high 0.62 measured; a random packing breaks at 0.18 / 0.26): docs/scenes.md
+    defaults = {"packing": "hexagonal"}
     PARAMETERS = (
         Parameter("clamp_length", "mm", None, "length of each clamped end zone (auto: the larger of 5 mm "
                   "and two particle diameters)", low=0.0, low_open=True, auto="auto"),
