@@ -1,0 +1,24 @@
+"""Analysis of run folders: readers, load curves, fracture points, broken bonds, energy budget, morphology.
+
+Analysis reads run folders and never runs LAMMPS. Each analysis follows the
+prepare / per-frame / conclude life cycle (:class:`~lmpgel.analysis.base.Analysis`):
+``run()`` returns the analysis, ``results`` refuses to be read before, and
+``plot(ax)`` draws it.
+
+>>> from lmpgel.analysis import FractureAnalysis
+>>> fa = FractureAnalysis("runs/tensile-low-2d-1234abcd").run()      # doctest: +SKIP
+>>> fa.summary()["fracture_strain"], fa.results.fit.x_range          # doctest: +SKIP
+"""
+
+from .base import Analysis, NotComputedError, Results
+from .curves import SUMMARY_UNITS, BrokenBonds, EnergyBudget, FractureAnalysis
+from .fracture import FracturePoint, InitialFracture, LinearFit, fracture_point, initial_fracture, linear_fit
+from .morphology import Morphology
+from .readers import COLUMN_UNITS, RunFolder, RunReadError, read_breaks, read_dump, read_timeseries
+
+__all__ = [
+    "Analysis", "BrokenBonds", "COLUMN_UNITS", "EnergyBudget", "FractureAnalysis", "FracturePoint",
+    "InitialFracture", "LinearFit", "Morphology", "NotComputedError", "Results", "RunFolder", "RunReadError",
+    "SUMMARY_UNITS", "fracture_point", "initial_fracture", "linear_fit", "read_breaks", "read_dump",
+    "read_timeseries",
+]

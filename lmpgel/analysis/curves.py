@@ -1,0 +1,237 @@
+"""Load curves, fracture properties, broken bonds and the energy budget of a run (from its time series).
+
+>>> from lmpgel.analysis import FractureAnalysis
+>>> fa = FractureAnalysis("runs/puncture-high-2d-1234abcd").run()     # doctest: +SKIP
+>>> fa.results.fracture.value, fa.results.fracture.position            # doctest: +SKIP
+>>> fa.summary()["fracture_distance"]                                  # doctest: +SKIP
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+
+from .base import Analysis
+from .fracture import fracture_point, initial_fracture, linear_fit
+
+#: Units of the keys of :meth:`FractureAnalysis.summary` (and of ``results.json``).
+SUMMARY_UNITS = {
+    "scene": "-", "material": "-", "dim": "-", "peak_force": "mN", "peak_stress": "kPa",
+    "fracture_distance": "mm", "fracture_strain": "-", "modulus": "kPa", "initial_fracture_force": "mN",
+    "initial_fracture_distance": "mm", "strain_energy_at_fracture": "uJ", "strain_energy_after_fracture": "uJ",
+    "strain_energy_final": "uJ", "broken_tension": "-", "broken_shear": "-", "fractured": "-",
+    "stiffness": "mN/mm", "modulus_fit_strain": "-", "stiffness_fit_displacement": "mm", "tensile_strength": "kPa",
+    "energy_closure_error": "-", "partial": "-", "rows": "-", "last_displacement": "mm",
+}
+
+
+class FractureAnalysis(Analysis):
+    """Fracture point, initial fracture, strain energy at and after fracture; tensile modulus.
+
+    Parameters
+    ----------
+    run
+        A run folder (path or :class:`~lmpgel.analysis.RunFolder`).
+    drop
+        Fall of the force after its peak, as a fraction of the peak, that counts as fracture.
+    prominence, min_burst
+        Initial-fracture detection (:func:`~lmpgel.analysis.fracture.initial_fracture`).
+    tolerance
+        Linear-fit tolerance of the modulus (:func:`~lmpgel.analysis.fracture.linear_fit`).
+
+    Results
+    -------
+    curve
+        DataFrame: displacement [mm], force [mN], stress [kPa], strain_energy [uJ], broken [-]
+        (and strain [-] in tension).
+    fracture
+        :class:`~lmpgel.analysis.fracture.FracturePoint` of the force-displacement curve.
+    initial
+        :class:`~lmpgel.analysis.fracture.InitialFracture` or ``None``.
+    strain_energy_at_fracture, strain_energy_after_fracture, strain_energy_final
+        [uJ]: at the peak, the lowest after it, at the last row.
+    fit
+        :class:`~lmpgel.analysis.fracture.LinearFit`: stress-strain (tensile, slope = modulus [kPa])
+        or force-displacement (puncture, slope = stiffness [mN/mm]).
+    """
+
+    def __init__(self, run, drop: float = 0.3, prominence: float = 0.05, min_burst: int = 3,
+                 tolerance: float = 0.02):
+        super().__init__(run)
+        self.drop, self.prominence, self.min_burst, self.tolerance = drop, prominence, min_burst, tolerance
+
+    @property
+    def tensile(self) -> bool:
+        return self.run_folder.scene == "tensile"
+
+    def _conclude(self) -> None:
+        r, run = self._results, self.run_folder
+        table = run.series
+        curve = pd.DataFrame({c: table[c] for c in ("step", "displacement", "force", "stress", "strain_energy")})
+        if "strain" in table:
+            curve["strain"] = table["strain"]
+        curve["broken"] = table["broken_tension"] + table["broken_shear"]
+        r.curve = curve
+        r.scene, r.material, r.dim = run.scene, run.material, run.dim
+        r.partial = not run.finished
+        fp = fracture_point(curve["displacement"], curve["force"], self.drop)
+        r.fracture = fp
+        r.initial = initial_fracture(curve["displacement"], curve["force"], curve["broken"],
+                                     self.prominence, self.min_burst)
+        energy = curve["strain_energy"].to_numpy()
+        r.strain_energy_at_fracture = float(energy[fp.index])
+        r.strain_energy_after_fracture = float(energy[fp.index:].min())
+        r.strain_energy_final = float(energy[-1])
+        r.strain_energy_peak = float(energy.max())
+        if self.tensile:
+            r.fit = linear_fit(curve["strain"], curve["stress"], stop=fp.index, tolerance=self.tolerance)
+            r.fracture_strain = float(curve["strain"].iloc[fp.index])
+        else:
+            r.fit = linear_fit(curve["displacement"], curve["force"], stop=fp.index, tolerance=self.tolerance)
+        r.broken_tension = int(table["broken_tension"].iloc[-1])
+        r.broken_shear = int(table["broken_shear"].iloc[-1])
+
+    def summary(self) -> dict:
+        """The flat fracture properties of ``results.json`` (units: :data:`SUMMARY_UNITS`).
+
+        Keys that do not apply to the scene are ``None`` (``fracture_strain``
+        and ``modulus`` in puncture; ``fracture_distance`` is the clamp
+        separation at the peak in tension).
+        """
+        r = self.results
+        fp, fit = r.fracture, r.fit
+        table = r.curve
+        out = {
+            "scene": r.scene, "material": r.material, "dim": r.dim,
+            "peak_force": fp.value, "peak_stress": float(table["stress"].iloc[fp.index]),
+            "fracture_distance": fp.position if fp.fractured else None,
+            "fracture_strain": (r.fracture_strain if fp.fractured else None) if self.tensile else None,
+            "modulus": fit.slope if self.tensile else None,
+            "initial_fracture_force": r.initial.value if r.initial else None,
+            "initial_fracture_distance": r.initial.position if r.initial else None,
+            "strain_energy_at_fracture": r.strain_energy_at_fracture,
+            "strain_energy_after_fracture": r.strain_energy_after_fracture,
+            "strain_energy_final": r.strain_energy_final,
+            "broken_tension": r.broken_tension, "broken_shear": r.broken_shear,
+            "fractured": fp.fractured,
+            "stiffness": None if self.tensile else fit.slope,
+            "modulus_fit_strain": list(fit.x_range) if self.tensile else None,
+            "stiffness_fit_displacement": None if self.tensile else list(fit.x_range),
+            "tensile_strength": float(table["stress"].iloc[fp.index]) if self.tensile else None,
+            "partial": r.partial, "rows": int(len(table)),
+            "last_displacement": float(table["displacement"].iloc[-1]),
+        }
+        return out
+
+    def plot(self, ax=None, quantity: str = "stress", label: str | None = None, color=None, arrows: bool = True):
+        """Draw stress (or ``force``, ``strain_energy``) against displacement (strain in tension).
+
+        The fracture point is marked by an arrow (and the initial fracture, if any, by a hollow one).
+        """
+        ax = self._axes(ax)
+        r = self.results
+        xname = "strain" if self.tensile else "displacement"
+        x, y = r.curve[xname].to_numpy(), r.curve[quantity].to_numpy()
+        line, = ax.plot(x, y, lw=1.4, color=color, label=label or r.material)
+        if arrows:
+            points = [(r.fracture.index, "fracture", "-|>", line.get_color())]
+            if r.initial is not None:
+                points.append((r.initial.index, "initial fracture", "-|>", "none"))
+            for k, text, style, face in points:
+                label_text = text if quantity != "strain_energy" or text == "fracture" else ""
+                ax.annotate(f"{label_text}\n@ {x[k]:.3g}" if label_text else "", xy=(x[k], y[k]),
+                            xytext=(20, -14), textcoords="offset points", ha="left", va="top", fontsize=7.5,
+                            color=line.get_color(),
+                            arrowprops=dict(arrowstyle=style, color=line.get_color(), lw=1.3, fc=face,
+                                            shrinkA=0, shrinkB=1))
+            ax.margins(y=0.12)
+        ax.set_xlabel("engineering strain [-]" if self.tensile else "punch displacement [mm]")
+        units = {"stress": "normal stress [kPa]" if not self.tensile else "engineering stress [kPa]",
+                 "force": "force [mN]", "strain_energy": "strain energy [uJ]"}
+        ax.set_ylabel(units.get(quantity, quantity))
+        return ax
+
+
+class BrokenBonds(Analysis):
+    """Broken bonds by mode (tension, shear) against displacement (and strain in tension).
+
+    Results: ``table`` (displacement, tension, shear, total, intact), ``bonds`` (initial count),
+    ``events`` (``breaks.txt`` rows or ``None`` for a partial run).
+    """
+
+    def _conclude(self) -> None:
+        run, r = self.run_folder, self._results
+        table = run.series
+        r.table = pd.DataFrame({"displacement": table["displacement"], "tension": table["broken_tension"],
+                                "shear": table["broken_shear"]})
+        if "strain" in table:
+            r.table["strain"] = table["strain"]
+        r.table["total"] = r.table["tension"] + r.table["shear"]
+        r.table["intact"] = table["bonds_intact"]
+        r.bonds = int(table["bonds_intact"].iloc[0] + r.table["total"].iloc[0])
+        r.events = run.breaks
+
+    def plot(self, ax=None, label: str | None = None, color=None):
+        ax = self._axes(ax)
+        t = self.results.table
+        name = label or self.run_folder.material
+        line, = ax.plot(t["displacement"], t["tension"], color=color, lw=1.4, label=f"{name}: tension")
+        ax.plot(t["displacement"], t["shear"], color=line.get_color(), lw=1.4, ls="--", label=f"{name}: shear")
+        ax.set_xlabel("displacement [mm]")
+        ax.set_ylabel("broken bonds [-]")
+        return ax
+
+
+class EnergyBudget(Analysis):
+    """Energy budget over time: work of the punch/clamps against where it went.
+
+    Terms [uJ]: ``strain_energy`` (elastic, in intact bonds), ``kinetic_energy``,
+    ``dissipated_dashpots`` (eq 3), ``released_broken`` (elastic energy of
+    bonds when they broke), ``contact_work`` (stored in and dissipated by
+    frictional contacts; the runner computes it as the balance of the loader
+    work, so it is not measured independently). ``work`` is the loader work the
+    runner integrates from the power every step; the closure check uses an
+    independent quadrature, the trapezoidal integral of force over
+    displacement of the series rows:
+
+    ``closure = trapz(F, u) - (strain + kinetic + dashpots + released + contacts)``
+
+    ``closure_error`` is its largest magnitude over the largest work. It is
+    the quadrature error of the sampled series plus anything missing from the
+    terms; it cannot reveal errors inside ``contact_work``.
+    """
+
+    TERMS = ("strain_energy", "kinetic_energy", "dissipated_dashpots", "released_broken", "contact_work")
+
+    def _conclude(self) -> None:
+        r = self._results
+        table = self.run_folder.series
+        missing = [c for c in self.TERMS + ("work",) if c not in table]
+        if missing:
+            raise KeyError(f"{self.run_folder.series_info['file']}: no energy column(s) {', '.join(missing)}")
+        u = np.concatenate([[0.0], table["displacement"].to_numpy()])
+        f = np.concatenate([[0.0], table["force"].to_numpy()])
+        integral = np.concatenate([[0.0], np.cumsum(0.5 * (f[1:] + f[:-1]) * np.diff(u))])[1:]
+        budget = pd.DataFrame({"displacement": table["displacement"], "work": table["work"],
+                               "work_trapz": integral})
+        for term in self.TERMS:
+            budget[term] = table[term]
+        budget["sum"] = budget[list(self.TERMS)].sum(axis=1)
+        budget["closure"] = budget["work_trapz"] - budget["sum"]
+        r.table = budget
+        scale = max(float(budget["work_trapz"].abs().max()), 1e-300)
+        r.closure_error = float(budget["closure"].abs().max() / scale)
+        r.final = {k: float(budget[k].iloc[-1]) for k in ("work", "work_trapz", *self.TERMS, "closure")}
+
+    def plot(self, ax=None):
+        ax = self._axes(ax)
+        b = self.results.table
+        names = {"strain_energy": "elastic (bonds)", "kinetic_energy": "kinetic", "dissipated_dashpots": "dashpots",
+                 "released_broken": "released by breaking", "contact_work": "contacts (balance)"}
+        ax.stackplot(b["displacement"], *[b[t].clip(lower=0) for t in self.TERMS], labels=list(names.values()),
+                     alpha=0.8)
+        ax.plot(b["displacement"], b["work_trapz"], color="k", lw=1.5, label=r"work $\int F\,du$")
+        ax.set_xlabel("displacement [mm]")
+        ax.set_ylabel("energy [uJ]")
+        ax.set_title(f"closure error {100 * self.results.closure_error:.2g} % of the work", fontsize=9)
+        return ax

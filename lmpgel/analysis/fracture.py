@@ -1,0 +1,227 @@
+"""Fracture points and the initial linear fit of load curves (pure numpy/scipy, no run folder needed).
+
+Definitions (the paper, section 3, and docs/reports.md):
+
+- **fracture point**: the highest force (stress) of the curve; its
+  displacement is the *fracture distance* (strain: the *fracture strain*).
+  The curve counts as fractured when, after that peak, the force falls by at
+  least ``drop`` (default 30 %) of the peak; otherwise the maximum is only
+  the largest load reached (``fractured = False``).
+- **initial fracture**: the first significant peak *before* the fracture
+  point that is followed by a drop (its prominence is at least
+  ``prominence`` x the peak force) together with a burst of broken bonds (at
+  least ``min_burst`` bonds break between shortly before that peak and the
+  bottom of the drop). Without a broken-bond count only the drop is checked.
+- **modulus**: the slope of a straight line fitted (with intercept) to the
+  initial part of the curve, from its first point to the furthest point
+  before the peak for which the line still fits within ``tolerance`` (the
+  root-mean-square residual over the range of the fitted values). The fit
+  range is part of the result.
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass
+
+import numpy as np
+
+
+@dataclass(frozen=True)
+class FracturePoint:
+    """The highest load of a curve and what happened after it.
+
+    Attributes
+    ----------
+    index
+        Row of the peak.
+    position
+        Displacement [mm] (or strain [-]) at the peak.
+    value
+        Peak force [mN] (or stress [kPa]).
+    fractured
+        Whether the load fell by at least the ``drop`` fraction after the peak.
+    drop
+        Largest fall after the peak as a fraction of the peak value.
+    """
+
+    index: int
+    position: float
+    value: float
+    fractured: bool
+    drop: float
+
+    def as_dict(self) -> dict:
+        return asdict(self)
+
+
+@dataclass(frozen=True)
+class InitialFracture:
+    """An initial-fracture peak: position, value, relative drop and bonds broken in its burst."""
+
+    index: int
+    position: float
+    value: float
+    drop: float
+    burst: int | None
+
+    def as_dict(self) -> dict:
+        return asdict(self)
+
+
+@dataclass(frozen=True)
+class LinearFit:
+    """A straight line ``y = slope x + intercept`` fitted over ``x_range`` (rows ``start``..``stop`` inclusive)."""
+
+    slope: float
+    intercept: float
+    start: int
+    stop: int
+    x_range: tuple[float, float]
+    y_range: tuple[float, float]
+    r2: float
+    tolerance: float
+
+    @property
+    def points(self) -> int:
+        return self.stop - self.start + 1
+
+    def __call__(self, x):
+        return self.slope * np.asarray(x) + self.intercept
+
+    def as_dict(self) -> dict:
+        return asdict(self)
+
+
+def _arrays(position, value):
+    x = np.asarray(position, dtype=float)
+    y = np.asarray(value, dtype=float)
+    if x.shape != y.shape or x.ndim != 1:
+        raise ValueError(f"position and value must be 1-D of the same length ({x.shape} vs {y.shape})")
+    if x.size == 0:
+        raise ValueError("empty curve")
+    return x, y
+
+
+def fracture_point(position, value, drop: float = 0.3) -> FracturePoint:
+    """The fracture point of a load curve: the highest value and whether the load fell after it.
+
+    Parameters
+    ----------
+    position
+        Displacement [mm] or strain [-], increasing.
+    value
+        Force [mN] or stress [kPa].
+    drop
+        Fall after the peak, as a fraction of the peak, that makes the peak a fracture.
+
+    Examples
+    --------
+    >>> fp = fracture_point([0, 1, 2, 3], [0, 5, 10, 1])
+    >>> fp.position, fp.value, fp.fractured
+    (2.0, 10.0, True)
+    """
+    x, y = _arrays(position, value)
+    k = int(np.argmax(y))
+    peak = float(y[k])
+    after = float(y[k:].min())
+    fall = (peak - after) / peak if peak > 0 else 0.0
+    return FracturePoint(k, float(x[k]), peak, bool(peak > 0 and fall >= drop), float(fall))
+
+
+def initial_fracture(position, value, broken=None, prominence: float = 0.05, min_burst: int = 3,
+                     lead: int = 2) -> InitialFracture | None:
+    """The first significant peak before the highest one, followed by a drop and a burst of breaks.
+
+    Parameters
+    ----------
+    position, value
+        The load curve.
+    broken
+        Cumulative count of broken bonds per row (optional: without it only the drop is checked).
+    prominence
+        Smallest prominence of the peak (scipy's: height above the higher of the two bases) as a
+        fraction of the curve's highest value.
+    min_burst
+        Fewest bonds that must break from ``lead`` rows before the peak to the bottom of the drop.
+    lead
+        Rows before the peak included in the burst window (breaks start as the load peaks).
+
+    Returns
+    -------
+    InitialFracture or None
+        ``None`` where there is no such peak.
+    """
+    from scipy.signal import find_peaks  # noqa: PLC0415
+    x, y = _arrays(position, value)
+    top = int(np.argmax(y))
+    if top < 2 or y[top] <= 0:
+        return None
+    head = y[:top + 1]
+    peaks, props = find_peaks(head, prominence=prominence * y[top])
+    counts = None if broken is None else np.asarray(broken, dtype=float)
+    for k, right in zip(peaks, props["right_bases"]):
+        if k >= top:
+            continue
+        bottom = k + int(np.argmin(head[k:right + 1]))
+        fall = (head[k] - head[bottom]) / head[k] if head[k] > 0 else 0.0
+        burst = None
+        if counts is not None:
+            burst = int(counts[bottom] - counts[max(0, k - lead)])
+            if burst < min_burst:
+                continue
+        return InitialFracture(int(k), float(x[k]), float(head[k]), float(fall), burst)
+    return None
+
+
+def linear_fit(position, value, stop: int | None = None, tolerance: float = 0.02, min_points: int = 5,
+               start: int = 0) -> LinearFit:
+    """Fit the initial linear part of a curve (see the module docstring).
+
+    Parameters
+    ----------
+    position, value
+        The curve (e.g. strain [-] and stress [kPa]).
+    stop
+        Last row that may be used (default: the row of the highest value).
+    tolerance
+        Largest root-mean-square residual, as a fraction of the fitted values' range.
+    min_points
+        Fewest rows in the fit.
+    start
+        First row of the fit.
+
+    Examples
+    --------
+    >>> fit = linear_fit(np.linspace(0, 1, 11), 3 * np.linspace(0, 1, 11))
+    >>> round(fit.slope, 6), fit.x_range
+    (3.0, (0.0, 1.0))
+    """
+    x, y = _arrays(position, value)
+    if stop is None:
+        stop = int(np.argmax(y))
+    stop = min(stop, x.size - 1)
+    if stop - start + 1 < min_points:
+        stop = min(x.size - 1, start + min_points - 1)
+    if stop - start + 1 < 2:
+        raise ValueError(f"too few points for a linear fit ({stop - start + 1})")
+    xs, ys = x[start:stop + 1], y[start:stop + 1]
+    # running sums: every candidate end in one pass
+    n = np.arange(1, xs.size + 1, dtype=float)
+    sx, sy = np.cumsum(xs), np.cumsum(ys)
+    sxx, sxy, syy = np.cumsum(xs * xs), np.cumsum(xs * ys), np.cumsum(ys * ys)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        vx = sxx - sx * sx / n
+        slope = (sxy - sx * sy / n) / vx
+        intercept = (sy - slope * sx) / n
+        sse = syy - 2 * slope * sxy - 2 * intercept * sy + slope**2 * sxx + 2 * slope * intercept * sx + n * intercept**2
+        rms = np.sqrt(np.maximum(sse, 0.0) / n)
+        span = np.abs(slope) * (xs - xs[0])          # range of the fitted values over each candidate range
+        ratio = rms / span
+    ok = np.nonzero((n >= min(min_points, xs.size)) & np.isfinite(ratio) & (ratio <= tolerance))[0]
+    end = int(ok[-1]) if ok.size else min(min_points, xs.size) - 1
+    a, b = float(slope[end]), float(intercept[end])
+    fitted = a * xs[:end + 1] + b
+    ss_tot = float(((ys[:end + 1] - ys[:end + 1].mean()) ** 2).sum())
+    r2 = 1.0 - float(((ys[:end + 1] - fitted) ** 2).sum()) / ss_tot if ss_tot > 0 else 1.0
+    return LinearFit(a, b, start, start + end, (float(xs[0]), float(xs[end])),
+                     (float(ys[:end + 1].min()), float(ys[:end + 1].max())), r2, tolerance)

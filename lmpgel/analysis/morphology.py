@@ -1,0 +1,154 @@
+"""Sample morphology from the particle dumps: positions, intact bonds, damage, punch and clamps (Figs 2-3).
+
+Per frame (one dump): particle positions and radii, the initial bonds still
+intact (exact when ``breaks.txt`` exists; otherwise every initial bond is
+drawn and only the damage colouring shows breaks), and each particle's
+*damage*: the fraction of its initial bonds that are broken
+(``1 - c_nbond / c_nbond(step 0)``). In 3D the frame is the slice of the
+sample within a particle radius of its mid-plane ``z``.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .base import Analysis
+
+
+class Morphology(Analysis):
+    """Frames of the sample for pictures.
+
+    Results: ``frames`` (list of dicts: ``step``, ``displacement`` [mm],
+    ``positions`` [mm], ``radius`` [mm], ``damage`` [-], ``bonds`` (pairs of
+    rows of the intact bonds), ``exact_bonds`` (bool), ``punch`` / ``clamps``
+    geometry), ``bounds`` (x, y limits over all frames).
+    """
+
+    def _prepare(self) -> None:
+        run = self.run_folder
+        self._sample = run.sample
+        ids = self._sample["ids"]
+        self._row = {int(i): k for k, i in enumerate(ids)}
+        bonds = self._sample["bonds"]
+        self._pairs = np.array([[self._row[int(a)], self._row[int(b)]] for a, b in bonds], dtype=np.int64).reshape(-1, 2)
+        self._nbond0 = None
+        self._results.frames = []
+        pos0, rad0 = self._sample["positions"], self._sample["radius"]
+        self._top0 = float((pos0[:, 1] + rad0).max())
+        self._mid_z = float(pos0[:, 2].mean())
+
+    def _frames(self):
+        return self.run_folder.dumps
+
+    def _single_frame(self, path) -> None:
+        from .readers import read_dump  # noqa: PLC0415
+        run, r = self.run_folder, self._results
+        dump = read_dump(path)
+        cols = dump["columns"]
+        rows = np.array([self._row[int(i)] for i in cols["id"]])
+        n = len(self._sample["ids"])
+        positions = np.full((n, 3), np.nan)
+        positions[rows] = np.column_stack([cols["x"], cols["y"], cols["z"]])
+        radius = np.array(self._sample["radius"], dtype=float)
+        if "radius" in cols:
+            radius[rows] = cols["radius"]
+        nbond = np.zeros(n)
+        if "c_nbond" in cols:
+            nbond[rows] = cols["c_nbond"]
+        if self._nbond0 is None:       # initial bond count per particle: the step-0 dump, else the data file
+            degree = np.bincount(self._pairs.ravel(), minlength=n).astype(float)
+            self._nbond0 = nbond.copy() if dump["step"] == 0 and "c_nbond" in cols else degree
+        with np.errstate(invalid="ignore", divide="ignore"):
+            damage = np.where(self._nbond0 > 0, 1.0 - nbond / self._nbond0, 0.0)
+        damage = np.clip(np.nan_to_num(damage), 0.0, 1.0)
+        exact = run.breaks is not None
+        intact = ~run.broken_by(dump["step"]) if exact else np.ones(len(self._pairs), dtype=bool)
+        shown = np.ones(n, dtype=bool)
+        if run.dim == 3:
+            shown = np.abs(positions[:, 2] - self._mid_z) <= max(float(radius.mean()), 1e-12) * 1.5
+        pairs = self._pairs[intact]
+        pairs = pairs[shown[pairs[:, 0]] & shown[pairs[:, 1]]]
+        displacement = run.displacement_at_step(dump["step"])
+        frame = {"step": dump["step"], "displacement": displacement, "positions": positions, "radius": radius,
+                 "damage": damage, "bonds": pairs, "exact_bonds": exact, "shown": shown,
+                 "broken": int((~intact).sum()) if exact else None}
+        frame.update(self._loaders(positions, displacement))
+        r.frames.append(frame)
+
+    def _loaders(self, positions, displacement) -> dict:
+        run = self.run_folder
+        if run.scene == "puncture":
+            width, punch = float(run.parameter("width", 60.0)), float(run.parameter("punch_width", 10.0))
+            bottom = self._top0 - displacement
+            return {"punch": {"x0": width / 2 - punch / 2, "x1": width / 2 + punch / 2, "bottom": bottom,
+                              "height": float(run.parameter("punch_height", 10.0))},
+                    "substrate": 0.0}
+        if run.scene == "tensile":
+            clamp = run.parameter("clamp_length") or max(5.0, 2 * float(run.parameter("resolution", 2.0)))
+            height = float(run.parameter("height", 80.0))
+            y0 = self._sample["positions"][:, 1]
+            clamps = []
+            for mask in (y0 <= clamp, y0 >= height - clamp):
+                if mask.any():
+                    p, rad = positions[mask], self._sample["radius"][mask]
+                    clamps.append({"x0": float(np.nanmin(p[:, 0] - rad)), "x1": float(np.nanmax(p[:, 0] + rad)),
+                                   "y0": float(np.nanmin(p[:, 1] - rad)), "y1": float(np.nanmax(p[:, 1] + rad)),
+                                   "rows": np.nonzero(mask)[0]})
+            return {"clamps": clamps}
+        return {}
+
+    def _conclude(self) -> None:
+        r = self._results
+        lo, hi = np.array([np.inf, np.inf]), np.array([-np.inf, -np.inf])
+        for f in r.frames:
+            p = f["positions"][f["shown"], :2]
+            rad = f["radius"][f["shown"], None]
+            lo = np.minimum(lo, np.nanmin(p - rad, axis=0))
+            hi = np.maximum(hi, np.nanmax(p + rad, axis=0))
+        r.bounds = (lo, hi)
+
+    def nearest(self, displacement: float) -> dict:
+        """The frame whose displacement is closest to ``displacement`` [mm]."""
+        frames = self.results.frames
+        if not frames:
+            raise ValueError(f"{self.run_folder.folder}: no dumps")
+        return min(frames, key=lambda f: abs(f["displacement"] - displacement))
+
+    def plot(self, ax=None, frame: dict | None = None, damage: bool = True, title: str | None = None,
+             cmap: str = "YlOrRd"):
+        """Draw one frame: discs (coloured by damage), intact bonds as lines, punch/substrate or clamps."""
+        from matplotlib.collections import LineCollection, PatchCollection  # noqa: PLC0415
+        from matplotlib.patches import Circle, Rectangle  # noqa: PLC0415
+        ax = self._axes(ax)
+        f = frame or self.results.frames[-1]
+        shown = f["shown"] & np.isfinite(f["positions"][:, 0])
+        p, rad = f["positions"][:, :2], f["radius"]
+        discs = PatchCollection([Circle(p[k], rad[k]) for k in np.nonzero(shown)[0]], cmap=cmap,
+                                edgecolor="0.35", linewidth=0.3)
+        discs.set_array(f["damage"][shown] if damage else np.zeros(int(shown.sum())))
+        discs.set_clim(0.0, 1.0)
+        ax.add_collection(discs)
+        segments = p[f["bonds"]]
+        ax.add_collection(LineCollection(segments, colors="#d6336c", linewidths=0.6, alpha=0.9))
+        lo, hi = self.results.bounds if self._results is not None and "bounds" in self._results else (
+            np.nanmin(p[shown] - rad[shown, None], axis=0), np.nanmax(p[shown] + rad[shown, None], axis=0))
+        pad = 0.05 * float(max(hi - lo))
+        if "punch" in f:
+            pu = f["punch"]
+            ax.add_patch(Rectangle((pu["x0"], pu["bottom"]), pu["x1"] - pu["x0"], pu["height"],
+                                   color="#4263eb", alpha=0.85, zorder=3))
+            ax.axhspan(lo[1] - pad, f["substrate"], color="0.55", alpha=0.6, zorder=0)
+            hi = np.array([hi[0], max(hi[1], pu["bottom"] + pu["height"])])
+        for c in f.get("clamps", []):
+            ax.add_patch(Rectangle((c["x0"], c["y0"]), c["x1"] - c["x0"], c["y1"] - c["y0"], color="#4263eb",
+                                   alpha=0.35, zorder=3))
+        ax.set_xlim(lo[0] - pad, hi[0] + pad)
+        ax.set_ylim(lo[1] - pad, hi[1] + pad)
+        ax.set_aspect("equal")
+        ax.set_xlabel("x [mm]")
+        ax.set_ylabel("y [mm]")
+        if title is None:
+            broken = "" if f["broken"] is None else f", {f['broken']} bonds broken"
+            title = f"u = {f['displacement']:.3g} mm (step {f['step']}){broken}"
+        ax.set_title(title, fontsize=9)
+        return discs

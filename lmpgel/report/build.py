@@ -1,0 +1,217 @@
+"""Build a report from run folders: figures, ``results.json`` per run, ``results.csv`` and ``report.html``.
+
+Layout of the output folder (``out``; default: the run folder for one run,
+``report/`` for several)::
+
+    report.html            self-contained page (relative links to the files below only)
+    results.csv            one row per run: the fracture properties
+    results.json           one run: its flat mapping; several runs: a list of them
+    figures/<name>.png     every figure, also as .svg
+
+Each run folder's ``results.json`` (the runner's summary) is updated in
+place, atomically, with the flat keys of :data:`lmpgel.analysis.SUMMARY_UNITS`
+and ``units``; the runner's own keys are kept.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import tempfile
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import pandas as pd
+
+from ..analysis import BrokenBonds, EnergyBudget, FractureAnalysis, Morphology, RunFolder, SUMMARY_UNITS
+from . import figures
+from .experiment import Experiment, read_experiment
+
+
+def _atomic_write(path: Path, text: str) -> None:
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    try:
+        with os.fdopen(fd, "w") as handle:
+            handle.write(text)
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+
+
+def _json(data) -> str:
+    def default(value):
+        try:
+            return float(value)
+        except (TypeError, ValueError):
+            return str(value)
+    return json.dumps(data, indent=2, default=default) + "\n"
+
+
+@dataclass
+class RunReport:
+    """The analyses of one run and its flat fracture properties."""
+
+    run: RunFolder
+    fracture: FractureAnalysis
+    bonds: BrokenBonds
+    budget: EnergyBudget
+    morphology: Morphology | None
+    summary: dict
+    figures: dict = field(default_factory=dict)
+    warnings: list = field(default_factory=list)
+
+
+def analyse(folder) -> RunReport:
+    """Run every analysis of one run folder."""
+    run = folder if isinstance(folder, RunFolder) else RunFolder(folder)
+    fa = FractureAnalysis(run).run()
+    bb = BrokenBonds(run).run()
+    notes = []
+    try:
+        eb = EnergyBudget(run).run()
+    except KeyError as exc:
+        eb, notes = None, notes + [str(exc)]
+    morph = None
+    if run.dumps:
+        morph = Morphology(run).run()
+        if not morph.results.frames:
+            morph = None
+    else:
+        notes.append(f"{run.folder / 'dumps'}: no particle dumps: no morphology figures")
+    if run.breaks is None:
+        notes.append("no breaks.txt (the run did not finish): morphology figures draw every initial bond; "
+                     "damage colours still show the breaks")
+    if not run.finished:
+        notes.append(f"partial run: no results.json; reported up to its last complete record "
+                     f"(u = {fa.results.curve['displacement'].iloc[-1]:.4g} mm, {run.series_info['file']})")
+    summary = fa.summary()
+    summary["energy_closure_error"] = eb.results.closure_error if eb is not None else None
+    summary["units"] = {k: SUMMARY_UNITS.get(k, "-") for k in summary}
+    return RunReport(run, fa, bb, eb, morph, summary, warnings=notes)
+
+
+def write_results(item: RunReport) -> Path:
+    """Merge the flat fracture properties into the run folder's ``results.json`` (atomically)."""
+    path = item.run.folder / "results.json"
+    current = {}
+    if path.exists():
+        try:
+            current = json.loads(path.read_text())
+        except json.JSONDecodeError:
+            current = {}
+    current.update(item.summary)
+    _atomic_write(path, _json(current))
+    return path
+
+
+def _fig(item_figs: dict, key: str, fig, folder: Path, name: str, caption: str) -> None:
+    paths = figures.save(fig, folder, name)
+    item_figs[key] = {"png": paths[0], "svg": paths[1], "caption": caption}
+
+
+def report(folders, out=None, experiment: str | Path | Experiment | None = None,
+           write_run_results: bool = True) -> Path:
+    """Analyse run folders and write the report; returns the path of ``report.html``.
+
+    Parameters
+    ----------
+    folders
+        One or more run folders (puncture and tensile runs may be mixed).
+    out
+        Output folder (default: the run folder for one run, ``report/`` for several).
+    experiment
+        A measured curve CSV (:mod:`lmpgel.report.experiment`) to overlay and compare.
+    write_run_results
+        Also merge the flat properties into each run folder's ``results.json``.
+    """
+    folders = [folders] if isinstance(folders, (str, Path, RunFolder)) else list(folders)
+    if not folders:
+        raise ValueError("no run folders given")
+    items = [analyse(f) for f in folders]
+    out = Path(out) if out is not None else (items[0].run.folder if len(items) == 1 else Path("report"))
+    out.mkdir(parents=True, exist_ok=True)
+    figs = out / "figures"
+    measured = read_experiment(experiment) if isinstance(experiment, (str, Path)) else experiment
+
+    names = _unique_names(items)
+    shared = {}
+    for scene in ("puncture", "tensile"):
+        group = [i for i in items if i.run.scene == scene]
+        if not group:
+            continue
+        fas = [i.fracture for i in group]
+        if scene == "puncture":
+            _fig(shared, "puncture", figures.puncture_curves(fas, measured), figs, "puncture_curves",
+                 "Fig 4 style: (a) normal stress (punch force / punch area) against punch displacement, (b) strain "
+                 "energy of the intact bonds. Filled arrows: fracture point (highest force; its displacement is "
+                 "the fracture distance). Hollow arrows: initial fracture, where there is one.")
+            _fig(shared, "force", figures.force_curves(fas, measured), figs, "puncture_force",
+                 "Punch force against displacement, with the fracture points.")
+        else:
+            _fig(shared, "tensile", figures.tensile_curves(fas, measured), figs, "tensile_curves",
+                 "Fig 5 style: engineering stress (clamp force / initial cross-section) against engineering strain "
+                 "(clamp separation / gauge length). Arrows: fracture point (tensile strength, fracture strain). "
+                 "Thick pale lines: the linear fit of the modulus over the stated strain range.")
+        _fig(shared, f"bonds_{scene}", figures.broken_bonds([i.bonds for i in group]), figs, f"broken_bonds_{scene}",
+             f"{scene}: cumulative broken bonds, tension (eq 4, solid) and shear (eq 5, dashed).")
+    for item, name in zip(items, names):
+        label = item.run.material
+        if item.morphology is not None:
+            _fig(item.figures, "morphology", figures.morphology(item.morphology, item.fracture, label), figs,
+                 f"{name}_morphology",
+                 "Fig 2 style: the sample at the last dump before the fracture point and at the last dump. Discs "
+                 "coloured by damage (fraction of a particle's initial bonds that are broken); pink lines: intact "
+                 "bonds; blue: punch (grey: substrate) or clamps.")
+            _fig(item.figures, "initial", figures.initial_state(item.morphology, label), figs, f"{name}_initial",
+                 "Fig 3 style: the initial state, particles and their bonds, with the punch and substrate or clamps.")
+        if item.budget is not None:
+            _fig(item.figures, "energy", figures.energy_budget(item.budget, label), figs, f"{name}_energy",
+                 "Energy budget: the work of the punch/clamps (black, trapezoidal integral of force over "
+                 "displacement) against the stacked terms; contact energy is the runner's balance of its own "
+                 "work integral, so the closure error measures the difference of the two integrals.")
+
+    comparisons = []
+    if measured is not None:
+        for item in items:
+            found = measured.compare(item.fracture)
+            if found is not None and (measured.x_kind == "strain") == (item.run.scene == "tensile"):
+                comparisons.append(found)
+
+    rows = []
+    for item, name in zip(items, names):
+        if write_run_results:
+            write_results(item)
+        rows.append({"run": name, "folder": str(item.run.folder), "reason": item.run.stop_reason,
+                     **{k: v for k, v in item.summary.items() if k != "units"}})
+    table = pd.DataFrame(rows)
+    units_row = {k: SUMMARY_UNITS.get(k, "") for k in table.columns}
+    csv_text = table.to_csv(index=False)
+    _atomic_write(out / "results.csv", csv_text)
+    if len(items) == 1:
+        flat = dict(items[0].summary)
+    else:
+        flat = [dict(i.summary, folder=str(i.run.folder)) for i in items]
+    same = len(items) == 1 and out.resolve() == items[0].run.folder.resolve()
+    if not (same and write_run_results):        # else the run's merged results.json is the one
+        _atomic_write(out / "results.json", _json(flat))
+    if comparisons:
+        _atomic_write(out / "comparison.json", _json(comparisons))
+
+    from .html import render_html  # noqa: PLC0415
+    html = render_html(items, names, shared, out, comparisons, measured, units_row)
+    path = out / "report.html"
+    _atomic_write(path, html)
+    return path
+
+
+def _unique_names(items) -> list[str]:
+    names = []
+    for item in items:
+        base = f"{item.run.scene}-{item.run.material}-{item.run.dim}d"
+        name, k = base, 2
+        while name in names:
+            name, k = f"{base}-{k}", k + 1
+        names.append(name)
+    return names

@@ -1,0 +1,54 @@
+"""``lmpgel report RUN_DIR [RUN_DIR ...] [--experiment FILE.csv] [--out DIR]``.
+
+Wiring into :mod:`lmpgel.cli` takes two lines::
+
+    from .report import cli as report_cli
+    report_cli.add_parser(commands)               # and dispatch "report" to report_cli.main
+
+``python -m lmpgel.report`` runs the same command on its own.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+
+def add_parser(subparsers) -> argparse.ArgumentParser:
+    """Add the ``report`` sub-command to an argparse ``subparsers`` object."""
+    parser = subparsers.add_parser(
+        "report", help="figures, fracture properties and report.html from run folders",
+        description="Analyse run folders and write report.html, results.csv, results.json and the figures "
+                    "(PNG and SVG). Each run folder's results.json gets the flat fracture properties.")
+    configure(parser)
+    return parser
+
+
+def configure(parser: argparse.ArgumentParser) -> argparse.ArgumentParser:
+    parser.add_argument("folders", nargs="+", metavar="RUN_DIR", help="run folders (puncture and/or tensile)")
+    parser.add_argument("--experiment", metavar="FILE.csv",
+                        help="measured curve: CSV with columns 'displacement [mm]' or 'strain [-]', and "
+                             "'force [N]' or 'stress [kPa]' (units converted)")
+    parser.add_argument("--out", metavar="DIR", help="output folder (default: the run folder for one run, "
+                                                     "./report for several)")
+    parser.set_defaults(func=main)
+    return parser
+
+
+def main(args) -> int:
+    """Run the sub-command; returns the exit status (2 for unreadable input)."""
+    from ..analysis import RunReadError  # noqa: PLC0415
+    from .build import report  # noqa: PLC0415
+    from .experiment import ExperimentError  # noqa: PLC0415
+    try:
+        path = report(args.folders, out=args.out, experiment=args.experiment)
+    except (RunReadError, ExperimentError) as exc:
+        print(f"lmpgel report: error: {exc}", file=sys.stderr)
+        return 2
+    print(f"lmpgel report: {path}")
+    return 0
+
+
+def standalone(argv=None) -> int:
+    parser = configure(argparse.ArgumentParser(prog="lmpgel report"))
+    return main(parser.parse_args(argv))

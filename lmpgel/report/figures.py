@@ -1,0 +1,164 @@
+"""The report's figures (matplotlib, headless Agg), each saved as PNG and SVG.
+
+- :func:`morphology` -- Fig 2: the sample before and after fracture;
+- :func:`initial_state` -- Fig 3: the initial state (particles, bonds, punch or clamps);
+- :func:`puncture_curves` -- Fig 4: stress-displacement and strain energy-displacement, several runs;
+- :func:`tensile_curves` -- Fig 5: stress-strain, several runs, with the modulus fit;
+- :func:`broken_bonds` -- broken bonds by mode;
+- :func:`energy_budget` -- where the work of the punch/clamps went.
+
+Every function takes analyses that have been run and returns the figure;
+:func:`save` writes ``<name>.png`` and ``<name>.svg``.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+#: Colours by material (the paper's two gels), then a cycle for others.
+COLOURS = {"high": "#c92a2a", "low": "#1971c2"}
+CYCLE = ["#2b8a3e", "#e67700", "#862e9c", "#495057", "#0c8599"]
+
+
+def colour(label: str, k: int) -> str:
+    return COLOURS.get(label, CYCLE[k % len(CYCLE)])
+
+
+def labels(analyses) -> list[str]:
+    """Legend labels: the material, with the folder name where two runs share a material."""
+    names = [a.run_folder.material for a in analyses]
+    return [n if names.count(n) == 1 else f"{n} ({a.run_folder.folder.name})" for n, a in zip(names, analyses)]
+
+
+def save(fig, folder: Path, name: str) -> list[Path]:
+    folder = Path(folder)
+    folder.mkdir(parents=True, exist_ok=True)
+    paths = []
+    for ext in ("png", "svg"):
+        path = folder / f"{name}.{ext}"
+        fig.savefig(path, dpi=130 if ext == "png" else None, bbox_inches="tight")
+        paths.append(path)
+    plt.close(fig)
+    return paths
+
+
+def _style(ax):
+    ax.grid(True, lw=0.4, alpha=0.5)
+    ax.spines[["top", "right"]].set_visible(False)
+
+
+def morphology(morph, fracture, label: str = ""):
+    """Fig 2: the dump just before the fracture point and the last dump (after fracture), damage coloured."""
+    frames = morph.results.frames
+    if not frames:
+        raise ValueError(f"{morph.run_folder.folder}: no dumps to draw")
+    peak_step = int(fracture.results.curve["step"].iloc[fracture.results.fracture.index])
+    before = [f for f in frames if f["step"] <= peak_step and f["step"] > 0] or frames[:1]
+    chosen = [before[-1], frames[-1]]
+    fig, axes = plt.subplots(1, 2, figsize=(10, 5.6), constrained_layout=True)
+    names = ["before fracture", "after fracture" if fracture.results.fracture.fractured else "last frame"]
+    for ax, f, name in zip(axes, chosen, names):
+        broken = "" if f["broken"] is None else f", {f['broken']} bonds broken"
+        discs = morph.plot(ax, f, title=f"{name}: u = {f['displacement']:.3g} mm{broken}")
+    bar = fig.colorbar(discs, ax=axes, shrink=0.8, label="damage: broken fraction of a particle's bonds")
+    bar.ax.tick_params(labelsize=8)
+    scene = morph.run_folder.scene
+    fig.suptitle(f"{scene} test, {label or morph.run_folder.material} cross-link: morphology "
+                 f"(Fig 2{'a/b' if scene == 'puncture' else 'c/d'} style)", fontsize=11)
+    return fig
+
+
+def initial_state(morph, label: str = ""):
+    """Fig 3: the initial state: particles (white), bonds (pink lines), punch and substrate or clamps."""
+    frame = morph.results.frames[0]
+    fig, ax = plt.subplots(figsize=(5.5, 6.2), constrained_layout=True)
+    morph.plot(ax, frame, damage=False, cmap="Greys",
+               title=f"initial state: {int(frame['shown'].sum())} particles, {len(frame['bonds'])} bonds")
+    scene = morph.run_folder.scene
+    fig.suptitle(f"{scene} test, {label or morph.run_folder.material} (Fig 3{'a' if scene == 'puncture' else 'b'} "
+                 f"style)", fontsize=11)
+    return fig
+
+
+def _experiment(ax, experiment, x_kind, y_kind):
+    if experiment is None or experiment.x_kind != x_kind or experiment.y_kind != y_kind:
+        return
+    ax.plot(experiment.x, experiment.y, color="k", lw=1.2, ls=":", marker=".", ms=3,
+            label=f"measured: {experiment.name}")
+
+
+def puncture_curves(analyses, experiment=None):
+    """Fig 4: (a) normal stress-displacement, (b) strain energy-displacement; arrows at the fracture points."""
+    fig, (a, b) = plt.subplots(1, 2, figsize=(11, 4.4), constrained_layout=True)
+    for k, (fa, name) in enumerate(zip(analyses, labels(analyses))):
+        c = colour(fa.run_folder.material, k)
+        fa.plot(a, "stress", label=name, color=c)
+        fa.plot(b, "strain_energy", label=name, color=c)
+    _experiment(a, experiment, "displacement", "stress")
+    a.set_title("(a) stress-displacement curve of the puncture test", fontsize=10)
+    b.set_title("(b) strain energy-displacement curves", fontsize=10)
+    for ax in (a, b):
+        _style(ax)
+        ax.legend(fontsize=8, frameon=False)
+    fig.suptitle("Puncture test (Fig 4 style): arrows mark the fracture point (highest force)", fontsize=11)
+    return fig
+
+
+def force_curves(analyses, experiment=None):
+    """Force-displacement of the puncture runs (the quantity experiments usually report)."""
+    fig, ax = plt.subplots(figsize=(6, 4.4), constrained_layout=True)
+    for k, (fa, name) in enumerate(zip(analyses, labels(analyses))):
+        fa.plot(ax, "force", label=name, color=colour(fa.run_folder.material, k))
+    _experiment(ax, experiment, "displacement", "force")
+    ax.set_title("force-displacement (puncture)", fontsize=10)
+    _style(ax)
+    ax.legend(fontsize=8, frameon=False)
+    return fig
+
+
+def tensile_curves(analyses, experiment=None):
+    """Fig 5: engineering stress-strain, with arrows at the fracture points and the modulus fit dashed."""
+    fig, ax = plt.subplots(figsize=(6.5, 4.6), constrained_layout=True)
+    for k, (fa, name) in enumerate(zip(analyses, labels(analyses))):
+        c = colour(fa.run_folder.material, k)
+        fa.plot(ax, "stress", label=name, color=c)
+        fit = fa.results.fit
+        xs = np.linspace(fit.x_range[0], fit.x_range[1], 20)
+        ax.plot(xs, fit(xs), color=c, lw=3, alpha=0.25,
+                label=f"{name}: modulus {fit.slope:.4g} kPa (fit strain {fit.x_range[0]:.2g}-{fit.x_range[1]:.2g})")
+    _experiment(ax, experiment, "strain", "stress")
+    ax.set_title("Tensile test (Fig 5 style): stress-strain; arrows mark the fracture point", fontsize=10)
+    _style(ax)
+    ax.legend(fontsize=7.5, frameon=False)
+    return fig
+
+
+def broken_bonds(analyses):
+    """Broken bonds by mode (tension solid, shear dashed) against displacement, several runs."""
+    fig, ax = plt.subplots(figsize=(6, 4.2), constrained_layout=True)
+    for k, (bb, name) in enumerate(zip(analyses, labels(analyses))):
+        bb.plot(ax, label=name, color=colour(bb.run_folder.material, k))
+    scene = analyses[0].run_folder.scene
+    ax.set_xlabel("punch displacement [mm]" if scene == "puncture" else "clamp separation [mm]")
+    ax.set_title(f"{scene}: broken bonds by mode", fontsize=10)
+    _style(ax)
+    ax.legend(fontsize=8, frameon=False)
+    return fig
+
+
+def energy_budget(budget, label: str = ""):
+    """Stacked energy terms against the work of the punch/clamps, and the closure error."""
+    fig, ax = plt.subplots(figsize=(6.5, 4.4), constrained_layout=True)
+    budget.plot(ax)
+    run = budget.run_folder
+    ax.set_title(f"{run.scene}, {label or run.material}: energy budget "
+                 f"(closure error {100 * budget.results.closure_error:.2g} % of the work)", fontsize=10)
+    _style(ax)
+    ax.legend(fontsize=7.5, frameon=False, loc="upper left")
+    return fig
