@@ -55,7 +55,7 @@ class FractureAnalysis(Analysis):
         or force-displacement (puncture, slope = stiffness [mN/mm]).
     """
 
-    def __init__(self, run, drop: float = 0.3, prominence: float = 0.05, min_burst: int = 3,
+    def __init__(self, run, drop: float = 0.3, prominence: float = 0.08, min_burst: int = 3,
                  tolerance: float = 0.02):
         super().__init__(run)
         self.drop, self.prominence, self.min_burst, self.tolerance = drop, prominence, min_burst, tolerance

@@ -11,12 +11,13 @@ Definitions (the paper, section 3, and docs/reports.md):
   point that is followed by a drop (its prominence is at least
   ``prominence`` x the peak force) together with a burst of broken bonds (at
   least ``min_burst`` bonds break between shortly before that peak and the
-  bottom of the drop). Without a broken-bond count only the drop is checked.
+  bottom of the drop, and the drop happens within a few rows). Without a broken-bond count only the drop is checked.
 - **modulus**: the slope of a straight line fitted (with intercept) to the
   initial part of the curve, from its first point to the furthest point
-  before the peak for which the line still fits within ``tolerance`` (the
-  root-mean-square residual over the range of the fitted values). The fit
-  range is part of the result.
+  before the peak for which the line still fits within ``tolerance``: both
+  the root-mean-square residual and the mean residual of the last three
+  points, over the range of the fitted values, stay below it. The fit range
+  is part of the result.
 """
 
 from __future__ import annotations
@@ -128,8 +129,8 @@ def fracture_point(position, value, drop: float = 0.3) -> FracturePoint:
     return FracturePoint(k, float(x[k]), peak, bool(peak > 0 and fall >= drop), float(fall))
 
 
-def initial_fracture(position, value, broken=None, prominence: float = 0.05, min_burst: int = 3,
-                     lead: int = 2) -> InitialFracture | None:
+def initial_fracture(position, value, broken=None, prominence: float = 0.08, min_burst: int = 3,
+                     lead: int = 2, window: int = 10) -> InitialFracture | None:
     """The first significant peak before the highest one, followed by a drop and a burst of breaks.
 
     Parameters
@@ -139,12 +140,15 @@ def initial_fracture(position, value, broken=None, prominence: float = 0.05, min
     broken
         Cumulative count of broken bonds per row (optional: without it only the drop is checked).
     prominence
-        Smallest prominence of the peak (scipy's: height above the higher of the two bases) as a
-        fraction of the curve's highest value.
+        Smallest prominence of the peak (scipy's: height above the higher of the two bases), and
+        smallest fall within ``window`` rows after it, as fractions of the curve's highest value.
     min_burst
         Fewest bonds that must break from ``lead`` rows before the peak to the bottom of the drop.
     lead
         Rows before the peak included in the burst window (breaks start as the load peaks).
+    window
+        Rows after the peak within which the drop must happen (a fracture is sudden; the
+        time series has a row every 0.05 mm by default, so 10 rows are 0.5 mm).
 
     Returns
     -------
@@ -162,7 +166,10 @@ def initial_fracture(position, value, broken=None, prominence: float = 0.05, min
     for k, right in zip(peaks, props["right_bases"]):
         if k >= top:
             continue
-        bottom = k + int(np.argmin(head[k:right + 1]))
+        end = min(right, k + window)
+        bottom = k + int(np.argmin(head[k:end + 1]))
+        if head[k] - head[bottom] < prominence * y[top]:
+            continue
         fall = (head[k] - head[bottom]) / head[k] if head[k] > 0 else 0.0
         burst = None
         if counts is not None:
@@ -216,7 +223,13 @@ def linear_fit(position, value, stop: int | None = None, tolerance: float = 0.02
         sse = syy - 2 * slope * sxy - 2 * intercept * sy + slope**2 * sxx + 2 * slope * intercept * sx + n * intercept**2
         rms = np.sqrt(np.maximum(sse, 0.0) / n)
         span = np.abs(slope) * (xs - xs[0])          # range of the fitted values over each candidate range
-        ratio = rms / span
+        # mean residual of the last `tail` points: a curve that bends away from the line shows it there first
+        tail = 3
+        lag = np.concatenate([np.zeros(tail), sx[:-tail]]) if xs.size > tail else np.zeros(xs.size)
+        lag_y = np.concatenate([np.zeros(tail), sy[:-tail]]) if xs.size > tail else np.zeros(xs.size)
+        m = np.minimum(n, tail)
+        end_residual = ((sy - lag_y) - slope * (sx - lag) - intercept * m) / m
+        ratio = np.maximum(rms, np.abs(end_residual)) / span
     ok = np.nonzero((n >= min(min_points, xs.size)) & np.isfinite(ratio) & (ratio <= tolerance))[0]
     end = int(ok[-1]) if ok.size else min(min_points, xs.size) - 1
     a, b = float(slope[end]), float(intercept[end])

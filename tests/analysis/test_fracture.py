@@ -1,0 +1,107 @@
+"""Fracture point, initial fracture and the modulus fit on synthetic curves with known answers.
+
+The curves are sampled like a run's time series (0.05 mm rows). Tolerances:
+positions to one row (the sampling), values exact where the peak is a sample,
+within the noise amplitude where noise is added.
+"""
+
+import numpy as np
+import pytest
+
+from lmpgel.analysis import fracture_point, initial_fracture, linear_fit
+
+U = np.arange(0.05, 40.0, 0.05)          # displacement [mm], as the time series rows
+ROW = 0.05
+
+
+def ramp_drop(u, peak_at, peak, tail=0.1, width=0.5):
+    """Linear rise to ``peak`` at ``peak_at``, a fall over ``width`` to ``tail`` x peak, then flat."""
+    rise = peak * u / peak_at
+    fall = peak - (1 - tail) * peak * (u - peak_at) / width
+    return np.where(u <= peak_at, rise, np.maximum(fall, tail * peak))
+
+
+def test_single_peak():
+    f = ramp_drop(U, 14.0, 1.0e5)
+    fp = fracture_point(U, f)
+    assert fp.fractured
+    assert fp.position == pytest.approx(14.0, abs=ROW)
+    assert fp.value == pytest.approx(1.0e5, rel=ROW / 14.0)
+    assert fp.drop == pytest.approx(0.9, abs=0.01)
+    assert initial_fracture(U, f) is None            # one peak only: no initial fracture
+
+
+def test_double_peak_initial_then_final():
+    """An initial-fracture peak (8 mm, 60 kN... units mN) with a burst of breaks, then the final, higher peak."""
+    first = np.where(U <= 8.0, 6.0e4 * U / 8.0, np.maximum(6.0e4 - 4.0e4 * (U - 8.0), 4.0e4))
+    recover = 4.0e4 + 1.0e4 * np.clip(U - 8.5, 0, None)           # stiffens again after the first drop
+    f = np.where(U < 8.5, first, np.minimum(recover, ramp_drop(U, 14.0, 1.0e5) + 0 * U))
+    f = np.where(U > 14.0, ramp_drop(U, 14.0, 1.0e5), f)
+    broken = np.where(U >= 8.0, 12, 0) + np.where(U >= 14.0, 80, 0)   # a burst at each peak
+    fp = fracture_point(U, f)
+    assert fp.position == pytest.approx(14.0, abs=ROW) and fp.fractured
+    init = initial_fracture(U, f, broken)
+    assert init is not None
+    assert init.position == pytest.approx(8.0, abs=ROW)
+    assert init.value == pytest.approx(6.0e4, rel=0.01)
+    assert init.burst >= 12
+    # the same drop without a burst of broken bonds is not an initial fracture
+    assert initial_fracture(U, f, np.where(U >= 14.0, 80, 0)) is None
+
+
+def test_noisy_plateau_then_fracture():
+    """Rise, a noisy plateau (noise 1 %), a fall: the peak lies on the plateau, the noise is no initial fracture."""
+    rng = np.random.default_rng(4)
+    level = 5.0e4
+    f = np.where(U < 5.0, level * U / 5.0, level)
+    f = np.where(U > 20.0, np.maximum(level - level * (U - 20.0), 0.05 * level), f)
+    f = f * (1 + 0.01 * rng.standard_normal(U.size))
+    broken = np.cumsum(rng.random(U.size) < 0.02)        # a few scattered breaks, no burst
+    fp = fracture_point(U, f)
+    assert fp.fractured
+    assert 5.0 <= fp.position <= 20.0
+    assert fp.value == pytest.approx(level, rel=0.05)
+    assert initial_fracture(U, f, broken) is None
+
+
+def test_no_fracture():
+    """A rising curve that never falls: the maximum is the last point and it is not a fracture."""
+    f = 1.0e3 * U + 50.0 * U**2
+    fp = fracture_point(U, f)
+    assert not fp.fractured
+    assert fp.index == U.size - 1 and fp.drop == 0.0
+    assert initial_fracture(U, f) is None
+
+
+def test_modulus_fit_linear_then_failing():
+    """Linear (E = 800 kPa) to strain 0.2, then softening to a peak at 0.3 and failure: the fit finds E and stops
+    in the softening, and states its range."""
+    strain = np.arange(0.0, 0.4, 0.002)
+    E = 800.0
+    soft = E * 0.2 + E * (strain - 0.2) - 4000.0 * (strain - 0.2) ** 2
+    stress = np.where(strain <= 0.2, E * strain, soft)
+    stress = np.where(strain > 0.3, 0.0, stress)
+    k_peak = int(np.argmax(stress))
+    assert strain[k_peak] == pytest.approx(0.3, abs=0.003)
+    fit = linear_fit(strain, stress)
+    assert fit.slope == pytest.approx(E, rel=0.02)
+    assert fit.x_range[0] == 0.0
+    assert 0.19 <= fit.x_range[1] <= 0.26          # the fit ends where the softening shows
+    assert fit.stop < k_peak and fit.r2 > 0.999
+    # a coarser tolerance keeps more of the softening and a lower slope, never beyond the peak
+    loose = linear_fit(strain, stress, tolerance=0.1)
+    assert fit.x_range[1] <= loose.x_range[1] <= strain[k_peak]
+
+
+def test_fit_ignores_an_offset_start():
+    """A start-up offset (contact not yet closed) does not bias the slope: the fit has an intercept."""
+    u = np.arange(0.0, 10.0, 0.05)
+    f = 5.0e3 * u + 1.0e3
+    assert linear_fit(u, f).slope == pytest.approx(5.0e3, rel=1e-9)
+
+
+def test_bad_input():
+    with pytest.raises(ValueError, match="same length"):
+        fracture_point([0, 1], [1])
+    with pytest.raises(ValueError, match="empty"):
+        fracture_point([], [])

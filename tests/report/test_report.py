@@ -1,0 +1,144 @@
+"""Report generation from real short runs: every file is written, the HTML links only files that exist,
+results.json has the keys scripts rely on; partial runs and unreadable files."""
+
+import json
+import re
+import shutil
+from html.parser import HTMLParser
+from pathlib import Path
+
+import pandas as pd
+import pytest
+
+from lmpgel.analysis import FractureAnalysis, Morphology, RunFolder, RunReadError
+from lmpgel.report import ExperimentError, read_experiment, report
+from lmpgel.report.cli import standalone
+
+KEYS = ("scene", "material", "dim", "peak_force", "peak_stress", "fracture_distance", "fracture_strain", "modulus",
+        "initial_fracture_force", "strain_energy_at_fracture", "broken_tension", "broken_shear", "units")
+
+
+class Links(HTMLParser):
+    def __init__(self):
+        super().__init__()
+        self.links = []
+
+    def handle_starttag(self, tag, attrs):
+        for name, value in attrs:
+            if name in ("src", "href") and value:
+                self.links.append(value)
+
+
+def links_of(html_path: Path) -> list[str]:
+    parser = Links()
+    parser.feed(html_path.read_text())
+    return parser.links
+
+
+def assert_links_exist(html_path: Path):
+    links = links_of(html_path)
+    assert links
+    for link in links:
+        assert not re.match(r"^(https?:|//|/)", link), f"{link}: not a relative link"
+        assert (html_path.parent / link).exists(), f"{html_path} links {link}, which does not exist"
+
+
+def test_single_run_report(paper_runs, tmp_path):
+    folder = tmp_path / "run"
+    shutil.copytree(paper_runs["puncture", "high"], folder)
+    runner_keys = set(json.loads((folder / "results.json").read_text()))
+    html = report(folder)
+    assert html == folder / "report.html"
+    for name in ("puncture_curves", "puncture_force", "broken_bonds_puncture", "puncture-high-2d_morphology",
+                 "puncture-high-2d_initial", "puncture-high-2d_energy"):
+        for ext in ("png", "svg"):
+            assert (folder / "figures" / f"{name}.{ext}").stat().st_size > 1000
+    assert_links_exist(html)
+    text = html.read_text()
+    assert "fracture distance" in text and "morphology" in text
+    results = json.loads((folder / "results.json").read_text())
+    assert runner_keys <= set(results), "the runner's keys are kept"
+    for key in KEYS:
+        assert key in results
+    assert results["scene"] == "puncture" and results["material"] == "high" and results["dim"] == 2
+    assert results["units"]["peak_force"] == "mN" and results["units"]["fracture_distance"] == "mm"
+    assert results["fracture_distance"] > 0 and results["fracture_strain"] is None
+    table = pd.read_csv(folder / "results.csv")
+    assert len(table) == 1 and table["peak_force"].iloc[0] == pytest.approx(results["peak_force"])
+
+
+def test_several_runs_overlay_and_experiment(paper_runs, tmp_path):
+    measured = tmp_path / "gelatin.csv"
+    measured.write_text("# a made-up measured curve\nstrain [%], stress [kPa]\n0, 0\n5, 300\n10, 600\n15, 200\n")
+    out = tmp_path / "report"
+    folders = [paper_runs[s, m] for s in ("puncture", "tensile") for m in ("high", "low")]
+    assert standalone([str(f) for f in folders] + ["--out", str(out), "--experiment", str(measured)]) == 0
+    html = out / "report.html"
+    assert_links_exist(html)
+    results = json.loads((out / "results.json").read_text())
+    assert [r["material"] for r in results] == ["high", "low", "high", "low"]
+    comparison = json.loads((out / "comparison.json").read_text())
+    assert {c["run"] for c in comparison} == {str(paper_runs["tensile", m]) for m in ("high", "low")}
+    c = comparison[0]
+    assert c["measured_peak"] == 600.0 and c["measured_position"] == pytest.approx(0.10)
+    assert c["peak_difference"] == pytest.approx(600.0 - c["simulated_peak"])
+    for name in ("puncture_curves", "tensile_curves", "broken_bonds_tensile"):
+        assert (out / "figures" / f"{name}.png").exists()
+    tensile = results[2]
+    assert tensile["modulus"] > 0 and tensile["fracture_strain"] > 0
+    assert tensile["modulus_fit_strain"][1] <= tensile["fracture_strain"]
+
+
+def test_partial_run_is_reported_to_its_last_complete_record(paper_runs, tmp_path):
+    """A killed run: no results.json, no breaks.txt, no timeseries.csv, a half-written last line in series.txt."""
+    folder = tmp_path / "killed"
+    shutil.copytree(paper_runs["tensile", "low"], folder)
+    for name in ("results.json", "breaks.txt", "timeseries.csv"):
+        (folder / name).unlink()
+    lines = (folder / "series.txt").read_text().splitlines()
+    kept = lines[: len(lines) // 2]
+    (folder / "series.txt").write_text("\n".join(kept) + "\n" + lines[len(lines) // 2][:15])
+    run = RunFolder(folder)
+    assert len(run.series) == len(kept) - 1 and run.series_info["truncated"]
+    html = report(folder, out=tmp_path / "out")
+    assert_links_exist(html)
+    assert "partial run" in html.read_text()
+    summary = json.loads((folder / "results.json").read_text())
+    assert summary["partial"] is True and summary["rows"] == len(kept) - 1
+
+
+def test_missing_and_malformed_files_are_named(paper_runs, tmp_path):
+    folder = tmp_path / "broken"
+    shutil.copytree(paper_runs["tensile", "high"], folder)
+    (folder / "timeseries.csv").unlink()
+    (folder / "series.txt").unlink()
+    with pytest.raises(RunReadError, match="timeseries.csv"):
+        RunFolder(folder).series
+    assert standalone([str(folder)]) == 2
+    with pytest.raises(RunReadError, match="parameters.json"):
+        RunFolder(tmp_path)
+    bad = tmp_path / "bad.csv"
+    bad.write_text("time [s], force [N]\n0,0\n1,1\n")
+    with pytest.raises(ExperimentError, match="bad.csv"):
+        read_experiment(bad)
+
+
+def test_fracture_point_of_a_real_run(paper_runs):
+    """The detected fracture point is the row of the highest force, and the force falls after it."""
+    fa = FractureAnalysis(paper_runs["puncture", "low"]).run()
+    series = RunFolder(paper_runs["puncture", "low"]).series
+    k = int(series["force"].idxmax())
+    fp = fa.results.fracture
+    assert fp.index == k and fp.position == series["displacement"][k] and fp.fractured
+    assert series["force"][k:].min() < 0.7 * fp.value
+    assert fa.summary()["strain_energy_at_fracture"] == series["strain_energy"][k]
+
+
+def test_universe_keeps_extra_columns(paper_runs):
+    run = RunFolder(paper_runs["tensile", "high"])
+    u = run.universe()
+    assert len(u.trajectory) == len(run.dumps) and len(u.bonds) == len(run.sample["bonds"])
+    assert {"radius", "c_nbond", "v_ux", "v_uy"} <= set(u.trajectory.ts.data)
+    frames = Morphology(run).run().results.frames
+    assert frames[0]["damage"].max() == 0.0 and frames[-1]["damage"].max() > 0.0
+    assert frames[-1]["broken"] == len(run.breaks)
