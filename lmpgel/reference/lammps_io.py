@@ -252,3 +252,22 @@ def _events(lmp) -> np.ndarray:
         return np.zeros((0, 7))
     table = np.array(lmp.numpy.extract_fix("GEL_BONDS", LMP_STYLE_LOCAL, LMP_TYPE_ARRAY), ndmin=2)
     return table[np.lexsort((table[:, 2], table[:, 1], table[:, 0]))]
+
+
+#: per-atom quantities of a dump frame (:data:`DUMP_COLUMNS`), by System attribute
+STATE_COLUMNS = {"x": slice(1, 4), "v": slice(4, 7), "omega": slice(7, 10), "f": slice(10, 13),
+                 "torque": slice(13, 16)}
+
+
+def relative_differences(system: System, frame: np.ndarray) -> dict[str, float]:
+    """Largest difference between the kernel's state and a LAMMPS dump frame, per quantity,
+    relative to the largest magnitude of that quantity in the frame (atoms matched by ID)."""
+    order = np.argsort(system.ids)
+    if not np.array_equal(frame[:, 0].astype(int), system.ids[order]):
+        raise ValueError("the dump frame and the kernel hold different atom IDs")
+    differences = {}
+    for name, columns in STATE_COLUMNS.items():
+        scale = np.abs(frame[:, columns]).max()
+        ours = getattr(system, name)[order]
+        differences[name] = float(np.abs(ours - frame[:, columns]).max() / scale) if scale > 0 else 0.0
+    return differences

@@ -34,8 +34,6 @@ RTOL = 1e-9
 EVERY = 100
 D = 1e-3            # particle diameter [m]
 DENSITY = 1e3       # [kg/m^3], per area in 2D [kg/m^2]
-COLUMNS = {"x": slice(1, 4), "v": slice(4, 7), "omega": slice(7, 10), "f": slice(10, 13),
-           "torque": slice(13, 16)}
 
 
 def contact_law():
@@ -68,20 +66,14 @@ def compare(tmp_path, system, nsteps):
     """Run both; return the worst relative difference per quantity and both runs' records."""
     lammps = lammps_io.run_lammps(system, tmp_path, nsteps, EVERY, start)
     frames, counters = lammps["frames"], lammps["counters"]
-    worst = dict.fromkeys(COLUMNS, 0.0)
+    worst = dict.fromkeys(lammps_io.STATE_COLUMNS, 0.0)
     kernel_counters = {}
 
     def check(sy):
         if sy.step not in frames:
             return
-        theirs = frames[sy.step]
-        order = np.argsort(sy.ids)
-        assert np.array_equal(theirs[:, 0].astype(int), sy.ids[order])
-        for name, columns in COLUMNS.items():
-            scale = np.abs(theirs[:, columns]).max()
-            if scale > 0:
-                error = np.abs(getattr(sy, name)[order] - theirs[:, columns]).max() / scale
-                worst[name] = max(worst[name], error)
+        for name, error in lammps_io.relative_differences(sy, frames[sy.step]).items():
+            worst[name] = max(worst[name], error)
         tension = sum(e.mode == "tension" for e in sy.events)
         kernel_counters[sy.step] = (tension, len(sy.events) - tension, int(sy.bonds.intact.sum()))
 

@@ -59,9 +59,6 @@ def compare(tmp_path, system, nsteps=1000, every=100):
 
     worst = {k: 0.0 for k in ("x", "v", "omega", "f", "torque", "wall")}
     activity = {"contacts": 0, "sliding": 0, "wall_touching": 0, "wall_sliding": 0}
-    cols = {"x": slice(1, 4), "v": slice(4, 7), "omega": slice(7, 10), "f": slice(10, 13),
-            "torque": slice(13, 16)}
-
     def check(sy):
         activity["contacts"] += sy.n_contacts
         activity["sliding"] += sy.n_sliding
@@ -71,14 +68,8 @@ def compare(tmp_path, system, nsteps=1000, every=100):
         if sy.step not in frames:
             return
         L = frames[sy.step]
-        order = np.argsort(sy.ids)
-        assert np.array_equal(L[:, 0].astype(int), sy.ids[order])
-        for name, c in cols.items():
-            ours = getattr(sy, name)[order]
-            theirs = L[:, c]
-            scale = np.abs(theirs).max()
-            if scale > 0:
-                worst[name] = max(worst[name], np.abs(ours - theirs).max() / scale)
+        for name, error in lammps_io.relative_differences(sy, L).items():
+            worst[name] = max(worst[name], error)
         for k, w in enumerate(sy.walls):
             theirs = -L[:, 16 + 3 * k:19 + 3 * k].sum(axis=0)     # minus force on particles
             scale = np.abs(theirs).max()
