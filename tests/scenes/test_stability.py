@@ -1,0 +1,59 @@
+"""Stability over the hydrogel range of moduli, 1 kPa to 100 MPa (verification ladder, rung 5).
+
+A 2D puncture of gels whose 2D modulus E t = sqrt(3) K (K_s = K_n, per
+1 mm thickness) is 1 kPa, 1 MPa and 100 MPa, with strengths scaled along
+(break elongation 1 mm, as the high cross-link preset), time step and
+density scaling chosen automatically. Scaling K, n_bond and the mass by the
+same factor leaves the equations of motion unchanged once forces are
+divided by it, so a time-step choice that tracks the stiffness must give
+the same run at every modulus: same steps, same peak force / K_n at the
+same displacement, same quasi-static ratio, to round-off (1e-9 relative:
+the numbers pass through different exponents only). A choice that failed
+to track the stiffness would blow up (NaN, lost atoms) at one end or
+crawl at the other; an instability shows as kinetic energy beyond the
+work the punch has done.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+import lmpgel
+from lmpgel.materials import material
+
+MODULI = [1.0, 1e3, 1e5]     # 2D modulus per 1 mm thickness [kPa]
+SETTINGS = dict(resolution=6.0, step_budget=12000, output_interval=0.5, dump_interval=10.0, restart_interval=0.0)
+
+
+@pytest.fixture(scope="module")
+def runs(tmp_path_factory):
+    root = tmp_path_factory.mktemp("stability")
+    results = {}
+    for modulus in MODULI:
+        kn = modulus / math.sqrt(3)           # [mN/mm]: E t = sqrt(3) K_n [mN/mm] = E [kPa] x 1 mm
+        gel = material("high", kn=kn, ks=kn, n_bond=kn * 1.0, s_bond=kn * 1.0)
+        results[modulus] = (kn, lmpgel.run("puncture", gel, out=root / f"E{modulus:g}", progress=False, **SETTINGS))
+    return results
+
+
+def test_every_modulus_runs_to_fracture_without_blowing_up(runs):
+    for modulus, (kn, result) in runs.items():
+        series = result.series
+        assert result.reason == "fracture", f"{modulus} kPa: {result.reason}"
+        assert np.isfinite(series.to_numpy(dtype=float)).all(), f"{modulus} kPa: non-finite output"
+        # an instability creates energy: the kinetic energy would outgrow the work the punch put in
+        assert (series.kinetic_energy <= series.work).all(), f"{modulus} kPa: kinetic energy exceeds the work done"
+
+
+def test_the_run_is_the_same_at_every_modulus_once_forces_are_scaled(runs):
+    (kn0, first), *others = runs.values()
+    for kn, result in others:
+        assert result.summary["steps"] == first.summary["steps"]
+        assert result.summary["peak_force"] / kn == pytest.approx(first.summary["peak_force"] / kn0, rel=1e-9)
+        assert result.summary["displacement_at_peak"] == pytest.approx(first.summary["displacement_at_peak"], rel=1e-9)
+        ratio = "max_kinetic_over_strain_energy_before_peak"
+        assert result.summary["quasi_static"][ratio] == pytest.approx(first.summary["quasi_static"][ratio], rel=1e-9)
+        assert result.summary["mass_scale"] / kn == pytest.approx(first.summary["mass_scale"] / kn0, rel=1e-9)
