@@ -100,11 +100,11 @@ class Morphology(Analysis):
     def _conclude(self) -> None:
         r = self._results
         lo, hi = np.array([np.inf, np.inf]), np.array([-np.inf, -np.inf])
-        for f in r.frames:
+        for f in r.frames:      # a few ejected particles (0.5 % each side) do not set the picture's frame
             p = f["positions"][f["shown"], :2]
-            rad = f["radius"][f["shown"], None]
-            lo = np.minimum(lo, np.nanmin(p - rad, axis=0))
-            hi = np.maximum(hi, np.nanmax(p + rad, axis=0))
+            rad = float(np.nanmax(f["radius"][f["shown"]]))
+            lo = np.minimum(lo, np.nanquantile(p, 0.005, axis=0) - rad)
+            hi = np.maximum(hi, np.nanquantile(p, 0.995, axis=0) + rad)
         r.bounds = (lo, hi)
 
     def nearest(self, displacement: float) -> dict:
