@@ -34,6 +34,11 @@
 
 #include <cmath>
 #include <cstring>
+#include <type_traits>
+
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 
 using namespace LAMMPS_NS;
 
@@ -89,6 +94,188 @@ static inline void rotate_into_plane(double &x, double &y, double &z, double dx,
 static inline double inverse_or_zero(double a)
 {
   return (a > 0.0) ? 1.0 / a : 0.0;
+}
+
+/* ----------------------------------------------------------------------
+   two bonds at a time: a vector of 2 doubles (SSE2 on x86-64; GCC/Clang
+   vector extensions elsewhere), lane-wise IEEE operations, no FMA
+------------------------------------------------------------------------- */
+
+typedef double v2d __attribute__((vector_size(16)));
+typedef long long v2m __attribute__((vector_size(16)));    // lane masks (0 or -1)
+
+static inline v2d bc(double a)
+{
+  return v2d{a, a};
+}
+
+// lane masks are v2d bit patterns (all ones or all zeros per lane)
+#if defined(__SSE2__)
+static inline int movemask(v2d m)
+{
+  return _mm_movemask_pd((__m128d) m);
+}
+static inline v2d vsqrt(v2d a)
+{
+  return (v2d) _mm_sqrt_pd((__m128d) a);
+}
+static inline v2d lt(v2d a, v2d b)
+{
+  return (v2d) _mm_cmplt_pd((__m128d) a, (__m128d) b);
+}
+static inline v2d le(v2d a, v2d b)
+{
+  return (v2d) _mm_cmple_pd((__m128d) a, (__m128d) b);
+}
+static inline v2d ne(v2d a, v2d b)
+{
+  return (v2d) _mm_cmpneq_pd((__m128d) a, (__m128d) b);
+}
+static inline v2d mand(v2d m, v2d a)
+{
+  return (v2d) _mm_and_pd((__m128d) m, (__m128d) a);
+}
+static inline v2d mor(v2d m, v2d a)
+{
+  return (v2d) _mm_or_pd((__m128d) m, (__m128d) a);
+}
+static inline v2d mandnot(v2d m, v2d a)    // ~m & a
+{
+  return (v2d) _mm_andnot_pd((__m128d) m, (__m128d) a);
+}
+#else
+static inline int movemask(v2d m)
+{
+  const v2m b = (v2m) m;
+  return (b[0] ? 1 : 0) | (b[1] ? 2 : 0);
+}
+static inline v2d vsqrt(v2d a)
+{
+  return v2d{sqrt(a[0]), sqrt(a[1])};
+}
+static inline v2d lt(v2d a, v2d b)
+{
+  return (v2d) (v2m) (a < b);
+}
+static inline v2d le(v2d a, v2d b)
+{
+  return (v2d) (v2m) (a <= b);
+}
+static inline v2d ne(v2d a, v2d b)
+{
+  return (v2d) (v2m) (a != b);
+}
+static inline v2d mand(v2d m, v2d a)
+{
+  return (v2d) ((v2m) m & (v2m) a);
+}
+static inline v2d mor(v2d m, v2d a)
+{
+  return (v2d) ((v2m) m | (v2m) a);
+}
+static inline v2d mandnot(v2d m, v2d a)
+{
+  return (v2d) (~(v2m) m & (v2m) a);
+}
+#endif
+// m ? a : b, lane-wise
+static inline v2d vsel(v2d m, v2d a, v2d b)
+{
+  return mor(mand(m, a), mandnot(m, b));
+}
+
+// unaligned load/store of 2 doubles; x/y of lane 0 and of lane 1
+static inline v2d load2(const double *p)
+{
+  v2d a;
+  memcpy(&a, p, sizeof(a));
+  return a;
+}
+
+static inline void store2(double *p, v2d a)
+{
+  memcpy(p, &a, sizeof(a));
+}
+
+static inline v2d lo2(v2d a, v2d b)
+{
+  return v2d{a[0], b[0]};
+}
+
+static inline v2d hi2(v2d a, v2d b)
+{
+  return v2d{a[1], b[1]};
+}
+
+// the lanes of rotate_pair in 'redo' done again by the scalar function,
+// from the original vector (x0, y0, z0); out of line, it is rarely needed
+template <int DIM>
+__attribute__((noinline, cold)) static void rotate_redo(int redo, v2d &x, v2d &y, v2d &z,
+                                                        const v2d &x0, const v2d &y0,
+                                                        const v2d &z0, const v2d &dx,
+                                                        const v2d &dy, const v2d &dz,
+                                                        const v2d &rsqinv, const v2d &minv2)
+{
+  for (int L = 0; L < 2; L++) {
+    if (!(redo & (1 << L))) continue;
+    double a = x0[L], b = y0[L], c = z0[L];
+    rotate_into_plane<DIM>(a, b, c, dx[L], dy[L], dz[L], rsqinv[L], minv2[L]);
+    x[L] = a;
+    y[L] = b;
+    if (DIM == 3) z[L] = c;
+  }
+}
+
+// rotate_into_plane for two bonds: the series in both lanes, a zero
+// vector left as it is; a lane with e >= SERIES_MAX (or NaN) is redone by
+// the scalar function
+template <int DIM>
+static inline void rotate_pair(v2d &x, v2d &y, v2d &z, v2d dx, v2d dy, v2d dz, v2d rsqinv,
+                               v2d minv2)
+{
+  const v2d x0 = x, y0 = y, z0 = z;
+  const v2d xd = (DIM == 3) ? x * dx + y * dy + z * dz : x * dx + y * dy;
+  const v2d t = xd * rsqinv;
+  const v2d e = t * xd * minv2;
+  const v2d s = bc(1.0) + e * (bc(0.5) + bc(0.375) * e);
+  const v2d nonzero = ne(minv2, bc(0.0));
+  x = vsel(nonzero, (x - t * dx) * s, x0);
+  y = vsel(nonzero, (y - t * dy) * s, y0);
+  if (DIM == 3) z = vsel(nonzero, (z - t * dz) * s, z0);
+  const int redo = movemask(mandnot(lt(e, bc(SERIES_MAX)), nonzero));
+  if (__builtin_expect(redo != 0, 0))
+    rotate_redo<DIM>(redo, x, y, z, x0, y0, z0, dx, dy, dz, rsqinv, minv2);
+}
+
+// 1/r^2, 1/|F_s|^2, 1/|M|^2 of the lanes not in 'inrange' by separate
+// divisions; out of line, it is rarely needed
+template <int DIM>
+__attribute__((noinline, cold)) static void reciprocals_redo(int inrange, v2d &rsqinv,
+                                                             v2d &sinv, v2d &minv,
+                                                             const v2d &rsq, const v2d &s2,
+                                                             const v2d &m2)
+{
+  for (int L = 0; L < 2; L++) {
+    if (inrange & (1 << L)) continue;
+    rsqinv[L] = 1.0 / rsq[L];
+    sinv[L] = inverse_or_zero(s2[L]);
+    if (DIM == 3) minv[L] = inverse_or_zero(m2[L]);
+  }
+}
+
+// mode and released energy (step 7 with the state of this step) of the
+// lanes in 'brk' that break; out of line, it is rarely needed
+__attribute__((noinline, cold)) static void break_info(int brk, int ten, const v2d &fn,
+                                                       const v2d &m2, const v2d &s2,
+                                                       const v2d &kb, const int *type,
+                                                       const double *hkn, const double *hks,
+                                                       int *mode, double *energy)
+{
+  for (int L = 0; L < 2; L++) {
+    if (!(brk & (1 << L))) continue;
+    mode[L] = (ten & (1 << L)) ? FixGelBonds::TENSION : FixGelBonds::SHEAR;
+    energy[L] = fn[L] * fn[L] * hkn[type[L]] + 0.5 * m2[L] / kb[L] + s2[L] * hks[type[L]];
+  }
 }
 
 /* ---------------------------------------------------------------------- */
@@ -332,15 +519,25 @@ void BondGel::init_style()
 /* ----------------------------------------------------------------------
    one evaluation of all bonds, docs/physics.md steps 1-8
    DIM: 2 or 3; SETUP: the set-up evaluation of a run (no increments,
-   no breaking, nothing stored); CRIT: TOTAL or SPRING tension criterion.
+   no breaking, nothing stored); CRIT: TOTAL or SPRING tension criterion;
+   ONE: a single bond type (its constants are hoisted out of the loop).
 
    In 2D (dimension 2: z of positions and velocities, x and y of angular
    velocities, and hence z of F_s and x, y of M are all zero) the terms
    that are exactly zero are left out; the remaining arithmetic is the 3D
    arithmetic, so both give bit-identical results on 2D states.
+
+   Bonds are computed two at a time, one per lane of a 2-double SIMD
+   vector (SSE2, the x86-64 baseline). Each lane does exactly the scalar
+   IEEE operations of one bond, in the order written, so the results are
+   those of a one-bond-at-a-time loop. Rare cases (a stored vector that is
+   zero or turned by more than ~1e-3 rad, a product out of range for the
+   shared division, a bond that breaks) are finished lane by lane in
+   scalar code. Forces, torques, the dissipated energy and the energy and
+   virial tallies are accumulated one bond at a time, in bond-list order.
 ------------------------------------------------------------------------- */
 
-template <int DIM, int SETUP, int CRIT> void BondGel::eval()
+template <int DIM, int SETUP, int CRIT, int ONE> void BondGel::eval()
 {
   const int nbondlist = neighbor->nbondlist;
   if (nbondlist == 0) return;
@@ -360,6 +557,7 @@ template <int DIM, int SETUP, int CRIT> void BondGel::eval()
   const double dt = update->dt;
   double *_noalias bondstore = fix->bondstore[0];
   const int eflag = eflag_either;
+  const int evf = evflag;
   constexpr int NH = FixGelBonds::NHIST;
   // per-type constants as local pointers (not re-read through 'this')
   const double *_noalias kn_ = kn;
@@ -373,231 +571,370 @@ template <int DIM, int SETUP, int CRIT> void BondGel::eval()
   const double *_noalias hkn_ = half_inv_kn;
   const double *_noalias hks_ = half_inv_ks;
 
+  const v2d one = bc(1.0);
+  const v2d vdt = bc(dt);
+  // the constants of type 1 (used for all bonds if ONE)
+  const v2d kn1 = bc(kn_[1]), ks1 = bc(ks_[1]), lam21 = bc(lam2_[1]), cn1 = bc(cn_[1]),
+            cs1 = bc(cs_[1]), nbond1 = bc(nbond_[1]), sbond1 = bc(sbond_[1]),
+            tanphi1 = bc(tanphi_[1]);
+
   double dissipated = 0.0;
 
-  // Two passes over blocks of bonds. Pass 1 does the divisions and the
-  // sqrt (long-latency operations that everything else waits for) in a
-  // short loop body, so that the CPU overlaps many bonds; pass 2 does the
-  // rest with their results at hand.
+  // Per block of bonds: pass 1 lists the intact bonds in atom-ID order,
+  // pass 2 does the divisions and sqrt (long-latency operations that
+  // everything else waits for) in a short loop body, so that the CPU
+  // overlaps many bonds, pass 3 does the rest with their results at hand.
   constexpr int BLOCK = 128;
-  int blk_n[BLOCK], blk_i[BLOCK], blk_j[BLOCK];
-  double blk_d[BLOCK][3], blk_rinv[BLOCK], blk_rsqinv[BLOCK];
-  double blk_sinv[BLOCK], blk_minv[BLOCK];    // 1/|F_s|^2, 1/|M|^2 (or 0)
+  int blk_n[BLOCK + 1], blk_i[BLOCK + 1], blk_j[BLOCK + 1], blk_t[BLOCK + 1];
+  v2d g_dx[BLOCK / 2 + 1], g_dy[BLOCK / 2 + 1], g_dz[BLOCK / 2 + 1], g_rinv[BLOCK / 2 + 1],
+      g_rsqinv[BLOCK / 2 + 1], g_sinv[BLOCK / 2 + 1], g_minv[BLOCK / 2 + 1];
+  // results of pass 3 per bond (o_f, o_ti, o_tj: x and y of one bond)
+  v2d o_f[BLOCK + 2], o_ti[BLOCK + 2], o_tj[BLOCK + 2];
+  alignas(16) double o_tiz[BLOCK + 2], o_tjz[BLOCK + 2], o_fz[BLOCK + 2], o_diss[BLOCK + 2],
+      o_ebond[BLOCK + 2], o_energy[BLOCK + 2];
+  int o_brk[BLOCK / 2 + 1], o_mode[BLOCK + 2];
 
   for (int n0 = 0; n0 < nbondlist; n0 += BLOCK) {
     const int n1 = (n0 + BLOCK < nbondlist) ? n0 + BLOCK : nbondlist;
 
-    // ---- pass 1: pair order and geometry (step 1)
+    // ---- pass 1: intact bonds, pair order (step 1)
     int nblk = 0;
     for (int n = n0; n < n1; n++) {
       const int *bond = bondlist[n];
-      if (bond[2] <= 0) continue;
+      const int type = bond[2];
+      if (type <= 0) continue;
       // atom-ID order: i has the smaller ID (same operands on both ranks);
       // branch-free, since after atom sorting the swap is a coin toss
       const int a = bond[0];
       const int b = bond[1];
       const bool swap = tag[b] < tag[a];
-      const int i = swap ? b : a;
-      const int j = swap ? a : b;
-      // d = x_j - x_i (closest image, as in the bond list)
-      const double dx = x[3 * j + 0] - x[3 * i + 0];
-      const double dy = x[3 * j + 1] - x[3 * i + 1];
-      const double dz = (DIM == 3) ? x[3 * j + 2] - x[3 * i + 2] : 0.0;
-      const double rsq = (DIM == 3) ? dx * dx + dy * dy + dz * dz : dx * dx + dy * dy;
-      const double *h = &bondstore[NH * n];
       blk_n[nblk] = n;
-      blk_i[nblk] = i;
-      blk_j[nblk] = j;
-      blk_d[nblk][0] = dx;
-      blk_d[nblk][1] = dy;
-      blk_d[nblk][2] = dz;
+      blk_i[nblk] = swap ? b : a;
+      blk_j[nblk] = swap ? a : b;
+      blk_t[nblk] = type;
+      nblk++;
+    }
+    if (nblk == 0) continue;
+    // an odd count: the last lane computes a copy of the last bond, unused
+    blk_n[nblk] = blk_n[nblk - 1];
+    blk_i[nblk] = blk_i[nblk - 1];
+    blk_j[nblk] = blk_j[nblk - 1];
+    blk_t[nblk] = blk_t[nblk - 1];
+    const int npair = (nblk + 1) / 2;
+    int anybrk = 0;
+
+    // ---- pass 2: geometry (step 1) and the reciprocals
+    for (int p = 0; p < npair; p++) {
+      const int k = 2 * p;
+      const int iA = 3 * blk_i[k], iB = 3 * blk_i[k + 1];
+      const int jA = 3 * blk_j[k], jB = 3 * blk_j[k + 1];
+      const double *hA = &bondstore[NH * blk_n[k]];
+      const double *hB = &bondstore[NH * blk_n[k + 1]];
+      // d = x_j - x_i (closest image, as in the bond list)
+      const v2d dx = v2d{x[jA + 0], x[jB + 0]} - v2d{x[iA + 0], x[iB + 0]};
+      const v2d dy = v2d{x[jA + 1], x[jB + 1]} - v2d{x[iA + 1], x[iB + 1]};
+      v2d dz = bc(0.0), rsq;
+      if constexpr (DIM == 3) {
+        dz = v2d{x[jA + 2], x[jB + 2]} - v2d{x[iA + 2], x[iB + 2]};
+        rsq = dx * dx + dy * dy + dz * dz;
+      } else {
+        rsq = dx * dx + dy * dy;
+      }
       // 1/r^2, 1/|F_s|^2 and (3D) 1/|M|^2 from a single division of their
       // product (0 for a zero vector); separate divisions if the product
       // could leave the normal range
-      const double s2 = (DIM == 3) ? h[4] * h[4] + h[5] * h[5] + h[6] * h[6] : h[4] * h[4] + h[5] * h[5];
-      const double m2 = (DIM == 3) ? h[1] * h[1] + h[2] * h[2] + h[3] * h[3] : 0.0;
-      const double ps = (s2 > 0.0) ? s2 : 1.0;
-      const double pm = (m2 > 0.0) ? m2 : 1.0;
-      const double prod = rsq * ps * pm;
-      double rsqinv, sinv, minv;
-      if (prod > 1.0e-250 && prod < 1.0e250) {
-        const double inv = 1.0 / prod;
-        rsqinv = ps * pm * inv;
-        sinv = (s2 > 0.0) ? rsq * pm * inv : 0.0;
-        minv = (m2 > 0.0) ? rsq * ps * inv : 0.0;
+      const v2d s0 = v2d{hA[4], hB[4]}, s1 = v2d{hA[5], hB[5]};
+      v2d s2, m2 = bc(0.0);
+      if constexpr (DIM == 3) {
+        const v2d s3 = v2d{hA[6], hB[6]};
+        s2 = s0 * s0 + s1 * s1 + s3 * s3;
+        const v2d m0 = v2d{hA[1], hB[1]}, m1 = v2d{hA[2], hB[2]}, m3 = v2d{hA[3], hB[3]};
+        m2 = m0 * m0 + m1 * m1 + m3 * m3;
       } else {
-        rsqinv = 1.0 / rsq;
-        sinv = inverse_or_zero(s2);
-        minv = inverse_or_zero(m2);
+        s2 = s0 * s0 + s1 * s1;
       }
-      blk_rsqinv[nblk] = rsqinv;
-      blk_rinv[nblk] = sqrt(rsqinv);
-      blk_sinv[nblk] = sinv;
-      blk_minv[nblk] = minv;
-      nblk++;
+      const v2d spos = lt(bc(0.0), s2);
+      const v2d ps = vsel(spos, s2, one);
+      v2d rsqinv, sinv, minv = bc(0.0);
+      v2d prod;
+      v2d inv;
+      if constexpr (DIM == 3) {
+        const v2d mpos = lt(bc(0.0), m2);
+        const v2d pm = vsel(mpos, m2, one);
+        prod = rsq * ps * pm;
+        inv = one / prod;
+        rsqinv = ps * pm * inv;
+        sinv = mand(spos, rsq * pm * inv);
+        minv = mand(mpos, rsq * ps * inv);
+      } else {
+        // pm = 1: the products with it are exact and left out
+        prod = rsq * ps;
+        inv = one / prod;
+        rsqinv = ps * inv;
+        sinv = mand(spos, rsq * inv);
+      }
+      const int inrange = movemask(mand(lt(bc(1.0e-250), prod), lt(prod, bc(1.0e250))));
+      if (__builtin_expect(inrange != 3, 0))
+        reciprocals_redo<DIM>(inrange, rsqinv, sinv, minv, rsq, s2, m2);
+      g_dx[p] = dx;
+      g_dy[p] = dy;
+      if constexpr (DIM == 3) g_dz[p] = dz;
+      g_rsqinv[p] = rsqinv;
+      g_rinv[p] = vsqrt(rsqinv);
+      g_sinv[p] = sinv;
+      if constexpr (DIM == 3) g_minv[p] = minv;
     }
 
-    // ---- pass 2: steps 2-8
-    for (int k = 0; k < nblk; k++) {
-      const int n = blk_n[k];
-      const int i = blk_i[k];
-      const int j = blk_j[k];
-      const int type = bondlist[n][2];
-      const double kn_t = kn_[type], ks_t = ks_[type], lam2_t = lam2_[type];
-      const double cn_t = cn_[type], cs_t = cs_[type];
-      const double dx = blk_d[k][0];
-      const double dy = blk_d[k][1];
-      const double dz = blk_d[k][2];
-      const double rsqinv = blk_rsqinv[k];
-      const double rinv = blk_rinv[k];
-      const double nx = dx * rinv;
-      const double ny = dy * rinv;
-      const double nz = dz * rinv;
-      const double ri = radius[i];
-      const double rj = radius[j];
-      const double *wi = &omega[3 * i];
-      const double *wj = &omega[3 * j];
-      double *h = &bondstore[NH * n];
+    // ---- pass 3: steps 2-7 for two bonds at a time; the new history is
+    // stored (a bond that breaks has it cleared by break_bond in pass 4)
+    for (int p = 0; p < npair; p++) {
+      const int k = 2 * p;
+      const int iA = blk_i[k], iB = blk_i[k + 1];
+      const int jA = blk_j[k], jB = blk_j[k + 1];
+      double *hA = &bondstore[NH * blk_n[k]];
+      double *hB = &bondstore[NH * blk_n[k + 1]];
+
+      v2d kn_t, ks_t, lam2_t, cn_t, cs_t, nbond_t, sbond_t, tanphi_t;
+      if constexpr (ONE) {
+        kn_t = kn1;
+        ks_t = ks1;
+        lam2_t = lam21;
+        cn_t = cn1;
+        cs_t = cs1;
+        nbond_t = nbond1;
+        sbond_t = sbond1;
+        tanphi_t = tanphi1;
+      } else {
+        const int tA = blk_t[k], tB = blk_t[k + 1];
+        kn_t = v2d{kn_[tA], kn_[tB]};
+        ks_t = v2d{ks_[tA], ks_[tB]};
+        lam2_t = v2d{lam2_[tA], lam2_[tB]};
+        cn_t = v2d{cn_[tA], cn_[tB]};
+        cs_t = v2d{cs_[tA], cs_[tB]};
+        nbond_t = v2d{nbond_[tA], nbond_[tB]};
+        sbond_t = v2d{sbond_[tA], sbond_[tB]};
+        tanphi_t = v2d{tanphi_[tA], tanphi_[tB]};
+      }
+
+      const v2d dx = g_dx[p];
+      const v2d dy = g_dy[p];
+      const v2d dz = (DIM == 3) ? g_dz[p] : bc(0.0);
+      const v2d rsqinv = g_rsqinv[p];
+      const v2d rinv = g_rinv[p];
+      const v2d nx = dx * rinv;
+      const v2d ny = dy * rinv;
+      const v2d nz = dz * rinv;
+      const v2d ri = v2d{radius[iA], radius[iB]};
+      const v2d rj = v2d{radius[jA], radius[jB]};
+      const int iA3 = 3 * iA, iB3 = 3 * iB, jA3 = 3 * jA, jB3 = 3 * jB;
+      const v2d wiz = v2d{omega[iA3 + 2], omega[iB3 + 2]};
+      const v2d wjz = v2d{omega[jA3 + 2], omega[jB3 + 2]};
 
       // v_rel = (v_j - v_i) - (r_i w_i + r_j w_j) x n; v_n = v_rel.n; v_s = v_rel - v_n n
-      double vrx, vry, vrz, vn;
+      const v2d dvx = v2d{v[jA3 + 0], v[jB3 + 0]} - v2d{v[iA3 + 0], v[iB3 + 0]};
+      const v2d dvy = v2d{v[jA3 + 1], v[jB3 + 1]} - v2d{v[iA3 + 1], v[iB3 + 1]};
+      v2d vrx, vry, vrz, vn, wix, wiy, wjx, wjy;
       if constexpr (DIM == 3) {
-        const double ax = ri * wi[0] + rj * wj[0];
-        const double ay = ri * wi[1] + rj * wj[1];
-        const double az = ri * wi[2] + rj * wj[2];
-        vrx = v[3 * j + 0] - v[3 * i + 0] - (ay * nz - az * ny);
-        vry = v[3 * j + 1] - v[3 * i + 1] - (az * nx - ax * nz);
-        vrz = v[3 * j + 2] - v[3 * i + 2] - (ax * ny - ay * nx);
+        wix = v2d{omega[iA3 + 0], omega[iB3 + 0]};
+        wiy = v2d{omega[iA3 + 1], omega[iB3 + 1]};
+        wjx = v2d{omega[jA3 + 0], omega[jB3 + 0]};
+        wjy = v2d{omega[jA3 + 1], omega[jB3 + 1]};
+        const v2d dvz = v2d{v[jA3 + 2], v[jB3 + 2]} - v2d{v[iA3 + 2], v[iB3 + 2]};
+        const v2d ax = ri * wix + rj * wjx;
+        const v2d ay = ri * wiy + rj * wjy;
+        const v2d az = ri * wiz + rj * wjz;
+        vrx = dvx - (ay * nz - az * ny);
+        vry = dvy - (az * nx - ax * nz);
+        vrz = dvz - (ax * ny - ay * nx);
         vn = vrx * nx + vry * ny + vrz * nz;
       } else {
-        const double az = ri * wi[2] + rj * wj[2];
-        vrx = v[3 * j + 0] - v[3 * i + 0] - (-(az * ny));
-        vry = v[3 * j + 1] - v[3 * i + 1] - (az * nx);
-        vrz = 0.0;
+        const v2d az = ri * wiz + rj * wjz;
+        vrx = dvx - (-(az * ny));
+        vry = dvy - (az * nx);
+        vrz = bc(0.0);
         vn = vrx * nx + vry * ny;
       }
-      const double vsx = vrx - vn * nx;
-      const double vsy = vry - vn * ny;
-      const double vsz = (DIM == 3) ? vrz - vn * nz : 0.0;
+      const v2d vsx = vrx - vn * nx;
+      const v2d vsy = vry - vn * ny;
+      const v2d vsz = (DIM == 3) ? vrz - vn * nz : bc(0.0);
 
-      double fn = h[0];
-      double mx = 0.0, my = 0.0, mz = h[3];
-      double sx = h[4], sy = h[5], sz = 0.0;
+      v2d fn = v2d{hA[0], hB[0]};
+      v2d mx = bc(0.0), my = bc(0.0), mz = v2d{hA[3], hB[3]};
+      v2d sx = v2d{hA[4], hB[4]}, sy = v2d{hA[5], hB[5]}, sz = bc(0.0);
       if constexpr (DIM == 3) {
-        mx = h[1];
-        my = h[2];
-        sz = h[6];
+        mx = v2d{hA[1], hB[1]};
+        my = v2d{hA[2], hB[2]};
+        sz = v2d{hA[6], hB[6]};
       }
 
       // step 2: objectivity, stored vectors into the current frame
       // (2D: M has z only and n lies in the plane, so M is unchanged)
-      rotate_into_plane<DIM>(sx, sy, sz, dx, dy, dz, rsqinv, blk_sinv[k]);
-      if constexpr (DIM == 3) rotate_into_plane<DIM>(mx, my, mz, dx, dy, dz, rsqinv, blk_minv[k]);
+      rotate_pair<DIM>(sx, sy, sz, dx, dy, dz, rsqinv, g_sinv[p]);
+      if constexpr (DIM == 3) rotate_pair<DIM>(mx, my, mz, dx, dy, dz, rsqinv, g_minv[p]);
 
-      const double rmin = (ri < rj) ? ri : rj;
-      const double rmin2 = rmin * rmin;
-      const double kb = kn_t * lam2_t * rmin2;    // K_n l_k^2 / 4
+      const v2d rmin = vsel(lt(ri, rj), ri, rj);
+      const v2d rmin2 = rmin * rmin;
+      const v2d kb = kn_t * lam2_t * rmin2;    // K_n l_k^2 / 4
 
       if constexpr (!SETUP) {
         // step 3: increments, eq 1 (normal, bending) and eq 2 (shear)
-        fn += kn_t * vn * dt;
+        fn = fn + kn_t * vn * vdt;
         if constexpr (DIM == 3) {
-          const double wrx = wj[0] - wi[0];
-          const double wry = wj[1] - wi[1];
-          const double wrz = wj[2] - wi[2];
-          const double wn = wrx * nx + wry * ny + wrz * nz;
-          mx += kb * (wrx - wn * nx) * dt;
-          my += kb * (wry - wn * ny) * dt;
-          mz += kb * (wrz - wn * nz) * dt;
-          sz += ks_t * vsz * dt;
+          const v2d wrx = wjx - wix;
+          const v2d wry = wjy - wiy;
+          const v2d wrz = wjz - wiz;
+          const v2d wn = wrx * nx + wry * ny + wrz * nz;
+          mx = mx + kb * (wrx - wn * nx) * vdt;
+          my = my + kb * (wry - wn * ny) * vdt;
+          mz = mz + kb * (wrz - wn * nz) * vdt;
+          sz = sz + ks_t * vsz * vdt;
         } else {
-          mz += kb * (wj[2] - wi[2]) * dt;
+          mz = mz + kb * (wjz - wiz) * vdt;
         }
-        sx += ks_t * vsx * dt;
-        sy += ks_t * vsy * dt;
+        sx = sx + ks_t * vsx * vdt;
+        sy = sy + ks_t * vsy * vdt;
 
         // step 4: breaking, eq 4 (tension, tested first) then eq 5 (shear)
-        const double m2 = (DIM == 3) ? mx * mx + my * my + mz * mz : mz * mz;
-        const double s2 = (DIM == 3) ? sx * sx + sy * sy + sz * sz : sx * sx + sy * sy;
-        int mode = 0;
+        const v2d m2 = (DIM == 3) ? mx * mx + my * my + mz * mz : mz * mz;
+        const v2d s2 = (DIM == 3) ? sx * sx + sy * sy + sz * sz : sx * sx + sy * sy;
+        v2d tension;
         if constexpr (CRIT == TOTAL) {
-          if (fn >= nbond_[type]) mode = FixGelBonds::TENSION;
+          tension = le(nbond_t, fn);
         } else {
           // max(F_1, F_2) = F_n/2 + |M|/l_k >= n_bond/2  <=>  |M| >= lambda rmin (n_bond - F_n)
-          const double rest = nbond_[type] - fn;
-          if (rest <= 0.0 || m2 >= lam2_t * rmin2 * rest * rest) mode = FixGelBonds::TENSION;
+          const v2d rest = nbond_t - fn;
+          tension = mor(le(rest, bc(0.0)), le(lam2_t * rmin2 * rest * rest, m2));
         }
-        if (!mode) {
-          // |F_s| >= s_bond - F_n tan(phi)
-          const double strength = sbond_[type] - fn * tanphi_[type];
-          if (strength <= 0.0 || s2 >= strength * strength) mode = FixGelBonds::SHEAR;
-        }
-        if (mode) {
-          const double energy = fn * fn * hkn_[type] + 0.5 * m2 / kb + s2 * hks_[type];
-          const double xmid[3] = {x[3 * i + 0] + 0.5 * dx, x[3 * i + 1] + 0.5 * dy,
-                                  x[3 * i + 2] + 0.5 * dz};
-          fix->break_bond(n, mode, energy, i < nlocal, xmid, tag[i], tag[j]);
-          continue;
-        }
+        // |F_s| >= s_bond - F_n tan(phi)
+        const v2d strength = sbond_t - fn * tanphi_t;
+        const v2d shear = mor(le(strength, bc(0.0)), le(strength * strength, s2));
+        const int brk = movemask(mor(tension, shear));
+        o_brk[p] = brk;
+        anybrk |= brk;
+        if (__builtin_expect(brk != 0, 0))
+          break_info(brk, movemask(tension), fn, m2, s2, kb, &blk_t[k], hkn_, hks_, &o_mode[k],
+                     &o_energy[k]);
 
-        h[0] = fn;
-        h[3] = mz;
-        h[4] = sx;
-        h[5] = sy;
+        hA[0] = fn[0];
+        hB[0] = fn[1];
+        hA[3] = mz[0];
+        hB[3] = mz[1];
+        hA[4] = sx[0];
+        hB[4] = sx[1];
+        hA[5] = sy[0];
+        hB[5] = sy[1];
         if constexpr (DIM == 3) {
-          h[1] = mx;
-          h[2] = my;
-          h[6] = sz;
+          hA[1] = mx[0];
+          hB[1] = mx[1];
+          hA[2] = my[0];
+          hB[2] = my[1];
+          hA[6] = sz[0];
+          hB[6] = sz[1];
         }
       }
 
       // step 5: Kelvin-Voigt dashpots, eq 3
-      const double fnv = cn_t * vn;
-      const double tn = fn + fnv;
-      const double tx = sx + cs_t * vsx;
-      const double ty = sy + cs_t * vsy;
-      const double tz = (DIM == 3) ? sz + cs_t * vsz : 0.0;
-      if (!SETUP && i < nlocal) {
-        const double vs2 = (DIM == 3) ? vsx * vsx + vsy * vsy + vsz * vsz : vsx * vsx + vsy * vsy;
-        dissipated += (fnv * vn + cs_t * vs2) * dt;
+      const v2d fnv = cn_t * vn;
+      const v2d tn = fn + fnv;
+      const v2d tx = sx + cs_t * vsx;
+      const v2d ty = sy + cs_t * vsy;
+      const v2d tz = (DIM == 3) ? sz + cs_t * vsz : bc(0.0);
+      if constexpr (!SETUP) {
+        const v2d vs2 = (DIM == 3) ? vsx * vsx + vsy * vsy + vsz * vsz : vsx * vsx + vsy * vsy;
+        store2(&o_diss[k], (fnv * vn + cs_t * vs2) * vdt);
       }
 
       // step 6: f_i = N n + S = -f_j; t_i = r_i n x S + M; t_j = r_j n x S - M
-      const double fx = tn * nx + tx;
-      const double fy = tn * ny + ty;
-      const double fz = (DIM == 3) ? tn * nz + tz : 0.0;
-      const double cz = nx * ty - ny * tx;
-
-      if (i < nlocal) {
-        f[3 * i + 0] += fx;
-        f[3 * i + 1] += fy;
-        torque[3 * i + 2] += ri * cz + mz;
-        if constexpr (DIM == 3) {
-          f[3 * i + 2] += fz;
-          torque[3 * i + 0] += ri * (ny * tz - nz * ty) + mx;
-          torque[3 * i + 1] += ri * (nz * tx - nx * tz) + my;
-        }
-      }
-      if (j < nlocal) {
-        f[3 * j + 0] -= fx;
-        f[3 * j + 1] -= fy;
-        torque[3 * j + 2] += rj * cz - mz;
-        if constexpr (DIM == 3) {
-          f[3 * j + 2] -= fz;
-          torque[3 * j + 0] += rj * (ny * tz - nz * ty) - mx;
-          torque[3 * j + 1] += rj * (nz * tx - nx * tz) - my;
-        }
+      const v2d fx = tn * nx + tx;
+      const v2d fy = tn * ny + ty;
+      const v2d cz = nx * ty - ny * tx;
+      // (f_x, f_y) of each bond side by side, for pass 4
+      o_f[k] = lo2(fx, fy);
+      o_f[k + 1] = hi2(fx, fy);
+      store2(&o_tiz[k], ri * cz + mz);
+      store2(&o_tjz[k], rj * cz - mz);
+      if constexpr (DIM == 3) {
+        store2(&o_fz[k], tn * nz + tz);
+        const v2d cx = ny * tz - nz * ty;
+        const v2d cy = nz * tx - nx * tz;
+        const v2d tix = ri * cx + mx;
+        const v2d tiy = ri * cy + my;
+        const v2d tjx = rj * cx - mx;
+        const v2d tjy = rj * cy - my;
+        o_ti[k] = lo2(tix, tiy);
+        o_ti[k + 1] = hi2(tix, tiy);
+        o_tj[k] = lo2(tjx, tjy);
+        o_tj[k + 1] = hi2(tjx, tjy);
       }
 
-      // step 7: strain energy; virial of f_i at separation x_i - x_j
-      if (evflag) {
-        double ebond = 0.0;
-        if (eflag)
-          ebond = fn * fn * hkn_[type] + 0.5 * (mx * mx + my * my + mz * mz) / kb +
-              (sx * sx + sy * sy + sz * sz) * hks_[type];
-        ev_tally_xyz(i, j, nlocal, newton_bond, ebond, fx, fy, fz, -dx, -dy, -dz);
+      // step 7: strain energy, for the tally
+      if (eflag) {
+        v2d hkn_t, hks_t;
+        if constexpr (ONE) {
+          hkn_t = bc(hkn_[1]);
+          hks_t = bc(hks_[1]);
+        } else {
+          hkn_t = v2d{hkn_[blk_t[k]], hkn_[blk_t[k + 1]]};
+          hks_t = v2d{hks_[blk_t[k]], hks_[blk_t[k + 1]]};
+        }
+        // 2D: the zero terms of the 3D sums leave them unchanged
+        const v2d m2 = (DIM == 3) ? mx * mx + my * my + mz * mz : mz * mz;
+        const v2d s2 = (DIM == 3) ? sx * sx + sy * sy + sz * sz : sx * sx + sy * sy;
+        store2(&o_ebond[k], fn * fn * hkn_t + bc(0.5) * m2 / kb + s2 * hks_t);
       }
-    }    // pass 2
+    }    // pass 3
+
+    // ---- pass 4: one bond at a time in bond-list order: breaks, forces and
+    // torques on the atoms, dissipated energy (step 8), tallies. Without
+    // breaks and tallies in the block, a loop without calls.
+    auto pass4 = [&](auto calls) {
+      constexpr bool CALLS = decltype(calls)::value;
+      for (int k = 0; k < nblk; k++) {
+        const int i = blk_i[k];
+        const int j = blk_j[k];
+        if constexpr (CALLS && !SETUP) {
+          if ((o_brk[k >> 1] >> (k & 1)) & 1) {
+            const double xmid[3] = {x[3 * i + 0] + 0.5 * ((const double *) g_dx)[k],
+                                    x[3 * i + 1] + 0.5 * ((const double *) g_dy)[k],
+                                    x[3 * i + 2] + ((DIM == 3) ? 0.5 * ((const double *) g_dz)[k] : 0.0)};
+            fix->break_bond(blk_n[k], o_mode[k], o_energy[k], i < nlocal, xmid, tag[i], tag[j]);
+            continue;
+          }
+        }
+        if constexpr (!SETUP) {
+          if (i < nlocal) dissipated += o_diss[k];
+        }
+        const v2d fk = o_f[k];
+        if (i < nlocal) {
+          store2(&f[3 * i], load2(&f[3 * i]) + fk);
+          torque[3 * i + 2] += o_tiz[k];
+          if constexpr (DIM == 3) {
+            f[3 * i + 2] += o_fz[k];
+            store2(&torque[3 * i], load2(&torque[3 * i]) + o_ti[k]);
+          }
+        }
+        if (j < nlocal) {
+          store2(&f[3 * j], load2(&f[3 * j]) - fk);
+          torque[3 * j + 2] += o_tjz[k];
+          if constexpr (DIM == 3) {
+            f[3 * j + 2] -= o_fz[k];
+            store2(&torque[3 * j], load2(&torque[3 * j]) + o_tj[k]);
+          }
+        }
+        // step 7: virial of f_i at separation x_i - x_j
+        if constexpr (CALLS) {
+          if (evf)
+            ev_tally_xyz(i, j, nlocal, newton_bond, eflag ? o_ebond[k] : 0.0, fk[0], fk[1],
+                         (DIM == 3) ? o_fz[k] : 0.0, -((const double *) g_dx)[k],
+                         -((const double *) g_dy)[k],
+                         (DIM == 3) ? -((const double *) g_dz)[k] : -0.0);
+        }
+      }
+    };
+    if (anybrk || evf)
+      pass4(std::true_type{});
+    else
+      pass4(std::false_type{});
   }      // blocks
 
   // step 8: dissipated energy (released energy is tallied in break_bond)
@@ -609,6 +946,22 @@ template <int DIM, int SETUP, int CRIT> void BondGel::eval()
 
 /* ---------------------------------------------------------------------- */
 
+template <int DIM, int SETUP, int CRIT> void BondGel::eval_types()
+{
+  if (atom->nbondtypes == 1)
+    eval<DIM, SETUP, CRIT, 1>();
+  else
+    eval<DIM, SETUP, CRIT, 0>();
+}
+
+template <int DIM, int SETUP> void BondGel::eval_criterion()
+{
+  if (criterion == TOTAL)
+    eval_types<DIM, SETUP, TOTAL>();
+  else
+    eval_types<DIM, SETUP, SPRING>();
+}
+
 void BondGel::compute(int eflag, int vflag)
 {
   ev_init(eflag, vflag);
@@ -617,20 +970,10 @@ void BondGel::compute(int eflag, int vflag)
     error->one(FLERR, "Bond style gel: bond history is out of date with the bond list");
 
   const int setup = update->setupflag;
-  const int dim = domain->dimension;
-
-  if (criterion == TOTAL) {
-    if (dim == 3) {
-      if (setup) eval<3, 1, TOTAL>(); else eval<3, 0, TOTAL>();
-    } else {
-      if (setup) eval<2, 1, TOTAL>(); else eval<2, 0, TOTAL>();
-    }
+  if (domain->dimension == 3) {
+    if (setup) eval_criterion<3, 1>(); else eval_criterion<3, 0>();
   } else {
-    if (dim == 3) {
-      if (setup) eval<3, 1, SPRING>(); else eval<3, 0, SPRING>();
-    } else {
-      if (setup) eval<2, 1, SPRING>(); else eval<2, 0, SPRING>();
-    }
+    if (setup) eval_criterion<2, 1>(); else eval_criterion<2, 0>();
   }
 }
 

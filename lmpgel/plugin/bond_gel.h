@@ -51,7 +51,9 @@ class BondGel : public Bond {
   void allocate();
   void create_fix();
   void derive(int);
-  template <int DIM, int SETUP, int CRIT> void eval();
+  template <int DIM, int SETUP, int CRIT, int ONE> void eval();
+  template <int DIM, int SETUP, int CRIT> void eval_types();
+  template <int DIM, int SETUP> void eval_criterion();
 };
 
 }    // namespace LAMMPS_NS
