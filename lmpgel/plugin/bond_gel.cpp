@@ -36,8 +36,8 @@
 #include <cstring>
 #include <type_traits>
 
-#if defined(__SSE2__)
-#include <emmintrin.h>
+#if defined(__x86_64__) || defined(__SSE2__)
+#include <immintrin.h>
 #endif
 
 using namespace LAMMPS_NS;
@@ -97,186 +97,194 @@ static inline double inverse_or_zero(double a)
 }
 
 /* ----------------------------------------------------------------------
-   two bonds at a time: a vector of 2 doubles (SSE2 on x86-64; GCC/Clang
-   vector extensions elsewhere), lane-wise IEEE operations, no FMA
+   SIMD kernel (bond_gel_kernel.h): W bonds at a time, lane-wise IEEE
+   operations without FMA, so that every instruction set gives the same
+   results bit for bit. Compiled twice: SSE2 (W = 2, the x86-64 baseline,
+   or GCC/Clang generic vectors elsewhere) and, on x86-64 with GCC, AVX
+   (W = 4) for CPUs that have it (chosen at run time; -march is not used,
+   so the plugin runs on any x86-64).
 ------------------------------------------------------------------------- */
 
-typedef double v2d __attribute__((vector_size(16)));
-typedef long long v2m __attribute__((vector_size(16)));    // lane masks (0 or -1)
+namespace {
 
-static inline v2d bc(double a)
+// what the kernel reads, and the per-block arrays it shares with pass 1
+// (input) and pass 4 (output) of BondGel::eval
+struct GelKernelArgs {
+  const double *x, *v, *omega, *radius;
+  double *bondstore;
+  const double *kn, *ks, *lam2, *cn, *cs, *nbond, *sbond, *tanphi, *hkn, *hks;
+  double dt;
+  int eflag;
+};
+
+struct GelBlock {
+  static constexpr int BLOCK = 128;        // bonds per block
+  static constexpr int SIZE = BLOCK + 4;    // room for padding to 4 lanes
+  // pass 1: bond-list index, type; i, j, 3 i, 3 j, NHIST n (array offsets)
+  alignas(64) int n[SIZE], t[SIZE];
+  alignas(64) long il[SIZE], jl[SIZE], i3[SIZE], j3[SIZE], n7[SIZE];
+  alignas(64) double dx[SIZE], dy[SIZE], dz[SIZE];         // d = x_j - x_i
+  // pass 3: forces, torques, dissipated and bond energy; brk: lane bits of
+  // the bonds that break per vector, with their mode and released energy
+  alignas(64) double fx[SIZE], fy[SIZE], fz[SIZE], tix[SIZE], tiy[SIZE], tiz[SIZE], tjx[SIZE],
+      tjy[SIZE], tjz[SIZE], diss[SIZE], ebond[SIZE], energy[SIZE];
+  int brk[SIZE], mode[SIZE];
+};
+
+typedef int (*GelBlockFn)(const GelKernelArgs &, GelBlock &, int);
+
+namespace simd2 {
+constexpr int W = 2;
+typedef double vd __attribute__((vector_size(16)));
+typedef long long vm __attribute__((vector_size(16)));
+
+static inline vd bc(double a)
 {
-  return v2d{a, a};
+  return vd{a, a};
 }
-
-// lane masks are v2d bit patterns (all ones or all zeros per lane)
+template <class I> static inline vd gather(const double *p, const I *idx)
+{
+  return vd{p[idx[0]], p[idx[1]]};
+}
 #if defined(__SSE2__)
-static inline int movemask(v2d m)
+static inline int movemask(vd m)
 {
   return _mm_movemask_pd((__m128d) m);
 }
-static inline v2d vsqrt(v2d a)
+static inline vd vsqrt(vd a)
 {
-  return (v2d) _mm_sqrt_pd((__m128d) a);
+  return (vd) _mm_sqrt_pd((__m128d) a);
 }
-static inline v2d lt(v2d a, v2d b)
+static inline vd lt(vd a, vd b)
 {
-  return (v2d) _mm_cmplt_pd((__m128d) a, (__m128d) b);
+  return (vd) _mm_cmplt_pd((__m128d) a, (__m128d) b);
 }
-static inline v2d le(v2d a, v2d b)
+static inline vd le(vd a, vd b)
 {
-  return (v2d) _mm_cmple_pd((__m128d) a, (__m128d) b);
+  return (vd) _mm_cmple_pd((__m128d) a, (__m128d) b);
 }
-static inline v2d ne(v2d a, v2d b)
+static inline vd ne(vd a, vd b)
 {
-  return (v2d) _mm_cmpneq_pd((__m128d) a, (__m128d) b);
+  return (vd) _mm_cmpneq_pd((__m128d) a, (__m128d) b);
 }
-static inline v2d mand(v2d m, v2d a)
+static inline vd mand(vd m, vd a)
 {
-  return (v2d) _mm_and_pd((__m128d) m, (__m128d) a);
+  return (vd) _mm_and_pd((__m128d) m, (__m128d) a);
 }
-static inline v2d mor(v2d m, v2d a)
+static inline vd mor(vd m, vd a)
 {
-  return (v2d) _mm_or_pd((__m128d) m, (__m128d) a);
+  return (vd) _mm_or_pd((__m128d) m, (__m128d) a);
 }
-static inline v2d mandnot(v2d m, v2d a)    // ~m & a
+static inline vd mandnot(vd m, vd a)    // ~m & a
 {
-  return (v2d) _mm_andnot_pd((__m128d) m, (__m128d) a);
+  return (vd) _mm_andnot_pd((__m128d) m, (__m128d) a);
 }
 #else
-static inline int movemask(v2d m)
+static inline int movemask(vd m)
 {
-  const v2m b = (v2m) m;
+  const vm b = (vm) m;
   return (b[0] ? 1 : 0) | (b[1] ? 2 : 0);
 }
-static inline v2d vsqrt(v2d a)
+static inline vd vsqrt(vd a)
 {
-  return v2d{sqrt(a[0]), sqrt(a[1])};
+  return vd{sqrt(a[0]), sqrt(a[1])};
 }
-static inline v2d lt(v2d a, v2d b)
+static inline vd lt(vd a, vd b)
 {
-  return (v2d) (v2m) (a < b);
+  return (vd) (vm) (a < b);
 }
-static inline v2d le(v2d a, v2d b)
+static inline vd le(vd a, vd b)
 {
-  return (v2d) (v2m) (a <= b);
+  return (vd) (vm) (a <= b);
 }
-static inline v2d ne(v2d a, v2d b)
+static inline vd ne(vd a, vd b)
 {
-  return (v2d) (v2m) (a != b);
+  return (vd) (vm) (a != b);
 }
-static inline v2d mand(v2d m, v2d a)
+static inline vd mand(vd m, vd a)
 {
-  return (v2d) ((v2m) m & (v2m) a);
+  return (vd) ((vm) m & (vm) a);
 }
-static inline v2d mor(v2d m, v2d a)
+static inline vd mor(vd m, vd a)
 {
-  return (v2d) ((v2m) m | (v2m) a);
+  return (vd) ((vm) m | (vm) a);
 }
-static inline v2d mandnot(v2d m, v2d a)
+static inline vd mandnot(vd m, vd a)
 {
-  return (v2d) (~(v2m) m & (v2m) a);
+  return (vd) (~(vm) m & (vm) a);
 }
 #endif
-// m ? a : b, lane-wise
-static inline v2d vsel(v2d m, v2d a, v2d b)
-{
-  return mor(mand(m, a), mandnot(m, b));
-}
+#include "bond_gel_kernel.h"
+}    // namespace simd2
 
-// unaligned load/store of 2 doubles; x/y of lane 0 and of lane 1
-static inline v2d load2(const double *p)
-{
-  v2d a;
-  memcpy(&a, p, sizeof(a));
-  return a;
-}
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && !defined(LMPGEL_NO_AVX)
+#define LMPGEL_AVX 1
+#pragma GCC push_options
+#pragma GCC target("avx")
+namespace simd4 {
+constexpr int W = 4;
+typedef double vd __attribute__((vector_size(32)));
 
-static inline void store2(double *p, v2d a)
+static inline vd bc(double a)
 {
-  memcpy(p, &a, sizeof(a));
+  return vd{a, a, a, a};
 }
-
-static inline v2d lo2(v2d a, v2d b)
+template <class I> static inline vd gather(const double *p, const I *idx)
 {
-  return v2d{a[0], b[0]};
+  return vd{p[idx[0]], p[idx[1]], p[idx[2]], p[idx[3]]};
 }
-
-static inline v2d hi2(v2d a, v2d b)
+static inline int movemask(vd m)
 {
-  return v2d{a[1], b[1]};
+  return _mm256_movemask_pd((__m256d) m);
 }
-
-// the lanes of rotate_pair in 'redo' done again by the scalar function,
-// from the original vector (x0, y0, z0); out of line, it is rarely needed
-template <int DIM>
-__attribute__((noinline, cold)) static void rotate_redo(int redo, v2d &x, v2d &y, v2d &z,
-                                                        const v2d &x0, const v2d &y0,
-                                                        const v2d &z0, const v2d &dx,
-                                                        const v2d &dy, const v2d &dz,
-                                                        const v2d &rsqinv, const v2d &minv2)
+static inline vd vsqrt(vd a)
 {
-  for (int L = 0; L < 2; L++) {
-    if (!(redo & (1 << L))) continue;
-    double a = x0[L], b = y0[L], c = z0[L];
-    rotate_into_plane<DIM>(a, b, c, dx[L], dy[L], dz[L], rsqinv[L], minv2[L]);
-    x[L] = a;
-    y[L] = b;
-    if (DIM == 3) z[L] = c;
+  return (vd) _mm256_sqrt_pd((__m256d) a);
+}
+static inline vd lt(vd a, vd b)
+{
+  return (vd) _mm256_cmp_pd((__m256d) a, (__m256d) b, _CMP_LT_OQ);
+}
+static inline vd le(vd a, vd b)
+{
+  return (vd) _mm256_cmp_pd((__m256d) a, (__m256d) b, _CMP_LE_OQ);
+}
+static inline vd ne(vd a, vd b)
+{
+  return (vd) _mm256_cmp_pd((__m256d) a, (__m256d) b, _CMP_NEQ_UQ);
+}
+static inline vd mand(vd m, vd a)
+{
+  return (vd) _mm256_and_pd((__m256d) m, (__m256d) a);
+}
+static inline vd mor(vd m, vd a)
+{
+  return (vd) _mm256_or_pd((__m256d) m, (__m256d) a);
+}
+static inline vd mandnot(vd m, vd a)    // ~m & a
+{
+  return (vd) _mm256_andnot_pd((__m256d) m, (__m256d) a);
+}
+#include "bond_gel_kernel.h"
+}    // namespace simd4
+#pragma GCC pop_options
+#endif
+
+// the kernel for this CPU: lanes and the instantiation
+template <int DIM, int SETUP, int CRIT, int ONE> static GelBlockFn gel_block_fn(int &lanes)
+{
+#ifdef LMPGEL_AVX
+  static const bool avx = __builtin_cpu_supports("avx");
+  if (avx) {
+    lanes = simd4::W;
+    return &simd4::gel_block_entry<DIM, SETUP, CRIT, ONE>;
   }
+#endif
+  lanes = simd2::W;
+  return &simd2::gel_block_entry<DIM, SETUP, CRIT, ONE>;
 }
 
-// rotate_into_plane for two bonds: the series in both lanes, a zero
-// vector left as it is; a lane with e >= SERIES_MAX (or NaN) is redone by
-// the scalar function
-template <int DIM>
-static inline void rotate_pair(v2d &x, v2d &y, v2d &z, v2d dx, v2d dy, v2d dz, v2d rsqinv,
-                               v2d minv2)
-{
-  const v2d x0 = x, y0 = y, z0 = z;
-  const v2d xd = (DIM == 3) ? x * dx + y * dy + z * dz : x * dx + y * dy;
-  const v2d t = xd * rsqinv;
-  const v2d e = t * xd * minv2;
-  const v2d s = bc(1.0) + e * (bc(0.5) + bc(0.375) * e);
-  const v2d nonzero = ne(minv2, bc(0.0));
-  x = vsel(nonzero, (x - t * dx) * s, x0);
-  y = vsel(nonzero, (y - t * dy) * s, y0);
-  if (DIM == 3) z = vsel(nonzero, (z - t * dz) * s, z0);
-  const int redo = movemask(mandnot(lt(e, bc(SERIES_MAX)), nonzero));
-  if (__builtin_expect(redo != 0, 0))
-    rotate_redo<DIM>(redo, x, y, z, x0, y0, z0, dx, dy, dz, rsqinv, minv2);
-}
-
-// 1/r^2, 1/|F_s|^2, 1/|M|^2 of the lanes not in 'inrange' by separate
-// divisions; out of line, it is rarely needed
-template <int DIM>
-__attribute__((noinline, cold)) static void reciprocals_redo(int inrange, v2d &rsqinv,
-                                                             v2d &sinv, v2d &minv,
-                                                             const v2d &rsq, const v2d &s2,
-                                                             const v2d &m2)
-{
-  for (int L = 0; L < 2; L++) {
-    if (inrange & (1 << L)) continue;
-    rsqinv[L] = 1.0 / rsq[L];
-    sinv[L] = inverse_or_zero(s2[L]);
-    if (DIM == 3) minv[L] = inverse_or_zero(m2[L]);
-  }
-}
-
-// mode and released energy (step 7 with the state of this step) of the
-// lanes in 'brk' that break; out of line, it is rarely needed
-__attribute__((noinline, cold)) static void break_info(int brk, int ten, const v2d &fn,
-                                                       const v2d &m2, const v2d &s2,
-                                                       const v2d &kb, const int *type,
-                                                       const double *hkn, const double *hks,
-                                                       int *mode, double *energy)
-{
-  for (int L = 0; L < 2; L++) {
-    if (!(brk & (1 << L))) continue;
-    mode[L] = (ten & (1 << L)) ? FixGelBonds::TENSION : FixGelBonds::SHEAR;
-    energy[L] = fn[L] * fn[L] * hkn[type[L]] + 0.5 * m2[L] / kb[L] + s2[L] * hks[type[L]];
-  }
-}
+}    // namespace
 
 /* ---------------------------------------------------------------------- */
 
@@ -527,14 +535,15 @@ void BondGel::init_style()
    that are exactly zero are left out; the remaining arithmetic is the 3D
    arithmetic, so both give bit-identical results on 2D states.
 
-   Bonds are computed two at a time, one per lane of a 2-double SIMD
-   vector (SSE2, the x86-64 baseline). Each lane does exactly the scalar
-   IEEE operations of one bond, in the order written, so the results are
-   those of a one-bond-at-a-time loop. Rare cases (a stored vector that is
-   zero or turned by more than ~1e-3 rad, a product out of range for the
-   shared division, a bond that breaks) are finished lane by lane in
-   scalar code. Forces, torques, the dissipated energy and the energy and
-   virial tallies are accumulated one bond at a time, in bond-list order.
+   Per block of bonds: pass 1 lists the intact bonds in atom-ID order;
+   the SIMD kernel (bond_gel_kernel.h) does pass 2, the divisions and
+   sqrt (long-latency operations that everything else waits for) in a
+   short loop body, so that the CPU overlaps many bonds, and pass 3, the
+   rest of steps 2-7, W bonds at a time; pass 4 applies the results one
+   bond at a time in bond-list order: breaks, forces and torques on the
+   atoms, dissipated energy, energy and virial tallies. Each lane does
+   exactly the scalar operations of one bond, so the results are those of
+   a one-bond-at-a-time loop.
 ------------------------------------------------------------------------- */
 
 template <int DIM, int SETUP, int CRIT, int ONE> void BondGel::eval()
@@ -542,57 +551,43 @@ template <int DIM, int SETUP, int CRIT, int ONE> void BondGel::eval()
   const int nbondlist = neighbor->nbondlist;
   if (nbondlist == 0) return;
 
-  // flat views of the per-atom arrays (LAMMPS allocates them contiguously):
-  // one load per access instead of a pointer load plus a data load
+  int lanes;
+  const GelBlockFn kernel = gel_block_fn<DIM, SETUP, CRIT, ONE>(lanes);
+
+  GelKernelArgs a;
+  a.x = atom->x[0];
+  a.v = atom->v[0];
+  a.omega = atom->omega[0];
+  a.radius = atom->radius;
+  a.bondstore = fix->bondstore[0];
+  a.kn = kn;
+  a.ks = ks;
+  a.lam2 = lam2;
+  a.cn = cn;
+  a.cs = cs;
+  a.nbond = nbond;
+  a.sbond = sbond;
+  a.tanphi = tanphi;
+  a.hkn = half_inv_kn;
+  a.hks = half_inv_ks;
+  a.dt = update->dt;
+  a.eflag = eflag_either;
+
+  // flat views of the per-atom arrays (LAMMPS allocates them contiguously)
   const double *_noalias x = atom->x[0];
-  const double *_noalias v = atom->v[0];
-  const double *_noalias omega = atom->omega[0];
   double *_noalias f = atom->f[0];
   double *_noalias torque = atom->torque[0];
-  const double *_noalias radius = atom->radius;
   const tagint *_noalias tag = atom->tag;
   int **bondlist = neighbor->bondlist;
   const int nlocal = atom->nlocal;
   const int newton_bond = force->newton_bond;
-  const double dt = update->dt;
-  double *_noalias bondstore = fix->bondstore[0];
   const int eflag = eflag_either;
   const int evf = evflag;
-  constexpr int NH = FixGelBonds::NHIST;
-  // per-type constants as local pointers (not re-read through 'this')
-  const double *_noalias kn_ = kn;
-  const double *_noalias ks_ = ks;
-  const double *_noalias lam2_ = lam2;
-  const double *_noalias cn_ = cn;
-  const double *_noalias cs_ = cs;
-  const double *_noalias nbond_ = nbond;
-  const double *_noalias sbond_ = sbond;
-  const double *_noalias tanphi_ = tanphi;
-  const double *_noalias hkn_ = half_inv_kn;
-  const double *_noalias hks_ = half_inv_ks;
-
-  const v2d one = bc(1.0);
-  const v2d vdt = bc(dt);
-  // the constants of type 1 (used for all bonds if ONE)
-  const v2d kn1 = bc(kn_[1]), ks1 = bc(ks_[1]), lam21 = bc(lam2_[1]), cn1 = bc(cn_[1]),
-            cs1 = bc(cs_[1]), nbond1 = bc(nbond_[1]), sbond1 = bc(sbond_[1]),
-            tanphi1 = bc(tanphi_[1]);
+  const int lanebits = (lanes == 4) ? 2 : 1;
 
   double dissipated = 0.0;
-
-  // Per block of bonds: pass 1 lists the intact bonds in atom-ID order,
-  // pass 2 does the divisions and sqrt (long-latency operations that
-  // everything else waits for) in a short loop body, so that the CPU
-  // overlaps many bonds, pass 3 does the rest with their results at hand.
-  constexpr int BLOCK = 128;
-  int blk_n[BLOCK + 1], blk_i[BLOCK + 1], blk_j[BLOCK + 1], blk_t[BLOCK + 1];
-  v2d g_dx[BLOCK / 2 + 1], g_dy[BLOCK / 2 + 1], g_dz[BLOCK / 2 + 1], g_rinv[BLOCK / 2 + 1],
-      g_rsqinv[BLOCK / 2 + 1], g_sinv[BLOCK / 2 + 1], g_minv[BLOCK / 2 + 1];
-  // results of pass 3 per bond (o_f, o_ti, o_tj: x and y of one bond)
-  v2d o_f[BLOCK + 2], o_ti[BLOCK + 2], o_tj[BLOCK + 2];
-  alignas(16) double o_tiz[BLOCK + 2], o_tjz[BLOCK + 2], o_fz[BLOCK + 2], o_diss[BLOCK + 2],
-      o_ebond[BLOCK + 2], o_energy[BLOCK + 2];
-  int o_brk[BLOCK / 2 + 1], o_mode[BLOCK + 2];
+  GelBlock b;    // ~18 kB, on the stack
+  constexpr int BLOCK = GelBlock::BLOCK;
 
   for (int n0 = 0; n0 < nbondlist; n0 += BLOCK) {
     const int n1 = (n0 + BLOCK < nbondlist) ? n0 + BLOCK : nbondlist;
@@ -605,337 +600,88 @@ template <int DIM, int SETUP, int CRIT, int ONE> void BondGel::eval()
       if (type <= 0) continue;
       // atom-ID order: i has the smaller ID (same operands on both ranks);
       // branch-free, since after atom sorting the swap is a coin toss
-      const int a = bond[0];
-      const int b = bond[1];
-      const bool swap = tag[b] < tag[a];
-      blk_n[nblk] = n;
-      blk_i[nblk] = swap ? b : a;
-      blk_j[nblk] = swap ? a : b;
-      blk_t[nblk] = type;
+      const int ia = bond[0];
+      const int ib = bond[1];
+      const bool swap = tag[ib] < tag[ia];
+      const int i = swap ? ib : ia;
+      const int j = swap ? ia : ib;
+      b.n[nblk] = n;
+      b.t[nblk] = type;
+      b.il[nblk] = i;
+      b.jl[nblk] = j;
+      b.i3[nblk] = 3L * i;
+      b.j3[nblk] = 3L * j;
+      b.n7[nblk] = (long) FixGelBonds::NHIST * n;
       nblk++;
     }
     if (nblk == 0) continue;
-    // an odd count: the last lane computes a copy of the last bond, unused
-    blk_n[nblk] = blk_n[nblk - 1];
-    blk_i[nblk] = blk_i[nblk - 1];
-    blk_j[nblk] = blk_j[nblk - 1];
-    blk_t[nblk] = blk_t[nblk - 1];
-    const int npair = (nblk + 1) / 2;
-    int anybrk = 0;
-
-    // ---- pass 2: geometry (step 1) and the reciprocals
-    for (int p = 0; p < npair; p++) {
-      const int k = 2 * p;
-      const int iA = 3 * blk_i[k], iB = 3 * blk_i[k + 1];
-      const int jA = 3 * blk_j[k], jB = 3 * blk_j[k + 1];
-      const double *hA = &bondstore[NH * blk_n[k]];
-      const double *hB = &bondstore[NH * blk_n[k + 1]];
-      // d = x_j - x_i (closest image, as in the bond list)
-      const v2d dx = v2d{x[jA + 0], x[jB + 0]} - v2d{x[iA + 0], x[iB + 0]};
-      const v2d dy = v2d{x[jA + 1], x[jB + 1]} - v2d{x[iA + 1], x[iB + 1]};
-      v2d dz = bc(0.0), rsq;
-      if constexpr (DIM == 3) {
-        dz = v2d{x[jA + 2], x[jB + 2]} - v2d{x[iA + 2], x[iB + 2]};
-        rsq = dx * dx + dy * dy + dz * dz;
-      } else {
-        rsq = dx * dx + dy * dy;
-      }
-      // 1/r^2, 1/|F_s|^2 and (3D) 1/|M|^2 from a single division of their
-      // product (0 for a zero vector); separate divisions if the product
-      // could leave the normal range
-      const v2d s0 = v2d{hA[4], hB[4]}, s1 = v2d{hA[5], hB[5]};
-      v2d s2, m2 = bc(0.0);
-      if constexpr (DIM == 3) {
-        const v2d s3 = v2d{hA[6], hB[6]};
-        s2 = s0 * s0 + s1 * s1 + s3 * s3;
-        const v2d m0 = v2d{hA[1], hB[1]}, m1 = v2d{hA[2], hB[2]}, m3 = v2d{hA[3], hB[3]};
-        m2 = m0 * m0 + m1 * m1 + m3 * m3;
-      } else {
-        s2 = s0 * s0 + s1 * s1;
-      }
-      const v2d spos = lt(bc(0.0), s2);
-      const v2d ps = vsel(spos, s2, one);
-      v2d rsqinv, sinv, minv = bc(0.0);
-      v2d prod;
-      v2d inv;
-      if constexpr (DIM == 3) {
-        const v2d mpos = lt(bc(0.0), m2);
-        const v2d pm = vsel(mpos, m2, one);
-        prod = rsq * ps * pm;
-        inv = one / prod;
-        rsqinv = ps * pm * inv;
-        sinv = mand(spos, rsq * pm * inv);
-        minv = mand(mpos, rsq * ps * inv);
-      } else {
-        // pm = 1: the products with it are exact and left out
-        prod = rsq * ps;
-        inv = one / prod;
-        rsqinv = ps * inv;
-        sinv = mand(spos, rsq * inv);
-      }
-      const int inrange = movemask(mand(lt(bc(1.0e-250), prod), lt(prod, bc(1.0e250))));
-      if (__builtin_expect(inrange != 3, 0))
-        reciprocals_redo<DIM>(inrange, rsqinv, sinv, minv, rsq, s2, m2);
-      g_dx[p] = dx;
-      g_dy[p] = dy;
-      if constexpr (DIM == 3) g_dz[p] = dz;
-      g_rsqinv[p] = rsqinv;
-      g_rinv[p] = vsqrt(rsqinv);
-      g_sinv[p] = sinv;
-      if constexpr (DIM == 3) g_minv[p] = minv;
+    // the last lanes compute copies of the last bond, unused
+    for (int k = nblk; k % lanes; k++) {
+      b.n[k] = b.n[nblk - 1];
+      b.t[k] = b.t[nblk - 1];
+      b.il[k] = b.il[nblk - 1];
+      b.jl[k] = b.jl[nblk - 1];
+      b.i3[k] = b.i3[nblk - 1];
+      b.j3[k] = b.j3[nblk - 1];
+      b.n7[k] = b.n7[nblk - 1];
     }
 
-    // ---- pass 3: steps 2-7 for two bonds at a time; the new history is
-    // stored (a bond that breaks has it cleared by break_bond in pass 4)
-    for (int p = 0; p < npair; p++) {
-      const int k = 2 * p;
-      const int iA = blk_i[k], iB = blk_i[k + 1];
-      const int jA = blk_j[k], jB = blk_j[k + 1];
-      double *hA = &bondstore[NH * blk_n[k]];
-      double *hB = &bondstore[NH * blk_n[k + 1]];
+    // ---- passes 2 and 3 (steps 1-7)
+    const int anybrk = kernel(a, b, nblk);
 
-      v2d kn_t, ks_t, lam2_t, cn_t, cs_t, nbond_t, sbond_t, tanphi_t;
-      if constexpr (ONE) {
-        kn_t = kn1;
-        ks_t = ks1;
-        lam2_t = lam21;
-        cn_t = cn1;
-        cs_t = cs1;
-        nbond_t = nbond1;
-        sbond_t = sbond1;
-        tanphi_t = tanphi1;
-      } else {
-        const int tA = blk_t[k], tB = blk_t[k + 1];
-        kn_t = v2d{kn_[tA], kn_[tB]};
-        ks_t = v2d{ks_[tA], ks_[tB]};
-        lam2_t = v2d{lam2_[tA], lam2_[tB]};
-        cn_t = v2d{cn_[tA], cn_[tB]};
-        cs_t = v2d{cs_[tA], cs_[tB]};
-        nbond_t = v2d{nbond_[tA], nbond_[tB]};
-        sbond_t = v2d{sbond_[tA], sbond_[tB]};
-        tanphi_t = v2d{tanphi_[tA], tanphi_[tB]};
-      }
-
-      const v2d dx = g_dx[p];
-      const v2d dy = g_dy[p];
-      const v2d dz = (DIM == 3) ? g_dz[p] : bc(0.0);
-      const v2d rsqinv = g_rsqinv[p];
-      const v2d rinv = g_rinv[p];
-      const v2d nx = dx * rinv;
-      const v2d ny = dy * rinv;
-      const v2d nz = dz * rinv;
-      const v2d ri = v2d{radius[iA], radius[iB]};
-      const v2d rj = v2d{radius[jA], radius[jB]};
-      const int iA3 = 3 * iA, iB3 = 3 * iB, jA3 = 3 * jA, jB3 = 3 * jB;
-      const v2d wiz = v2d{omega[iA3 + 2], omega[iB3 + 2]};
-      const v2d wjz = v2d{omega[jA3 + 2], omega[jB3 + 2]};
-
-      // v_rel = (v_j - v_i) - (r_i w_i + r_j w_j) x n; v_n = v_rel.n; v_s = v_rel - v_n n
-      const v2d dvx = v2d{v[jA3 + 0], v[jB3 + 0]} - v2d{v[iA3 + 0], v[iB3 + 0]};
-      const v2d dvy = v2d{v[jA3 + 1], v[jB3 + 1]} - v2d{v[iA3 + 1], v[iB3 + 1]};
-      v2d vrx, vry, vrz, vn, wix, wiy, wjx, wjy;
-      if constexpr (DIM == 3) {
-        wix = v2d{omega[iA3 + 0], omega[iB3 + 0]};
-        wiy = v2d{omega[iA3 + 1], omega[iB3 + 1]};
-        wjx = v2d{omega[jA3 + 0], omega[jB3 + 0]};
-        wjy = v2d{omega[jA3 + 1], omega[jB3 + 1]};
-        const v2d dvz = v2d{v[jA3 + 2], v[jB3 + 2]} - v2d{v[iA3 + 2], v[iB3 + 2]};
-        const v2d ax = ri * wix + rj * wjx;
-        const v2d ay = ri * wiy + rj * wjy;
-        const v2d az = ri * wiz + rj * wjz;
-        vrx = dvx - (ay * nz - az * ny);
-        vry = dvy - (az * nx - ax * nz);
-        vrz = dvz - (ax * ny - ay * nx);
-        vn = vrx * nx + vry * ny + vrz * nz;
-      } else {
-        const v2d az = ri * wiz + rj * wjz;
-        vrx = dvx - (-(az * ny));
-        vry = dvy - (az * nx);
-        vrz = bc(0.0);
-        vn = vrx * nx + vry * ny;
-      }
-      const v2d vsx = vrx - vn * nx;
-      const v2d vsy = vry - vn * ny;
-      const v2d vsz = (DIM == 3) ? vrz - vn * nz : bc(0.0);
-
-      v2d fn = v2d{hA[0], hB[0]};
-      v2d mx = bc(0.0), my = bc(0.0), mz = v2d{hA[3], hB[3]};
-      v2d sx = v2d{hA[4], hB[4]}, sy = v2d{hA[5], hB[5]}, sz = bc(0.0);
-      if constexpr (DIM == 3) {
-        mx = v2d{hA[1], hB[1]};
-        my = v2d{hA[2], hB[2]};
-        sz = v2d{hA[6], hB[6]};
-      }
-
-      // step 2: objectivity, stored vectors into the current frame
-      // (2D: M has z only and n lies in the plane, so M is unchanged)
-      rotate_pair<DIM>(sx, sy, sz, dx, dy, dz, rsqinv, g_sinv[p]);
-      if constexpr (DIM == 3) rotate_pair<DIM>(mx, my, mz, dx, dy, dz, rsqinv, g_minv[p]);
-
-      const v2d rmin = vsel(lt(ri, rj), ri, rj);
-      const v2d rmin2 = rmin * rmin;
-      const v2d kb = kn_t * lam2_t * rmin2;    // K_n l_k^2 / 4
-
-      if constexpr (!SETUP) {
-        // step 3: increments, eq 1 (normal, bending) and eq 2 (shear)
-        fn = fn + kn_t * vn * vdt;
-        if constexpr (DIM == 3) {
-          const v2d wrx = wjx - wix;
-          const v2d wry = wjy - wiy;
-          const v2d wrz = wjz - wiz;
-          const v2d wn = wrx * nx + wry * ny + wrz * nz;
-          mx = mx + kb * (wrx - wn * nx) * vdt;
-          my = my + kb * (wry - wn * ny) * vdt;
-          mz = mz + kb * (wrz - wn * nz) * vdt;
-          sz = sz + ks_t * vsz * vdt;
-        } else {
-          mz = mz + kb * (wjz - wiz) * vdt;
-        }
-        sx = sx + ks_t * vsx * vdt;
-        sy = sy + ks_t * vsy * vdt;
-
-        // step 4: breaking, eq 4 (tension, tested first) then eq 5 (shear)
-        const v2d m2 = (DIM == 3) ? mx * mx + my * my + mz * mz : mz * mz;
-        const v2d s2 = (DIM == 3) ? sx * sx + sy * sy + sz * sz : sx * sx + sy * sy;
-        v2d tension;
-        if constexpr (CRIT == TOTAL) {
-          tension = le(nbond_t, fn);
-        } else {
-          // max(F_1, F_2) = F_n/2 + |M|/l_k >= n_bond/2  <=>  |M| >= lambda rmin (n_bond - F_n)
-          const v2d rest = nbond_t - fn;
-          tension = mor(le(rest, bc(0.0)), le(lam2_t * rmin2 * rest * rest, m2));
-        }
-        // |F_s| >= s_bond - F_n tan(phi)
-        const v2d strength = sbond_t - fn * tanphi_t;
-        const v2d shear = mor(le(strength, bc(0.0)), le(strength * strength, s2));
-        const int brk = movemask(mor(tension, shear));
-        o_brk[p] = brk;
-        anybrk |= brk;
-        if (__builtin_expect(brk != 0, 0))
-          break_info(brk, movemask(tension), fn, m2, s2, kb, &blk_t[k], hkn_, hks_, &o_mode[k],
-                     &o_energy[k]);
-
-        hA[0] = fn[0];
-        hB[0] = fn[1];
-        hA[3] = mz[0];
-        hB[3] = mz[1];
-        hA[4] = sx[0];
-        hB[4] = sx[1];
-        hA[5] = sy[0];
-        hB[5] = sy[1];
-        if constexpr (DIM == 3) {
-          hA[1] = mx[0];
-          hB[1] = mx[1];
-          hA[2] = my[0];
-          hB[2] = my[1];
-          hA[6] = sz[0];
-          hB[6] = sz[1];
-        }
-      }
-
-      // step 5: Kelvin-Voigt dashpots, eq 3
-      const v2d fnv = cn_t * vn;
-      const v2d tn = fn + fnv;
-      const v2d tx = sx + cs_t * vsx;
-      const v2d ty = sy + cs_t * vsy;
-      const v2d tz = (DIM == 3) ? sz + cs_t * vsz : bc(0.0);
-      if constexpr (!SETUP) {
-        const v2d vs2 = (DIM == 3) ? vsx * vsx + vsy * vsy + vsz * vsz : vsx * vsx + vsy * vsy;
-        store2(&o_diss[k], (fnv * vn + cs_t * vs2) * vdt);
-      }
-
-      // step 6: f_i = N n + S = -f_j; t_i = r_i n x S + M; t_j = r_j n x S - M
-      const v2d fx = tn * nx + tx;
-      const v2d fy = tn * ny + ty;
-      const v2d cz = nx * ty - ny * tx;
-      // (f_x, f_y) of each bond side by side, for pass 4
-      o_f[k] = lo2(fx, fy);
-      o_f[k + 1] = hi2(fx, fy);
-      store2(&o_tiz[k], ri * cz + mz);
-      store2(&o_tjz[k], rj * cz - mz);
-      if constexpr (DIM == 3) {
-        store2(&o_fz[k], tn * nz + tz);
-        const v2d cx = ny * tz - nz * ty;
-        const v2d cy = nz * tx - nx * tz;
-        const v2d tix = ri * cx + mx;
-        const v2d tiy = ri * cy + my;
-        const v2d tjx = rj * cx - mx;
-        const v2d tjy = rj * cy - my;
-        o_ti[k] = lo2(tix, tiy);
-        o_ti[k + 1] = hi2(tix, tiy);
-        o_tj[k] = lo2(tjx, tjy);
-        o_tj[k + 1] = hi2(tjx, tjy);
-      }
-
-      // step 7: strain energy, for the tally
-      if (eflag) {
-        v2d hkn_t, hks_t;
-        if constexpr (ONE) {
-          hkn_t = bc(hkn_[1]);
-          hks_t = bc(hks_[1]);
-        } else {
-          hkn_t = v2d{hkn_[blk_t[k]], hkn_[blk_t[k + 1]]};
-          hks_t = v2d{hks_[blk_t[k]], hks_[blk_t[k + 1]]};
-        }
-        // 2D: the zero terms of the 3D sums leave them unchanged
-        const v2d m2 = (DIM == 3) ? mx * mx + my * my + mz * mz : mz * mz;
-        const v2d s2 = (DIM == 3) ? sx * sx + sy * sy + sz * sz : sx * sx + sy * sy;
-        store2(&o_ebond[k], fn * fn * hkn_t + bc(0.5) * m2 / kb + s2 * hks_t);
-      }
-    }    // pass 3
-
-    // ---- pass 4: one bond at a time in bond-list order: breaks, forces and
-    // torques on the atoms, dissipated energy (step 8), tallies. Without
-    // breaks and tallies in the block, a loop without calls.
+    // ---- pass 4: one bond at a time in bond-list order: breaks, forces
+    // and torques on the atoms, dissipated energy (step 8), tallies.
+    // Without breaks and tallies in the block, a loop without calls.
     auto pass4 = [&](auto calls) {
       constexpr bool CALLS = decltype(calls)::value;
       for (int k = 0; k < nblk; k++) {
-        const int i = blk_i[k];
-        const int j = blk_j[k];
+        const int i = b.il[k];
+        const int j = b.jl[k];
         if constexpr (CALLS && !SETUP) {
-          if ((o_brk[k >> 1] >> (k & 1)) & 1) {
-            const double xmid[3] = {x[3 * i + 0] + 0.5 * ((const double *) g_dx)[k],
-                                    x[3 * i + 1] + 0.5 * ((const double *) g_dy)[k],
-                                    x[3 * i + 2] + ((DIM == 3) ? 0.5 * ((const double *) g_dz)[k] : 0.0)};
-            fix->break_bond(blk_n[k], o_mode[k], o_energy[k], i < nlocal, xmid, tag[i], tag[j]);
+          if ((b.brk[k >> lanebits] >> (k & (lanes - 1))) & 1) {
+            const double xmid[3] = {x[3 * i + 0] + 0.5 * b.dx[k], x[3 * i + 1] + 0.5 * b.dy[k],
+                                    x[3 * i + 2] + ((DIM == 3) ? 0.5 * b.dz[k] : 0.0)};
+            fix->break_bond(b.n[k], b.mode[k], b.energy[k], i < nlocal, xmid, tag[i], tag[j]);
             continue;
           }
         }
         if constexpr (!SETUP) {
-          if (i < nlocal) dissipated += o_diss[k];
+          if (i < nlocal) dissipated += b.diss[k];
         }
-        const v2d fk = o_f[k];
         if (i < nlocal) {
-          store2(&f[3 * i], load2(&f[3 * i]) + fk);
-          torque[3 * i + 2] += o_tiz[k];
+          f[3 * i + 0] += b.fx[k];
+          f[3 * i + 1] += b.fy[k];
+          torque[3 * i + 2] += b.tiz[k];
           if constexpr (DIM == 3) {
-            f[3 * i + 2] += o_fz[k];
-            store2(&torque[3 * i], load2(&torque[3 * i]) + o_ti[k]);
+            f[3 * i + 2] += b.fz[k];
+            torque[3 * i + 0] += b.tix[k];
+            torque[3 * i + 1] += b.tiy[k];
           }
         }
         if (j < nlocal) {
-          store2(&f[3 * j], load2(&f[3 * j]) - fk);
-          torque[3 * j + 2] += o_tjz[k];
+          f[3 * j + 0] -= b.fx[k];
+          f[3 * j + 1] -= b.fy[k];
+          torque[3 * j + 2] += b.tjz[k];
           if constexpr (DIM == 3) {
-            f[3 * j + 2] -= o_fz[k];
-            store2(&torque[3 * j], load2(&torque[3 * j]) + o_tj[k]);
+            f[3 * j + 2] -= b.fz[k];
+            torque[3 * j + 0] += b.tjx[k];
+            torque[3 * j + 1] += b.tjy[k];
           }
         }
         // step 7: virial of f_i at separation x_i - x_j
         if constexpr (CALLS) {
           if (evf)
-            ev_tally_xyz(i, j, nlocal, newton_bond, eflag ? o_ebond[k] : 0.0, fk[0], fk[1],
-                         (DIM == 3) ? o_fz[k] : 0.0, -((const double *) g_dx)[k],
-                         -((const double *) g_dy)[k],
-                         (DIM == 3) ? -((const double *) g_dz)[k] : -0.0);
+            ev_tally_xyz(i, j, nlocal, newton_bond, eflag ? b.ebond[k] : 0.0, b.fx[k], b.fy[k],
+                         (DIM == 3) ? b.fz[k] : 0.0, -b.dx[k], -b.dy[k],
+                         (DIM == 3) ? -b.dz[k] : -0.0);
         }
       }
     };
-    if (anybrk || evf)
+    if ((!SETUP && anybrk) || evf)
       pass4(std::true_type{});
     else
       pass4(std::false_type{});
-  }      // blocks
+  }    // blocks
 
   // step 8: dissipated energy (released energy is tallied in break_bond)
   if (!SETUP) {

@@ -1,0 +1,362 @@
+/* -*- c++ -*- ----------------------------------------------------------
+   lmpgel: bond_style gel plugin for LAMMPS.
+
+   The SIMD part of the bond kernel (passes 2 and 3 of BondGel::eval, see
+   bond_gel.cpp): W bonds at a time, one per lane of a vector of W doubles.
+   Each lane does exactly the scalar IEEE operations of one bond, in the
+   order written (no FMA), so every vector width gives the results of a
+   one-bond-at-a-time loop, bit for bit.
+
+   bond_gel.cpp includes this file once per instruction set, inside a
+   namespace that defines before it:
+     W       lanes (2: SSE2, 4: AVX)
+     vd      vector of W doubles (GCC/Clang vector extension)
+     bc(a)   broadcast, vsqrt, movemask, lt, le, ne (lane masks as vd bit
+             patterns), mand, mor, mandnot (~m & a)
+     gather(p, idx)   vd of p[idx[L]]
+------------------------------------------------------------------------- */
+
+// m ? a : b, lane-wise
+static inline vd vsel(vd m, vd a, vd b)
+{
+  return mor(mand(m, a), mandnot(m, b));
+}
+
+static inline vd vload(const double *p)    // p aligned to the vector size
+{
+  return *reinterpret_cast<const vd *>(p);
+}
+
+static inline void vstore(double *p, vd a)
+{
+  *reinterpret_cast<vd *>(p) = a;
+}
+
+// the lanes of rotate_vec in 'redo' done again by the scalar function, from
+// the original vector (x0, y0, z0); out of line, it is rarely needed
+template <int DIM>
+__attribute__((noinline, cold)) static void rotate_redo(int redo, vd &x, vd &y, vd &z,
+                                                        const vd &x0, const vd &y0,
+                                                        const vd &z0, const vd &dx,
+                                                        const vd &dy, const vd &dz,
+                                                        const vd &rsqinv, const vd &minv2)
+{
+  for (int L = 0; L < W; L++) {
+    if (!(redo & (1 << L))) continue;
+    double a = x0[L], b = y0[L], c = z0[L];
+    rotate_into_plane<DIM>(a, b, c, dx[L], dy[L], dz[L], rsqinv[L], minv2[L]);
+    x[L] = a;
+    y[L] = b;
+    if (DIM == 3) z[L] = c;
+  }
+}
+
+// rotate_into_plane for W bonds: the series in all lanes, a zero vector
+// left as it is; a lane with e >= SERIES_MAX (or NaN) is redone by the
+// scalar function
+template <int DIM>
+static inline void rotate_vec(vd &x, vd &y, vd &z, vd dx, vd dy, vd dz, vd rsqinv, vd minv2)
+{
+  const vd x0 = x, y0 = y, z0 = z;
+  const vd xd = (DIM == 3) ? x * dx + y * dy + z * dz : x * dx + y * dy;
+  const vd t = xd * rsqinv;
+  const vd e = t * xd * minv2;
+  const vd s = bc(1.0) + e * (bc(0.5) + bc(0.375) * e);
+  const vd nonzero = ne(minv2, bc(0.0));
+  x = vsel(nonzero, (x - t * dx) * s, x0);
+  y = vsel(nonzero, (y - t * dy) * s, y0);
+  if (DIM == 3) z = vsel(nonzero, (z - t * dz) * s, z0);
+  const int redo = movemask(mandnot(lt(e, bc(SERIES_MAX)), nonzero));
+  if (__builtin_expect(redo != 0, 0))
+    rotate_redo<DIM>(redo, x, y, z, x0, y0, z0, dx, dy, dz, rsqinv, minv2);
+}
+
+// 1/r^2, 1/|F_s|^2, 1/|M|^2 of the lanes not in 'inrange' by separate
+// divisions; out of line, it is rarely needed
+template <int DIM>
+__attribute__((noinline, cold)) static void reciprocals_redo(int inrange, vd &rsqinv, vd &sinv,
+                                                             vd &minv, const vd &rsq,
+                                                             const vd &s2, const vd &m2)
+{
+  for (int L = 0; L < W; L++) {
+    if (inrange & (1 << L)) continue;
+    rsqinv[L] = 1.0 / rsq[L];
+    sinv[L] = inverse_or_zero(s2[L]);
+    if (DIM == 3) minv[L] = inverse_or_zero(m2[L]);
+  }
+}
+
+// mode and released energy (step 7 with the state of this step) of the
+// lanes in 'brk' that break; out of line, it is rarely needed
+__attribute__((noinline, cold)) static void break_info(int brk, int ten, const vd &fn,
+                                                       const vd &m2, const vd &s2,
+                                                       const vd &kb, const int *type,
+                                                       const double *hkn, const double *hks,
+                                                       int *mode, double *energy)
+{
+  for (int L = 0; L < W; L++) {
+    if (!(brk & (1 << L))) continue;
+    mode[L] = (ten & (1 << L)) ? FixGelBonds::TENSION : FixGelBonds::SHEAR;
+    energy[L] = fn[L] * fn[L] * hkn[type[L]] + 0.5 * m2[L] / kb[L] + s2[L] * hks[type[L]];
+  }
+}
+
+// per-type constants of the W bonds at t (broadcast if ONE)
+template <int ONE> static inline vd per_type(const double *c, const int *t)
+{
+  if constexpr (ONE)
+    return bc(c[1]);
+  else
+    return gather(c, t);
+}
+
+/* ----------------------------------------------------------------------
+   passes 2 and 3 of one block of nblk bonds (b.n/i/j/t padded to a
+   multiple of W); returns nonzero if a bond of the block breaks
+------------------------------------------------------------------------- */
+
+template <int DIM, int SETUP, int CRIT, int ONE>
+static int gel_block(const GelKernelArgs &a, GelBlock &b, int nblk)
+{
+  const double *_noalias x = a.x;
+  const double *_noalias v = a.v;
+  const double *_noalias omega = a.omega;
+  const double *_noalias radius = a.radius;
+  double *_noalias bondstore = a.bondstore;
+  const vd one = bc(1.0);
+  const vd vdt = bc(a.dt);
+  const int nvec = (nblk + W - 1) / W;
+
+  alignas(64) double g_rinv[GelBlock::SIZE], g_rsqinv[GelBlock::SIZE], g_sinv[GelBlock::SIZE],
+      g_minv[GelBlock::SIZE];
+
+  // ---- pass 2: geometry (step 1) and the reciprocals
+  for (int q = 0; q < nvec; q++) {
+    const int k = W * q;
+    // d = x_j - x_i (closest image, as in the bond list)
+    const vd dx = gather(x + 0, &b.j3[k]) - gather(x + 0, &b.i3[k]);
+    const vd dy = gather(x + 1, &b.j3[k]) - gather(x + 1, &b.i3[k]);
+    vd dz = bc(0.0), rsq;
+    if constexpr (DIM == 3) {
+      dz = gather(x + 2, &b.j3[k]) - gather(x + 2, &b.i3[k]);
+      rsq = dx * dx + dy * dy + dz * dz;
+    } else {
+      rsq = dx * dx + dy * dy;
+    }
+    // 1/r^2, 1/|F_s|^2 and (3D) 1/|M|^2 from a single division of their
+    // product (0 for a zero vector); separate divisions if the product
+    // could leave the normal range
+    const vd s0 = gather(bondstore + 4, &b.n7[k]), s1 = gather(bondstore + 5, &b.n7[k]);
+    vd s2, m2 = bc(0.0);
+    if constexpr (DIM == 3) {
+      const vd s3 = gather(bondstore + 6, &b.n7[k]);
+      s2 = s0 * s0 + s1 * s1 + s3 * s3;
+      const vd m0 = gather(bondstore + 1, &b.n7[k]), m1 = gather(bondstore + 2, &b.n7[k]),
+               m3 = gather(bondstore + 3, &b.n7[k]);
+      m2 = m0 * m0 + m1 * m1 + m3 * m3;
+    } else {
+      s2 = s0 * s0 + s1 * s1;
+    }
+    const vd spos = lt(bc(0.0), s2);
+    const vd ps = vsel(spos, s2, one);
+    vd rsqinv, sinv, minv = bc(0.0), prod, inv;
+    if constexpr (DIM == 3) {
+      const vd mpos = lt(bc(0.0), m2);
+      const vd pm = vsel(mpos, m2, one);
+      prod = rsq * ps * pm;
+      inv = one / prod;
+      rsqinv = ps * pm * inv;
+      sinv = mand(spos, rsq * pm * inv);
+      minv = mand(mpos, rsq * ps * inv);
+    } else {
+      // pm = 1: the products with it are exact and left out
+      prod = rsq * ps;
+      inv = one / prod;
+      rsqinv = ps * inv;
+      sinv = mand(spos, rsq * inv);
+    }
+    const int inrange = movemask(mand(lt(bc(1.0e-250), prod), lt(prod, bc(1.0e250))));
+    if (__builtin_expect(inrange != (1 << W) - 1, 0))
+      reciprocals_redo<DIM>(inrange, rsqinv, sinv, minv, rsq, s2, m2);
+    vstore(&b.dx[k], dx);
+    vstore(&b.dy[k], dy);
+    if constexpr (DIM == 3) vstore(&b.dz[k], dz);
+    vstore(&g_rsqinv[k], rsqinv);
+    vstore(&g_rinv[k], vsqrt(rsqinv));
+    vstore(&g_sinv[k], sinv);
+    if constexpr (DIM == 3) vstore(&g_minv[k], minv);
+  }
+
+  // ---- pass 3: steps 2-7; the new history is stored (a bond that breaks
+  // has it cleared by break_bond in pass 4)
+  int anybrk = 0;
+  for (int q = 0; q < nvec; q++) {
+    const int k = W * q;
+    const long *bi = &b.il[k], *bj = &b.jl[k];          // i, j
+    const long *bi3 = &b.i3[k], *bj3 = &b.j3[k];        // 3 i, 3 j
+    const long *bn7 = &b.n7[k];                         // NH n
+
+    const vd kn_t = per_type<ONE>(a.kn, &b.t[k]);
+    const vd ks_t = per_type<ONE>(a.ks, &b.t[k]);
+    const vd lam2_t = per_type<ONE>(a.lam2, &b.t[k]);
+    const vd cn_t = per_type<ONE>(a.cn, &b.t[k]);
+    const vd cs_t = per_type<ONE>(a.cs, &b.t[k]);
+
+    const vd dx = vload(&b.dx[k]);
+    const vd dy = vload(&b.dy[k]);
+    const vd dz = (DIM == 3) ? vload(&b.dz[k]) : bc(0.0);
+    const vd rsqinv = vload(&g_rsqinv[k]);
+    const vd rinv = vload(&g_rinv[k]);
+    const vd nx = dx * rinv;
+    const vd ny = dy * rinv;
+    const vd nz = dz * rinv;
+    const vd ri = gather(radius, bi);
+    const vd rj = gather(radius, bj);
+    const vd wiz = gather(omega + 2, bi3);
+    const vd wjz = gather(omega + 2, bj3);
+
+    // v_rel = (v_j - v_i) - (r_i w_i + r_j w_j) x n; v_n = v_rel.n; v_s = v_rel - v_n n
+    const vd dvx = gather(v + 0, bj3) - gather(v + 0, bi3);
+    const vd dvy = gather(v + 1, bj3) - gather(v + 1, bi3);
+    vd vrx, vry, vrz, vn, wix, wiy, wjx, wjy;
+    if constexpr (DIM == 3) {
+      wix = gather(omega + 0, bi3);
+      wiy = gather(omega + 1, bi3);
+      wjx = gather(omega + 0, bj3);
+      wjy = gather(omega + 1, bj3);
+      const vd dvz = gather(v + 2, bj3) - gather(v + 2, bi3);
+      const vd ax = ri * wix + rj * wjx;
+      const vd ay = ri * wiy + rj * wjy;
+      const vd az = ri * wiz + rj * wjz;
+      vrx = dvx - (ay * nz - az * ny);
+      vry = dvy - (az * nx - ax * nz);
+      vrz = dvz - (ax * ny - ay * nx);
+      vn = vrx * nx + vry * ny + vrz * nz;
+    } else {
+      const vd az = ri * wiz + rj * wjz;
+      vrx = dvx - (-(az * ny));
+      vry = dvy - (az * nx);
+      vrz = bc(0.0);
+      vn = vrx * nx + vry * ny;
+    }
+    const vd vsx = vrx - vn * nx;
+    const vd vsy = vry - vn * ny;
+    const vd vsz = (DIM == 3) ? vrz - vn * nz : bc(0.0);
+
+    vd fn = gather(bondstore + 0, bn7);
+    vd mx = bc(0.0), my = bc(0.0), mz = gather(bondstore + 3, bn7);
+    vd sx = gather(bondstore + 4, bn7), sy = gather(bondstore + 5, bn7), sz = bc(0.0);
+    if constexpr (DIM == 3) {
+      mx = gather(bondstore + 1, bn7);
+      my = gather(bondstore + 2, bn7);
+      sz = gather(bondstore + 6, bn7);
+    }
+
+    // step 2: objectivity, stored vectors into the current frame
+    // (2D: M has z only and n lies in the plane, so M is unchanged)
+    rotate_vec<DIM>(sx, sy, sz, dx, dy, dz, rsqinv, vload(&g_sinv[k]));
+    if constexpr (DIM == 3) rotate_vec<DIM>(mx, my, mz, dx, dy, dz, rsqinv, vload(&g_minv[k]));
+
+    const vd rmin = vsel(lt(ri, rj), ri, rj);
+    const vd rmin2 = rmin * rmin;
+    const vd kb = kn_t * lam2_t * rmin2;    // K_n l_k^2 / 4
+
+    if constexpr (!SETUP) {
+      // step 3: increments, eq 1 (normal, bending) and eq 2 (shear)
+      fn = fn + kn_t * vn * vdt;
+      if constexpr (DIM == 3) {
+        const vd wrx = wjx - wix;
+        const vd wry = wjy - wiy;
+        const vd wrz = wjz - wiz;
+        const vd wn = wrx * nx + wry * ny + wrz * nz;
+        mx = mx + kb * (wrx - wn * nx) * vdt;
+        my = my + kb * (wry - wn * ny) * vdt;
+        mz = mz + kb * (wrz - wn * nz) * vdt;
+        sz = sz + ks_t * vsz * vdt;
+      } else {
+        mz = mz + kb * (wjz - wiz) * vdt;
+      }
+      sx = sx + ks_t * vsx * vdt;
+      sy = sy + ks_t * vsy * vdt;
+
+      // step 4: breaking, eq 4 (tension, tested first) then eq 5 (shear)
+      const vd m2 = (DIM == 3) ? mx * mx + my * my + mz * mz : mz * mz;
+      const vd s2 = (DIM == 3) ? sx * sx + sy * sy + sz * sz : sx * sx + sy * sy;
+      const vd nbond_t = per_type<ONE>(a.nbond, &b.t[k]);
+      vd tension;
+      if constexpr (CRIT == BondGel::TOTAL) {
+        tension = le(nbond_t, fn);
+      } else {
+        // max(F_1, F_2) = F_n/2 + |M|/l_k >= n_bond/2  <=>  |M| >= lambda rmin (n_bond - F_n)
+        const vd rest = nbond_t - fn;
+        tension = mor(le(rest, bc(0.0)), le(lam2_t * rmin2 * rest * rest, m2));
+      }
+      // |F_s| >= s_bond - F_n tan(phi)
+      const vd strength = per_type<ONE>(a.sbond, &b.t[k]) - fn * per_type<ONE>(a.tanphi, &b.t[k]);
+      const vd shear = mor(le(strength, bc(0.0)), le(strength * strength, s2));
+      const int brk = movemask(mor(tension, shear));
+      b.brk[q] = brk;
+      anybrk |= brk;
+      if (__builtin_expect(brk != 0, 0))
+        break_info(brk, movemask(tension), fn, m2, s2, kb, &b.t[k], a.hkn, a.hks, &b.mode[k],
+                   &b.energy[k]);
+
+      for (int L = 0; L < W; L++) {
+        double *h = bondstore + bn7[L];
+        h[0] = fn[L];
+        h[3] = mz[L];
+        h[4] = sx[L];
+        h[5] = sy[L];
+        if constexpr (DIM == 3) {
+          h[1] = mx[L];
+          h[2] = my[L];
+          h[6] = sz[L];
+        }
+      }
+    }
+
+    // step 5: Kelvin-Voigt dashpots, eq 3
+    const vd fnv = cn_t * vn;
+    const vd tn = fn + fnv;
+    const vd tx = sx + cs_t * vsx;
+    const vd ty = sy + cs_t * vsy;
+    const vd tz = (DIM == 3) ? sz + cs_t * vsz : bc(0.0);
+    if constexpr (!SETUP) {
+      const vd vs2 = (DIM == 3) ? vsx * vsx + vsy * vsy + vsz * vsz : vsx * vsx + vsy * vsy;
+      vstore(&b.diss[k], (fnv * vn + cs_t * vs2) * vdt);
+    }
+
+    // step 6: f_i = N n + S = -f_j; t_i = r_i n x S + M; t_j = r_j n x S - M
+    vstore(&b.fx[k], tn * nx + tx);
+    vstore(&b.fy[k], tn * ny + ty);
+    const vd cz = nx * ty - ny * tx;
+    vstore(&b.tiz[k], ri * cz + mz);
+    vstore(&b.tjz[k], rj * cz - mz);
+    if constexpr (DIM == 3) {
+      vstore(&b.fz[k], tn * nz + tz);
+      const vd cx = ny * tz - nz * ty;
+      const vd cy = nz * tx - nx * tz;
+      vstore(&b.tix[k], ri * cx + mx);
+      vstore(&b.tiy[k], ri * cy + my);
+      vstore(&b.tjx[k], rj * cx - mx);
+      vstore(&b.tjy[k], rj * cy - my);
+    }
+
+    // step 7: strain energy, for the tally
+    if (a.eflag) {
+      // 2D: the zero terms of the 3D sums leave them unchanged
+      const vd m2 = (DIM == 3) ? mx * mx + my * my + mz * mz : mz * mz;
+      const vd s2 = (DIM == 3) ? sx * sx + sy * sy + sz * sz : sx * sx + sy * sy;
+      vstore(&b.ebond[k], fn * fn * per_type<ONE>(a.hkn, &b.t[k]) + bc(0.5) * m2 / kb +
+                             s2 * per_type<ONE>(a.hks, &b.t[k]));
+    }
+  }
+  return anybrk;
+}
+
+// the instantiations, for a table of function pointers
+template <int DIM, int SETUP, int CRIT, int ONE>
+int gel_block_entry(const GelKernelArgs &a, GelBlock &b, int nblk)
+{
+  return gel_block<DIM, SETUP, CRIT, ONE>(a, b, nblk);
+}
