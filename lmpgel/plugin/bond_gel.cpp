@@ -120,9 +120,10 @@ struct GelKernelArgs {
 struct GelBlock {
   static constexpr int BLOCK = 128;        // bonds per block
   static constexpr int SIZE = BLOCK + 4;    // room for padding to 4 lanes
-  // pass 1: bond-list index, type; i, j, 3 i, 3 j, NHIST n (array offsets)
-  alignas(64) int n[SIZE], t[SIZE];
-  alignas(64) long il[SIZE], jl[SIZE], i3[SIZE], j3[SIZE], n7[SIZE];
+  // pass 1: bond-list index, type, i, j of the block's bonds, padded to a
+  // multiple of 4 lanes (pointers into BondGel's list kept between
+  // bond-list changes)
+  const int *n, *t, *il, *jl;
   alignas(64) double dx[SIZE], dy[SIZE], dz[SIZE];         // d = x_j - x_i
   // pass 3: forces, torques, dissipated and bond energy; brk: lane bits of
   // the bonds that break per vector, with their mode and released energy
@@ -145,6 +146,11 @@ static inline vd bc(double a)
 template <class I> static inline vd gather(const double *p, const I *idx)
 {
   return vd{p[idx[0]], p[idx[1]]};
+}
+// p[S idx[L]] (array offsets from indices)
+template <long S> static inline vd gather(const double *p, const int *idx)
+{
+  return vd{p[S * idx[0]], p[S * idx[1]]};
 }
 #if defined(__SSE2__)
 static inline int movemask(vd m)
@@ -233,6 +239,11 @@ template <class I> static inline vd gather(const double *p, const I *idx)
 {
   return vd{p[idx[0]], p[idx[1]], p[idx[2]], p[idx[3]]};
 }
+// p[S idx[L]] (array offsets from indices)
+template <long S> static inline vd gather(const double *p, const int *idx)
+{
+  return vd{p[S * idx[0]], p[S * idx[1]], p[S * idx[2]], p[S * idx[3]]};
+}
 static inline int movemask(vd m)
 {
   return _mm256_movemask_pd((__m256d) m);
@@ -292,7 +303,10 @@ BondGel::BondGel(LAMMPS *_lmp) :
     Bond(_lmp), kn(nullptr), ks(nullptr), nbond(nullptr), sbond(nullptr), etan(nullptr),
     etas(nullptr), phi(nullptr), lambda(nullptr), cn(nullptr), cs(nullptr), tanphi(nullptr),
     lam2(nullptr), half_inv_kn(nullptr), half_inv_ks(nullptr), id_fix(nullptr),
-    fix(nullptr), r_estimate(nullptr)
+    fix(nullptr), r_estimate(nullptr), ord_n(nullptr), ord_t(nullptr), ord_i(nullptr),
+    ord_j(nullptr), blkstart(nullptr), blkcount(nullptr), maxorder(0), maxblk(0),
+    order_valid(0), order_ncalls(-1), order_generation(-1), order_nbondlist(-1),
+    order_bondlist(nullptr)
 {
   // broken bonds get type 0; neighbor lists then skip them (NTopoBondPartial)
   partial_flag = 1;
@@ -318,6 +332,12 @@ BondGel::~BondGel()
     if (id_fix && modify->get_fix_by_id(id_fix)) modify->delete_fix(id_fix);
   }
   delete[] id_fix;
+  memory->destroy(ord_n);
+  memory->destroy(ord_t);
+  memory->destroy(ord_i);
+  memory->destroy(ord_j);
+  memory->destroy(blkstart);
+  memory->destroy(blkcount);
 
   if (allocated) {
     memory->destroy(setflag);
@@ -525,6 +545,80 @@ void BondGel::init_style()
 }
 
 /* ----------------------------------------------------------------------
+   pass 1 of eval, kept between bond-list changes: per block of BLOCK
+   bond-list entries, the intact bonds in bond-list order as
+   (n, type, i, j), i the atom with the smaller ID (the same operands on
+   both ranks). Valid until the next neighbour-list build (atom sorting and
+   exchange happen only then) or until a bond type changes (a break, a
+   store refresh: fix->generation).
+------------------------------------------------------------------------- */
+
+void BondGel::build_order()
+{
+  constexpr int BLOCK = GelBlock::BLOCK;
+  const int nbondlist = neighbor->nbondlist;
+  int **bondlist = neighbor->bondlist;
+  const tagint *tag = atom->tag;
+
+  const int nblocks = (nbondlist + BLOCK - 1) / BLOCK;
+  if (nblocks > maxblk) {
+    maxblk = nblocks;
+    memory->destroy(blkstart);
+    memory->destroy(blkcount);
+    memory->create(blkstart, maxblk, "bond:blkstart");
+    memory->create(blkcount, maxblk, "bond:blkcount");
+  }
+  const int need = nbondlist + 3 * nblocks;    // room for padding to 4 lanes
+  if (need > maxorder) {
+    maxorder = need;
+    memory->destroy(ord_n);
+    memory->destroy(ord_t);
+    memory->destroy(ord_i);
+    memory->destroy(ord_j);
+    memory->create(ord_n, maxorder, "bond:ord_n");
+    memory->create(ord_t, maxorder, "bond:ord_t");
+    memory->create(ord_i, maxorder, "bond:ord_i");
+    memory->create(ord_j, maxorder, "bond:ord_j");
+  }
+
+  int m = 0;
+  for (int blk = 0; blk < nblocks; blk++) {
+    const int n0 = blk * BLOCK;
+    const int n1 = (n0 + BLOCK < nbondlist) ? n0 + BLOCK : nbondlist;
+    const int m0 = m;
+    blkstart[blk] = m0;
+    for (int n = n0; n < n1; n++) {
+      const int *bond = bondlist[n];
+      const int type = bond[2];
+      if (type <= 0) continue;
+      const int ia = bond[0];
+      const int ib = bond[1];
+      const bool swap = tag[ib] < tag[ia];
+      ord_n[m] = n;
+      ord_t[m] = type;
+      ord_i[m] = swap ? ib : ia;
+      ord_j[m] = swap ? ia : ib;
+      m++;
+    }
+    blkcount[blk] = m - m0;
+    if (m == m0) continue;
+    // the last lanes compute copies of the last bond, unused
+    for (int k = m - m0; k % 4; k++, m++) {
+      ord_n[m] = ord_n[m - 1];
+      ord_t[m] = ord_t[m - 1];
+      ord_i[m] = ord_i[m - 1];
+      ord_j[m] = ord_j[m - 1];
+    }
+  }
+
+  order_valid = 1;
+  order_ncalls = neighbor->ncalls;
+  order_nbondlist = nbondlist;
+  order_bondlist = bondlist;
+  order_generation = fix->generation;
+}
+
+/* ----------------------------------------------------------------------
    one evaluation of all bonds, docs/physics.md steps 1-8
    DIM: 2 or 3; SETUP: the set-up evaluation of a run (no increments,
    no breaking, nothing stored); CRIT: TOTAL or SPRING tension criterion;
@@ -585,46 +679,26 @@ template <int DIM, int SETUP, int CRIT, int ONE> void BondGel::eval()
   const int evf = evflag;
   const int lanebits = (lanes == 4) ? 2 : 1;
 
+  // pass 1 list: rebuilt only when the bond list (or a bond type) changed
+  if (SETUP || !order_valid || order_ncalls != neighbor->ncalls ||
+      order_nbondlist != nbondlist || order_bondlist != bondlist ||
+      order_generation != fix->generation)
+    build_order();
+
   double dissipated = 0.0;
-  GelBlock b;    // ~18 kB, on the stack
+  GelBlock b;    // ~14 kB, on the stack
   constexpr int BLOCK = GelBlock::BLOCK;
 
   for (int n0 = 0; n0 < nbondlist; n0 += BLOCK) {
-    const int n1 = (n0 + BLOCK < nbondlist) ? n0 + BLOCK : nbondlist;
-
-    // ---- pass 1: intact bonds, pair order (step 1)
-    int nblk = 0;
-    for (int n = n0; n < n1; n++) {
-      const int *bond = bondlist[n];
-      const int type = bond[2];
-      if (type <= 0) continue;
-      // atom-ID order: i has the smaller ID (same operands on both ranks);
-      // branch-free, since after atom sorting the swap is a coin toss
-      const int ia = bond[0];
-      const int ib = bond[1];
-      const bool swap = tag[ib] < tag[ia];
-      const int i = swap ? ib : ia;
-      const int j = swap ? ia : ib;
-      b.n[nblk] = n;
-      b.t[nblk] = type;
-      b.il[nblk] = i;
-      b.jl[nblk] = j;
-      b.i3[nblk] = 3L * i;
-      b.j3[nblk] = 3L * j;
-      b.n7[nblk] = (long) FixGelBonds::NHIST * n;
-      nblk++;
-    }
+    // ---- pass 1: intact bonds, pair order (step 1), from the list kept
+    // between bond-list changes (build_order), padded to 4 lanes
+    const int blk = n0 / BLOCK;
+    const int nblk = blkcount[blk];
     if (nblk == 0) continue;
-    // the last lanes compute copies of the last bond, unused
-    for (int k = nblk; k % lanes; k++) {
-      b.n[k] = b.n[nblk - 1];
-      b.t[k] = b.t[nblk - 1];
-      b.il[k] = b.il[nblk - 1];
-      b.jl[k] = b.jl[nblk - 1];
-      b.i3[k] = b.i3[nblk - 1];
-      b.j3[k] = b.j3[nblk - 1];
-      b.n7[k] = b.n7[nblk - 1];
-    }
+    b.n = ord_n + blkstart[blk];
+    b.t = ord_t + blkstart[blk];
+    b.il = ord_i + blkstart[blk];
+    b.jl = ord_j + blkstart[blk];
 
     // ---- passes 2 and 3 (steps 1-7)
     const int anybrk = kernel(a, b, nblk);

@@ -48,6 +48,19 @@ class BondGel : public Bond {
   double *r_estimate;    // per-type bond-length estimate for equilibrium_distance()
   int r_estimate_done;
 
+  // pass 1 of the kernel, kept between bond-list changes: per block of
+  // BLOCK bond-list entries, the intact bonds in bond-list order (index n,
+  // type, i, j; i has the smaller ID) from blkstart[k], blkcount[k] of
+  // them, padded to a multiple of 4 with copies of the last one
+  int *ord_n, *ord_t, *ord_i, *ord_j;
+  int *blkstart, *blkcount;
+  int maxorder, maxblk;
+  int order_valid;
+  bigint order_ncalls, order_generation;
+  int order_nbondlist;
+  int **order_bondlist;
+  void build_order();
+
   void allocate();
   void create_fix();
   void derive(int);

@@ -13,7 +13,7 @@
      vd      vector of W doubles (GCC/Clang vector extension)
      bc(a)   broadcast, vsqrt, movemask, lt, le, ne (lane masks as vd bit
              patterns), mand, mor, mandnot (~m & a)
-     gather(p, idx)   vd of p[idx[L]]
+     gather(p, idx)   vd of p[idx[L]]; gather<S>(p, idx): p[S idx[L]]
 ------------------------------------------------------------------------- */
 
 // m ? a : b, lane-wise
@@ -123,6 +123,12 @@ static int gel_block(const GelKernelArgs &a, GelBlock &b, int nblk)
   const double *_noalias omega = a.omega;
   const double *_noalias radius = a.radius;
   double *_noalias bondstore = a.bondstore;
+  // offsets in a bondstore row (FixGelBonds::store_width(DIM) values):
+  // 3D F_n, M_x, M_y, M_z, F_s,x, F_s,y, F_s,z; 2D F_n, M_z, F_s,x, F_s,y
+  constexpr long NH = FixGelBonds::store_width(DIM);
+  constexpr int H_MZ = (DIM == 3) ? 3 : 1;
+  constexpr int H_SX = (DIM == 3) ? 4 : 2;
+  constexpr int H_SY = (DIM == 3) ? 5 : 3;
   const vd one = bc(1.0);
   const vd vdt = bc(a.dt);
   const int nvec = (nblk + W - 1) / W;
@@ -134,11 +140,11 @@ static int gel_block(const GelKernelArgs &a, GelBlock &b, int nblk)
   for (int q = 0; q < nvec; q++) {
     const int k = W * q;
     // d = x_j - x_i (closest image, as in the bond list)
-    const vd dx = gather(x + 0, &b.j3[k]) - gather(x + 0, &b.i3[k]);
-    const vd dy = gather(x + 1, &b.j3[k]) - gather(x + 1, &b.i3[k]);
+    const vd dx = gather<3>(x + 0, &b.jl[k]) - gather<3>(x + 0, &b.il[k]);
+    const vd dy = gather<3>(x + 1, &b.jl[k]) - gather<3>(x + 1, &b.il[k]);
     vd dz = bc(0.0), rsq;
     if constexpr (DIM == 3) {
-      dz = gather(x + 2, &b.j3[k]) - gather(x + 2, &b.i3[k]);
+      dz = gather<3>(x + 2, &b.jl[k]) - gather<3>(x + 2, &b.il[k]);
       rsq = dx * dx + dy * dy + dz * dz;
     } else {
       rsq = dx * dx + dy * dy;
@@ -146,13 +152,13 @@ static int gel_block(const GelKernelArgs &a, GelBlock &b, int nblk)
     // 1/r^2, 1/|F_s|^2 and (3D) 1/|M|^2 from a single division of their
     // product (0 for a zero vector); separate divisions if the product
     // could leave the normal range
-    const vd s0 = gather(bondstore + 4, &b.n7[k]), s1 = gather(bondstore + 5, &b.n7[k]);
+    const vd s0 = gather<NH>(bondstore + H_SX, &b.n[k]), s1 = gather<NH>(bondstore + H_SY, &b.n[k]);
     vd s2, m2 = bc(0.0);
     if constexpr (DIM == 3) {
-      const vd s3 = gather(bondstore + 6, &b.n7[k]);
+      const vd s3 = gather<NH>(bondstore + 6, &b.n[k]);
       s2 = s0 * s0 + s1 * s1 + s3 * s3;
-      const vd m0 = gather(bondstore + 1, &b.n7[k]), m1 = gather(bondstore + 2, &b.n7[k]),
-               m3 = gather(bondstore + 3, &b.n7[k]);
+      const vd m0 = gather<NH>(bondstore + 1, &b.n[k]), m1 = gather<NH>(bondstore + 2, &b.n[k]),
+               m3 = gather<NH>(bondstore + 3, &b.n[k]);
       m2 = m0 * m0 + m1 * m1 + m3 * m3;
     } else {
       s2 = s0 * s0 + s1 * s1;
@@ -192,9 +198,8 @@ static int gel_block(const GelKernelArgs &a, GelBlock &b, int nblk)
   int anybrk = 0;
   for (int q = 0; q < nvec; q++) {
     const int k = W * q;
-    const long *bi = &b.il[k], *bj = &b.jl[k];          // i, j
-    const long *bi3 = &b.i3[k], *bj3 = &b.j3[k];        // 3 i, 3 j
-    const long *bn7 = &b.n7[k];                         // NH n
+    const int *bi = &b.il[k], *bj = &b.jl[k];    // i, j
+    const int *bn = &b.n[k];                     // bond-list index
 
     const vd kn_t = per_type<ONE>(a.kn, &b.t[k]);
     const vd ks_t = per_type<ONE>(a.ks, &b.t[k]);
@@ -212,19 +217,19 @@ static int gel_block(const GelKernelArgs &a, GelBlock &b, int nblk)
     const vd nz = dz * rinv;
     const vd ri = gather(radius, bi);
     const vd rj = gather(radius, bj);
-    const vd wiz = gather(omega + 2, bi3);
-    const vd wjz = gather(omega + 2, bj3);
+    const vd wiz = gather<3>(omega + 2, bi);
+    const vd wjz = gather<3>(omega + 2, bj);
 
     // v_rel = (v_j - v_i) - (r_i w_i + r_j w_j) x n; v_n = v_rel.n; v_s = v_rel - v_n n
-    const vd dvx = gather(v + 0, bj3) - gather(v + 0, bi3);
-    const vd dvy = gather(v + 1, bj3) - gather(v + 1, bi3);
+    const vd dvx = gather<3>(v + 0, bj) - gather<3>(v + 0, bi);
+    const vd dvy = gather<3>(v + 1, bj) - gather<3>(v + 1, bi);
     vd vrx, vry, vrz, vn, wix, wiy, wjx, wjy;
     if constexpr (DIM == 3) {
-      wix = gather(omega + 0, bi3);
-      wiy = gather(omega + 1, bi3);
-      wjx = gather(omega + 0, bj3);
-      wjy = gather(omega + 1, bj3);
-      const vd dvz = gather(v + 2, bj3) - gather(v + 2, bi3);
+      wix = gather<3>(omega + 0, bi);
+      wiy = gather<3>(omega + 1, bi);
+      wjx = gather<3>(omega + 0, bj);
+      wjy = gather<3>(omega + 1, bj);
+      const vd dvz = gather<3>(v + 2, bj) - gather<3>(v + 2, bi);
       const vd ax = ri * wix + rj * wjx;
       const vd ay = ri * wiy + rj * wjy;
       const vd az = ri * wiz + rj * wjz;
@@ -243,13 +248,13 @@ static int gel_block(const GelKernelArgs &a, GelBlock &b, int nblk)
     const vd vsy = vry - vn * ny;
     const vd vsz = (DIM == 3) ? vrz - vn * nz : bc(0.0);
 
-    vd fn = gather(bondstore + 0, bn7);
-    vd mx = bc(0.0), my = bc(0.0), mz = gather(bondstore + 3, bn7);
-    vd sx = gather(bondstore + 4, bn7), sy = gather(bondstore + 5, bn7), sz = bc(0.0);
+    vd fn = gather<NH>(bondstore + 0, bn);
+    vd mx = bc(0.0), my = bc(0.0), mz = gather<NH>(bondstore + H_MZ, bn);
+    vd sx = gather<NH>(bondstore + H_SX, bn), sy = gather<NH>(bondstore + H_SY, bn), sz = bc(0.0);
     if constexpr (DIM == 3) {
-      mx = gather(bondstore + 1, bn7);
-      my = gather(bondstore + 2, bn7);
-      sz = gather(bondstore + 6, bn7);
+      mx = gather<NH>(bondstore + 1, bn);
+      my = gather<NH>(bondstore + 2, bn);
+      sz = gather<NH>(bondstore + 6, bn);
     }
 
     // step 2: objectivity, stored vectors into the current frame
@@ -302,11 +307,11 @@ static int gel_block(const GelKernelArgs &a, GelBlock &b, int nblk)
                    &b.energy[k]);
 
       for (int L = 0; L < W; L++) {
-        double *h = bondstore + bn7[L];
+        double *h = bondstore + NH * (long) bn[L];
         h[0] = fn[L];
-        h[3] = mz[L];
-        h[4] = sx[L];
-        h[5] = sy[L];
+        h[H_MZ] = mz[L];
+        h[H_SX] = sx[L];
+        h[H_SY] = sy[L];
         if constexpr (DIM == 3) {
           h[1] = mx[L];
           h[2] = my[L];

@@ -17,6 +17,7 @@
 
 #include "atom.h"
 #include "comm.h"
+#include "domain.h"
 #include "error.h"
 #include "memory.h"
 #include "neighbor.h"
@@ -59,6 +60,8 @@ FixGelBonds::FixGelBonds(LAMMPS *lmp, int narg, char **arg) :
   array_local = nullptr;
 
   maxbond = nstore = 0;
+  nstorew = NHIST;
+  generation = 0;
   nmax_hist = 0;
   store_valid = store_dirty = 0;
 
@@ -204,11 +207,13 @@ void FixGelBonds::refresh_store()
   const int nbondlist = neighbor->nbondlist;
   int **bondlist = neighbor->bondlist;
 
-  if (nbondlist > maxbond) {
-    maxbond = nbondlist + DELTA_BOND;
+  const int w = store_width(domain->dimension);
+  if (nbondlist > maxbond || w != nstorew) {
+    if (nbondlist > maxbond) maxbond = nbondlist + DELTA_BOND;
+    nstorew = w;
     memory->destroy(bondstore);
     memory->destroy(bondslot);
-    memory->create(bondstore, maxbond, NHIST, "gel:bondstore");
+    memory->create(bondstore, maxbond, nstorew, "gel:bondstore");
     memory->create(bondslot, maxbond, 2, "gel:bondslot");
   }
 
@@ -222,7 +227,7 @@ void FixGelBonds::refresh_store()
 
     if (bondlist[n][2] <= 0) {
       bondslot[n][0] = bondslot[n][1] = -1;
-      for (int k = 0; k < NHIST; k++) store[k] = 0.0;
+      for (int k = 0; k < nstorew; k++) store[k] = 0.0;
       continue;
     }
 
@@ -241,19 +246,28 @@ void FixGelBonds::refresh_store()
       }
       bondlist[n][2] = 0;
       bondslot[n][0] = bondslot[n][1] = -1;
-      for (int k = 0; k < NHIST; k++) store[k] = 0.0;
+      for (int k = 0; k < nstorew; k++) store[k] = 0.0;
       continue;
     }
 
     bondslot[n][0] = s0;
     bondslot[n][1] = s1;
     const double *src = (s0 >= 0) ? &hist[i0][s0 * NHIST] : &hist[i1][s1 * NHIST];
-    for (int k = 0; k < NHIST; k++) store[k] = src[k];
+    if (nstorew == NHIST) {
+      for (int k = 0; k < NHIST; k++) store[k] = src[k];
+    } else {
+      // 2D: F_n, M_z, F_s,x, F_s,y
+      store[0] = src[0];
+      store[1] = src[3];
+      store[2] = src[4];
+      store[3] = src[5];
+    }
   }
 
   nstore = nbondlist;
   store_valid = 1;
   store_dirty = 0;
+  generation++;
 }
 
 /* ----------------------------------------------------------------------
@@ -266,11 +280,33 @@ void FixGelBonds::write_back()
   for (int n = 0; n < nstore; n++) {
     if (bondlist[n][2] <= 0) continue;
     const double *store = bondstore[n];
-    for (int a = 0; a < 2; a++) {
-      const int s = bondslot[n][a];
-      if (s < 0) continue;
-      double *dst = &hist[bondlist[n][a]][s * NHIST];
-      for (int k = 0; k < NHIST; k++) dst[k] = store[k];
+    if (nstorew == NHIST) {
+      for (int a = 0; a < 2; a++) {
+        const int s = bondslot[n][a];
+        if (s < 0) continue;
+        double *dst = &hist[bondlist[n][a]][s * NHIST];
+        for (int k = 0; k < NHIST; k++) dst[k] = store[k];
+      }
+    } else {
+      // 2D: F_n, M_z, F_s,x, F_s,y from bondstore; M_x, M_y, F_s,z (not
+      // in bondstore, not changed by the kernel) from the slot that
+      // refresh_store copied from, as a full copy of that row would
+      const int s0 = bondslot[n][0];
+      const double *src = (s0 >= 0) ? &hist[bondlist[n][0]][s0 * NHIST]
+                                    : &hist[bondlist[n][1]][bondslot[n][1] * NHIST];
+      const double m0 = src[1], m1 = src[2], s6 = src[6];
+      for (int a = 0; a < 2; a++) {
+        const int s = bondslot[n][a];
+        if (s < 0) continue;
+        double *dst = &hist[bondlist[n][a]][s * NHIST];
+        dst[0] = store[0];
+        dst[1] = m0;
+        dst[2] = m1;
+        dst[3] = store[1];
+        dst[4] = store[2];
+        dst[5] = store[3];
+        dst[6] = s6;
+      }
     }
   }
   store_dirty = 0;
@@ -286,6 +322,7 @@ void FixGelBonds::break_bond(int n, int mode, double energy, int owner, const do
 {
   int **bondlist = neighbor->bondlist;
   bondlist[n][2] = 0;
+  generation++;
 
   for (int a = 0; a < 2; a++) {
     const int s = bondslot[n][a];
@@ -296,7 +333,7 @@ void FixGelBonds::break_bond(int n, int mode, double energy, int owner, const do
     for (int k = 0; k < NHIST; k++) dst[k] = 0.0;
     bondslot[n][a] = -1;
   }
-  for (int k = 0; k < NHIST; k++) bondstore[n][k] = 0.0;
+  for (int k = 0; k < nstorew; k++) bondstore[n][k] = 0.0;
 
   if (!owner) return;
 
@@ -541,7 +578,7 @@ int FixGelBonds::maxsize_restart()
 double FixGelBonds::memory_usage()
 {
   double bytes = (double) atom->nmax * stride * sizeof(double);
-  bytes += (double) maxbond * (NHIST * sizeof(double) + 2 * sizeof(int));
+  bytes += (double) maxbond * (nstorew * sizeof(double) + 2 * sizeof(int));
   bytes += (double) maxevents * NEVENT * sizeof(double);
   return bytes;
 }

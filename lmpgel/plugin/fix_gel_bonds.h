@@ -27,6 +27,11 @@ class FixGelBonds : public Fix {
  public:
   // history values per bond: F_n, M_x, M_y, M_z, F_s,x, F_s,y, F_s,z
   static constexpr int NHIST = 7;
+  // values per bond in bondstore: NHIST in 3D; in 2D (M_x, M_y, F_s,z are
+  // zero) NHIST2 = 4: F_n, M_z, F_s,x, F_s,y (the per-atom arrays,
+  // migration and restart files keep NHIST)
+  static constexpr int NHIST2 = 4;
+  static constexpr int store_width(int dimension) { return dimension == 2 ? NHIST2 : NHIST; }
   // columns of a break event: step, id_i, id_j, mode, x, y, z
   static constexpr int NEVENT = 7;
   enum { TENSION = 1, SHEAR = 2 };
@@ -73,10 +78,13 @@ class FixGelBonds : public Fix {
 
   int maxbond;           // allocated rows of bondstore / bondslot
   int nstore;            // rows valid (= neighbor->nbondlist when valid)
-  double **bondstore;    // per-bondlist history [maxbond][NHIST]
+  double **bondstore;    // per-bondlist history [maxbond][nstorew]
+  int nstorew;           // columns of bondstore: store_width(dimension)
   int **bondslot;        // slot of the bond in bondlist[n][0], [n][1] (-1: ghost)
   int store_valid;       // bondstore/bondslot match the current bondlist
   int store_dirty;       // bondstore newer than the per-atom arrays
+  bigint generation;     // changes whenever bondlist types may have changed
+                         // (store refreshed, bond broken)
 
   // cumulative totals of this rank (MPI-summed on output)
   double e_dissipated, e_released;
