@@ -6,6 +6,7 @@
                [--np N] [--out DIR] [--set key=value ...] [--templates DIR] [--force] [--quiet]
     lmpgel resume DIR [--np N] [--quiet]
     lmpgel parameters [puncture|tensile]      every key --set accepts, with unit, default and range
+    lmpgel report RUN_DIR [RUN_DIR ...] [--experiment FILE.csv] [--out DIR]
 """
 
 from __future__ import annotations
@@ -14,6 +15,7 @@ import argparse
 import sys
 
 from .parameters import ParameterError
+from .report import cli as report_cli
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -37,6 +39,7 @@ def _parser() -> argparse.ArgumentParser:
     resume.add_argument("--quiet", action="store_true")
     params = commands.add_parser("parameters", help="list the parameters of a scene and of materials")
     params.add_argument("scene", nargs="?", default="puncture", choices=("puncture", "tensile"))
+    report_cli.add_parser(commands)
     return parser
 
 
@@ -78,11 +81,11 @@ def _run(args) -> int:
     built = scene(args.scene, material=mat, **scene_values)
     result = runner.run(built, out=args.out, nprocs=args.nprocs, force=args.force, templates=args.templates,
                         progress=not args.quiet)
-    _report(result)
+    _summary(result)
     return 0
 
 
-def _report(result) -> None:
+def _summary(result) -> None:
     s = result.summary
     print(f"lmpgel: {result.folder}: stopped ({s['reason']}) after {s.get('steps', 0)} steps, "
           f"{s['wall_time']:.1f} s; {s['particles']} particles, {s['bonds']} bonds")
@@ -97,7 +100,7 @@ def _report(result) -> None:
 
 def _resume(args) -> int:
     from . import runner  # noqa: PLC0415
-    _report(runner.resume(args.folder, nprocs=args.nprocs, progress=not args.quiet))
+    _summary(runner.resume(args.folder, nprocs=args.nprocs, progress=not args.quiet))
     return 0
 
 
@@ -115,7 +118,8 @@ def main(argv: list[str] | None = None) -> int:
     from .runner import RunError  # noqa: PLC0415
     from .render import TemplateError  # noqa: PLC0415
     try:
-        return {"run": _run, "resume": _resume, "parameters": _parameters}[args.command](args)
+        commands = {"run": _run, "resume": _resume, "parameters": _parameters, "report": report_cli.main}
+        return commands[args.command](args)
     except (ParameterError, FileExistsError, TemplateError) as exc:
         print(f"lmpgel: error: {exc}", file=sys.stderr)
         return 2

@@ -416,7 +416,7 @@ def _child(argv: list[str]) -> int:
 
 # -- the API ---------------------------------------------------------------------
 def run(scene: str = "puncture", material="high", *, out=None, nprocs: int = 1, force: bool = False,
-        templates=None, progress: bool = True, **params) -> RunResult:
+        templates=None, progress: bool = True, report: bool = True, **params) -> RunResult:
     """Build, render and run a scene; return its :class:`RunResult`.
 
     Parameters
@@ -447,6 +447,22 @@ def run(scene: str = "puncture", material="high", *, out=None, nprocs: int = 1, 
     started = time.perf_counter()
     outcome = execute(folder, SCRIPT, nprocs, progress)
     summary = summarise(folder, outcome["reason"], time.perf_counter() - started, nprocs, outcome["lammps_version"])
+    return finished(folder, summary, report)
+
+
+def finished(folder: Path, summary: dict, report: bool) -> RunResult:
+    """The result of a finished run; with ``report``, its report.html and figures are written too.
+
+    A report that fails does not fail the run: everything the run computed is
+    on disk already, and ``lmpgel report DIR`` can be run again.
+    """
+    if report:
+        from .report import report as write_report  # noqa: PLC0415
+        try:
+            write_report(folder)
+        except Exception as exc:  # noqa: BLE001 - the run itself succeeded
+            print(f"lmpgel: the run finished but its report failed ({exc}); "
+                  f"retry with: lmpgel report {folder}", file=sys.stderr)
     return RunResult(folder, summary)
 
 
@@ -479,7 +495,8 @@ def loop_state(folder: Path, step: int, fraction: float) -> dict:
     return {"peak": peak, "since": since, "work": work}
 
 
-def resume(folder: str | Path, nprocs: int = 1, progress: bool = True, templates=None) -> RunResult:
+def resume(folder: str | Path, nprocs: int = 1, progress: bool = True, templates=None,
+           report: bool = True) -> RunResult:
     """Continue an interrupted run from its last restart file (``lmpgel resume DIR``)."""
     folder = Path(folder)
     if not (folder / "parameters.json").exists():
@@ -508,7 +525,7 @@ def resume(folder: str | Path, nprocs: int = 1, progress: bool = True, templates
     outcome = execute(folder, script, nprocs, progress)
     summary = summarise(folder, outcome["reason"], time.perf_counter() - started, nprocs,
                         outcome["lammps_version"], resumed_from=[step])
-    return RunResult(folder, summary)
+    return finished(folder, summary, report)
 
 
 if __name__ == "__main__":

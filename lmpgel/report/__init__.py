@@ -8,7 +8,16 @@ Command line: ``lmpgel report RUN_DIR [RUN_DIR ...] [--experiment FILE.csv] [--o
 (also ``python -m lmpgel.report ...``).
 """
 
-from .build import RunReport, analyse, report, write_results
-from .experiment import Experiment, ExperimentError, read_experiment
-
 __all__ = ["Experiment", "ExperimentError", "RunReport", "analyse", "read_experiment", "report", "write_results"]
+
+_HOME = {"RunReport": "build", "analyse": "build", "report": "build", "write_results": "build",
+         "Experiment": "experiment", "ExperimentError": "experiment", "read_experiment": "experiment"}
+
+
+def __getattr__(name):
+    """Imported on first use: the command line loads this package's ``cli`` without matplotlib."""
+    if name not in _HOME:
+        raise AttributeError(f"module 'lmpgel.report' has no attribute {name!r}")
+    from importlib import import_module  # noqa: PLC0415
+
+    return getattr(import_module(f".{_HOME[name]}", __name__), name)
