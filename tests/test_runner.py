@@ -4,6 +4,7 @@ MPI against serial, atomic results, no overwriting."""
 from __future__ import annotations
 
 import json
+import re
 import subprocess
 import sys
 import time
@@ -92,15 +93,21 @@ def test_kill_then_resume_equals_uninterrupted(tmp_path):
         command += ["--set", f"{key}={value}"]
     process = subprocess.Popen(command)
     deadline = time.time() + 120
-    while not list((folder / "restart").glob("restart.*.bin")) if (folder / "restart").exists() else True:
+    # kill once a restart file is complete, i.e. its step's row is in the series (a fixed sleep after the
+    # file appears is not enough on a loaded machine: the resume would start from scratch)
+    while not (folder / "parameters.json").exists() or not runner.restart_points(folder):
         assert process.poll() is None and time.time() < deadline, "the run ended before its first restart file"
         time.sleep(0.02)
-    time.sleep(0.1)
     process.kill()
     process.wait()
     assert not (folder / "results.json").exists(), "killed before it finished"
     resumed = lmpgel.resume(folder, progress=False)
     assert resumed.summary["resumed_from_steps"][0] > 0
+    # the contact cutoff after read_restart is the one of the run (LAMMPS leaves pair granular's global
+    # cutoff uninitialised in read_restart; the resume script sets it again with pair_style granular)
+    cutoffs = set(re.findall(r"master list distance cutoff = (\S+)", (folder / "log.lammps").read_text()))
+    assert cutoffs == set(re.findall(r"master list distance cutoff = (\S+)",
+                                     (tmp_path / "straight" / "log.lammps").read_text()))
     a, b = straight.series, resumed.series
     assert len(a) == len(b) and resumed.reason == straight.reason
     # the same run: before and through fracture it agrees to ~1e-10 relative (measured; the series is
