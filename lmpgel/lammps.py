@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import ctypes
 import os
+import shutil
 import sys
 import functools
 from importlib import metadata
@@ -76,5 +77,16 @@ def mpiexec(command: list[str], nprocs: int) -> tuple[list[str], dict[str, str]]
     if nprocs > (os.cpu_count() or 1):
         environment.setdefault("MPIR_CVAR_CH4_PROGRESS_THROTTLE", "1")
         environment.setdefault("MPIR_CVAR_CH4_PROGRESS_THROTTLE_NO_PROGRESS_COUNT", "1")
-    launcher = Path(sys.executable).with_name("mpiexec")
-    return [str(launcher), "-n", str(nprocs), *command], environment
+    return [str(mpiexec_path()), "-n", str(nprocs), *command], environment
+
+
+def mpiexec_path() -> Path:
+    """The ``mpiexec`` of the mpich wheel beside this Python (else the first on PATH)."""
+    beside = Path(sys.executable).with_name("mpiexec")
+    if beside.exists():
+        return beside
+    found = shutil.which("mpiexec")
+    if not found:
+        raise RuntimeError("mpiexec not found: install lmpgel with its dependencies "
+                           "(lammps[mpi] brings mpich and its mpiexec)")
+    return Path(found)

@@ -377,19 +377,13 @@ def execute(folder: str | Path, script: str = SCRIPT, nprocs: int = 1, progress:
         bar.close()
 
 
-def mpiexec() -> Path:
-    candidate = Path(sys.executable).parent / "mpiexec"
-    if candidate.exists():
-        return candidate
-    found = shutil.which("mpiexec")
-    if not found:
-        raise RunError("mpiexec not found: install lmpgel with its dependencies (lammps[mpi] brings mpich)")
-    return Path(found)
-
-
 def _run_mpi(folder: Path, script: str, nprocs: int, report) -> dict:
-    command = [str(mpiexec()), "-n", str(nprocs), sys.executable, "-m", "lmpgel.runner", str(folder.resolve()), script]
-    process = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    from .lammps import mpiexec  # noqa: PLC0415
+    try:
+        command, environment = mpiexec([sys.executable, "-m", "lmpgel.runner", str(folder.resolve()), script], nprocs)
+    except RuntimeError as exc:
+        raise RunError(str(exc)) from None
+    process = subprocess.Popen(command, env=environment, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     result = None
     for line in process.stdout:
         words = line.split()

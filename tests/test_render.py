@@ -11,7 +11,7 @@ from pathlib import Path
 import pytest
 
 from lmpgel import runner
-from lmpgel.lammps import start
+from lmpgel.lammps import mpiexec, start
 from lmpgel.render import TemplateError, render
 from lmpgel.scenes import scene
 
@@ -91,10 +91,8 @@ def test_template_errors_name_template_and_line(tmp_path):
 def test_rendered_script_runs_unchanged_with_lmp(tmp_path, nprocs):
     s = scene("puncture", **COARSE[2], **QUICK)
     folder = runner.prepare(s, tmp_path / "run")
-    command = [str(BIN / "lmp"), "-in", "in.lammps", "-nocite"]
-    if nprocs > 1:
-        command = [str(BIN / "mpiexec"), "-n", str(nprocs)] + command
-    done = subprocess.run(command, cwd=folder, capture_output=True, text=True, timeout=300)
+    command, environment = mpiexec([str(BIN / "lmp"), "-in", "in.lammps", "-nocite"], nprocs)
+    done = subprocess.run(command, cwd=folder, env=environment, capture_output=True, text=True, timeout=300)
     assert done.returncode == 0, done.stdout[-2000:] + done.stderr[-2000:]
     assert "lmpgel: stopped:" in done.stdout
     header, rows = runner.read_series_rows(folder)

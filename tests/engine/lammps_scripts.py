@@ -15,12 +15,13 @@ from pathlib import Path
 import numpy as np
 
 from lmpgel.lammps import mpiexec
+from lmpgel.reference.lammps_io import DUMP_COLUMNS
 
 BIN = Path(sys.executable).parent
 LMP = BIN / "lmp"
 
-#: Dump columns read back by :func:`read_state`.
-STATE_COLUMNS = "id x y z vx vy vz omegax omegay omegaz fx fy fz tqx tqy tqz"
+#: Dump columns read back by :func:`read_state` (the comparison dumps' columns).
+STATE_COLUMNS = " ".join(DUMP_COLUMNS)
 
 
 def header(data: Path, dim: int, cutoff: float = 3.0) -> str:
