@@ -1,12 +1,16 @@
 """The paper's puncture test (Fig 2a/b, Fig 3a, Fig 4): high and low cross-link, then the report.
 
-    python workflows/paper_puncture.py [--resolution MM] [--dim 2|3] [--np N] [--out DIR] [--set key=value ...]
+    python workflows/paper_puncture.py [--resolution MM] [--dim 2|3] [--np N] [--seeds K] [--out DIR]
+                                       [--set key=value ...]
 
 Runs ``puncture`` for the ``high`` and ``low`` presets into ``DIR/high`` and
 ``DIR/low`` (skipped when a run there has finished: delete it to rerun) and
 writes ``DIR/report/report.html`` with Fig 4 (stress- and strain
 energy-displacement, fracture points marked), the morphology before/after
-fracture (Fig 2) and the initial state (Fig 3). Run times: docs/reports.md.
+fracture (Fig 2), the initial state (Fig 3) and the paper's findings checked
+on the runs. ``--seeds K`` runs packing seeds 1..K of each gel
+(``DIR/high-s<seed>``, ...): the report adds the mean and spread over the
+seeds, and checks the findings seed by seed. Run times: docs/reports.md.
 """
 
 from __future__ import annotations
@@ -18,7 +22,9 @@ import time
 from pathlib import Path
 
 import lmpgel
+from lmpgel.analysis import paper_findings
 from lmpgel.report import report
+from lmpgel.scenes import scene as make_scene
 
 
 def parse(argv, scene: str, default_out: str):
@@ -26,6 +32,8 @@ def parse(argv, scene: str, default_out: str):
     parser.add_argument("--resolution", type=float, help="mean particle diameter [mm] (scene default)")
     parser.add_argument("--dim", type=int, choices=(2, 3), default=2)
     parser.add_argument("--np", type=int, default=1, dest="nprocs", help="MPI ranks per run")
+    parser.add_argument("--seeds", type=int, default=1, metavar="K",
+                        help="packing seeds 1..K of each gel (random packings only; default 1)")
     parser.add_argument("--out", default=default_out)
     parser.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
                         help="further scene parameters (numbers), e.g. step_budget=50000")
@@ -33,38 +41,56 @@ def parse(argv, scene: str, default_out: str):
     return parser.parse_args(argv)
 
 
-def run_pair(scene: str, args) -> list[Path]:
+def run_gels(scene: str, args) -> list[Path]:
+    """Both gels (and every seed of an ensemble): their run folders."""
     params = {"dim": args.dim}
     if args.resolution is not None:
         params["resolution"] = args.resolution
     for item in args.set:
         key, _, value = item.partition("=")
         params[key.strip()] = value.strip()
+    seeds = [None]
+    if args.seeds > 1:
+        if make_scene(scene, "high", **params).params.packing != "random":
+            raise SystemExit(f"--seeds {args.seeds}: the {scene} sample is a lattice here (no seed); "
+                             f"add --set packing=random")
+        seeds = list(range(1, args.seeds + 1))
     folders = []
     for material in ("high", "low"):
-        folder = Path(args.out) / material
-        done = folder / "results.json"
-        if done.exists() and json.loads(done.read_text()).get("reason"):
-            print(f"{scene} {material}: {folder} is finished; kept")
-        else:
-            started = time.perf_counter()
-            result = lmpgel.run(scene, material, out=folder, nprocs=args.nprocs, force=True, **params)
-            print(f"{scene} {material}: {result.reason} in {time.perf_counter() - started:.0f} s")
-        folders.append(folder)
+        for seed in seeds:
+            folders.append(run_one(scene, material, seed, params, args))
     return folders
+
+
+def run_one(scene: str, material: str, seed, params: dict, args) -> Path:
+    """One run into ``DIR/<material>`` (``DIR/<material>-s<seed>`` in a seed ensemble), kept when finished."""
+    folder = Path(args.out) / (material if seed is None else f"{material}-s{seed}")
+    if seed is not None:
+        params = dict(params, seed=seed)
+    done = folder / "results.json"
+    if done.exists() and json.loads(done.read_text()).get("reason"):
+        print(f"{scene} {folder.name}: {folder} is finished; kept")
+        return folder
+    started = time.perf_counter()
+    result = lmpgel.run(scene, material, out=folder, nprocs=args.nprocs, force=True, **params)
+    print(f"{scene} {folder.name}: {result.reason} in {time.perf_counter() - started:.0f} s")
+    return folder
 
 
 def main(argv=None, scene: str = "puncture", default_out: str = "runs/paper-puncture") -> int:
     args = parse(argv, scene, default_out)
-    folders = run_pair(scene, args)
+    folders = run_gels(scene, args)
     html = report(folders, out=Path(args.out) / "report", experiment=args.experiment)
-    for folder in folders:
-        s = json.loads((folder / "results.json").read_text())
+    summaries = [json.loads((folder / "results.json").read_text()) for folder in folders]
+    for folder, s in zip(folders, summaries):
         extra = (f", fracture strain {s['fracture_strain']}, modulus {s['modulus']:.4g} kPa" if scene == "tensile"
                  else f", fracture distance {s['fracture_distance']} mm")
-        print(f"{s['material']}: peak force {s['peak_force'] / 1000:.4g} N, peak stress {s['peak_stress']:.4g} kPa"
+        print(f"{folder.name}: peak force {s['peak_force'] / 1000:.4g} N, peak stress {s['peak_stress']:.4g} kPa"
               f"{extra}; strain energy at fracture {s['strain_energy_at_fracture']:.4g} uJ, lowest after "
               f"{s['strain_energy_after_fracture']:.4g} uJ")
+    for f in paper_findings(summaries):
+        print(f"{'reproduced' if f.reproduced else 'NOT reproduced'} ({f.holds} of {f.cases}), {f.scope}: "
+              f"{f.claim}; {f.measured}")
     print(f"report: {html}")
     return 0
 

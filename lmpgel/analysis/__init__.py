@@ -1,4 +1,5 @@
-"""Analysis of run folders: readers, load curves, fracture points, broken bonds, energy budget, morphology.
+"""Analysis of run folders: readers, load curves, fracture points, broken bonds, energy budget, morphology,
+and ensembles of runs (statistics over seeds, the paper's findings).
 
 Analysis reads run folders and never runs LAMMPS. Each analysis follows the
 prepare / per-frame / conclude life cycle (:class:`~lmpgel.analysis.base.Analysis`):
@@ -12,13 +13,14 @@ prepare / per-frame / conclude life cycle (:class:`~lmpgel.analysis.base.Analysi
 
 from .base import Analysis, NotComputedError, Results
 from .curves import SUMMARY_UNITS, BrokenBonds, EnergyBudget, FractureAnalysis
+from .ensemble import Finding, ensemble_table, paper_findings
 from .fracture import FracturePoint, InitialFracture, LinearFit, fracture_point, initial_fracture, linear_fit
 from .morphology import Morphology
 from .readers import COLUMN_UNITS, RunFolder, RunReadError, read_breaks, read_dump, read_timeseries
 
 __all__ = [
-    "Analysis", "BrokenBonds", "COLUMN_UNITS", "EnergyBudget", "FractureAnalysis", "FracturePoint",
+    "Analysis", "BrokenBonds", "COLUMN_UNITS", "EnergyBudget", "Finding", "FractureAnalysis", "FracturePoint",
     "InitialFracture", "LinearFit", "Morphology", "NotComputedError", "Results", "RunFolder", "RunReadError",
-    "SUMMARY_UNITS", "fracture_point", "initial_fracture", "linear_fit", "read_breaks", "read_dump",
-    "read_timeseries",
+    "SUMMARY_UNITS", "ensemble_table", "fracture_point", "initial_fracture", "linear_fit", "paper_findings",
+    "read_breaks", "read_dump", "read_timeseries",
 ]

@@ -16,10 +16,11 @@ from .fracture import fracture_point, initial_fracture, linear_fit
 
 #: Units of the keys of :meth:`FractureAnalysis.summary` (and of ``results.json``).
 SUMMARY_UNITS = {
-    "scene": "-", "material": "-", "dim": "-", "peak_force": "mN", "peak_stress": "kPa",
-    "fracture_distance": "mm", "fracture_strain": "-", "modulus": "kPa", "initial_fracture_force": "mN",
-    "initial_fracture_distance": "mm", "strain_energy_at_fracture": "uJ", "strain_energy_after_fracture": "uJ",
-    "strain_energy_final": "uJ", "broken_tension": "-", "broken_shear": "-", "fractured": "-",
+    "scene": "-", "material": "-", "dim": "-", "packing": "-", "resolution": "mm", "seed": "-",
+    "peak_force": "mN", "peak_stress": "kPa", "fracture_distance": "mm", "fracture_strain": "-", "modulus": "kPa",
+    "initial_fracture_force": "mN", "initial_fracture_distance": "mm",
+    "strain_energy_at_fracture": "uJ", "strain_energy_after_fracture": "uJ", "strain_energy_final": "uJ",
+    "broken_tension": "-", "broken_shear": "-", "fractured": "-",
     "stiffness": "mN/mm", "modulus_fit_strain": "-", "stiffness_fit_displacement": "mm", "tensile_strength": "kPa",
     "energy_closure_error": "-", "partial": "-", "rows": "-", "last_displacement": "mm",
 }
@@ -73,6 +74,7 @@ class FractureAnalysis(Analysis):
         curve["broken"] = table["broken_tension"] + table["broken_shear"]
         r.curve = curve
         r.scene, r.material, r.dim = run.scene, run.material, run.dim
+        r.packing, r.resolution, r.seed = (run.parameter(k) for k in ("packing", "resolution", "seed"))
         r.partial = not run.finished
         fp = fracture_point(curve["displacement"], curve["force"], self.drop)
         r.fracture = fp
@@ -103,6 +105,7 @@ class FractureAnalysis(Analysis):
         table = r.curve
         out = {
             "scene": r.scene, "material": r.material, "dim": r.dim,
+            "packing": r.packing, "resolution": r.resolution, "seed": r.seed,
             "peak_force": fp.value, "peak_stress": float(table["stress"].iloc[fp.index]),
             "fracture_distance": fp.position if fp.fractured else None,
             "fracture_strain": (r.fracture_strain if fp.fractured else None) if self.tensile else None,

@@ -6,6 +6,8 @@ Layout of the output folder (``out``; default: the run folder for one run,
     report.html            self-contained page (relative links to the files below only)
     results.csv            one row per run: the fracture properties
     results.json           one run: its flat mapping; several runs: a list of them
+    ensemble.csv           several runs: per scene, gel and sample kind, mean / sd / min / max over the seeds
+    findings.json          the paper's findings checked on the runs of the presets (where they apply)
     figures/<name>.png     every figure, also as .svg
 
 Each run folder's ``results.json`` (the runner's summary) is updated in
@@ -23,7 +25,8 @@ from pathlib import Path
 
 import pandas as pd
 
-from ..analysis import BrokenBonds, EnergyBudget, FractureAnalysis, Morphology, RunFolder, SUMMARY_UNITS
+from ..analysis import (BrokenBonds, EnergyBudget, FractureAnalysis, Morphology, RunFolder, SUMMARY_UNITS,
+                        ensemble_table, paper_findings)
 from . import figures
 from .experiment import Experiment, read_experiment
 
@@ -198,20 +201,29 @@ def report(folders, out=None, experiment: str | Path | Experiment | None = None,
         _atomic_write(out / "results.json", _json(flat))
     if comparisons:
         _atomic_write(out / "comparison.json", _json(comparisons))
+    summaries = [i.summary for i in items]
+    ensemble = ensemble_table(summaries) if len(items) > 1 else None
+    if ensemble is not None:
+        _atomic_write(out / "ensemble.csv", ensemble.to_csv(index=False))
+    findings = paper_findings(summaries)
+    if findings:
+        _atomic_write(out / "findings.json", _json([dict(vars(f), reproduced=f.reproduced) for f in findings]))
 
     from .html import render_html  # noqa: PLC0415
-    html = render_html(items, names, shared, out, comparisons, measured, units_row)
+    html = render_html(items, names, shared, out, comparisons, measured, units_row, ensemble, findings)
     path = out / "report.html"
     _atomic_write(path, html)
     return path
 
 
 def _unique_names(items) -> list[str]:
+    """``scene-material-dim``; runs that share it are told apart by their seed, else by a counter."""
+    bases = [f"{i.run.scene}-{i.run.material}-{i.run.dim}d" for i in items]
     names = []
-    for item in items:
-        base = f"{item.run.scene}-{item.run.material}-{item.run.dim}d"
-        name, k = base, 2
-        while name in names:
-            name, k = f"{base}-{k}", k + 1
-        names.append(name)
+    for item, base in zip(items, bases):
+        name = base if bases.count(base) == 1 else f"{base}-s{item.summary.get('seed')}"
+        candidate, k = name, 2
+        while candidate in names:
+            candidate, k = f"{name}-{k}", k + 1
+        names.append(candidate)
     return names

@@ -47,7 +47,30 @@ ROWS = [
 ]
 
 
-def render_html(items, names, shared, out: Path, comparisons, measured, units) -> str:
+ENSEMBLE_COLUMNS = [
+    ("peak_force", "peak force", "mN"), ("fracture_distance", "fracture distance", "mm"),
+    ("fracture_strain", "fracture strain", "-"), ("stiffness", "stiffness", "mN/mm"), ("modulus", "modulus", "kPa"),
+    ("strain_energy_remaining", "strain energy after / at fracture", "-"),
+]
+
+
+def _ensemble_rows(table) -> list[dict]:
+    """Groups of more than one run, with "mean ± sd (min – max)" per property present."""
+    if table is None:
+        return []
+    rows = []
+    for _, g in table[table["runs"] > 1].iterrows():
+        cells = [(text, unit, f"{_num(g[f'{k}_mean'])} ± {_num(g[f'{k}_sd'], 2)} ({_num(g[f'{k}_min'])} – "
+                              f"{_num(g[f'{k}_max'])})") for k, text, unit in ENSEMBLE_COLUMNS if f"{k}_mean" in g
+                 and g[f"{k}_mean"] == g[f"{k}_mean"]]
+        rows.append({"name": f"{g['scene']} {g['material']} {g['dim']}d, {g['packing']} {_num(g['resolution'])} mm",
+                     "runs": int(g["runs"]), "seeds": g["seeds"], "initial": int(g["initial_fractures"]),
+                     "cells": cells})
+    return rows
+
+
+def render_html(items, names, shared, out: Path, comparisons, measured, units, ensemble=None,
+                findings=()) -> str:
     def rel(path) -> str:
         return Path(os.path.relpath(Path(path).resolve(), Path(out).resolve())).as_posix()
 
@@ -71,7 +94,9 @@ def render_html(items, names, shared, out: Path, comparisons, measured, units) -
             "files": [f for f in ("parameters.json", "timeseries.csv", "results.json", "breaks.txt", "in.lammps",
                                   "log.lammps") if (item.run.folder / f).exists()],
         })
-    files = [f for f in ("results.csv", "results.json", "comparison.json") if (out / f).exists()]
+    files = [f for f in ("results.csv", "results.json", "ensemble.csv", "findings.json", "comparison.json")
+             if (out / f).exists()]
     return _env().get_template("report.html.j2").render(
         runs=runs, shared=figs(shared), rows=ROWS, units=units, comparisons=comparisons,
-        measured=measured, files=files, version=__version__)
+        measured=measured, files=files, version=__version__, ensemble=_ensemble_rows(ensemble),
+        findings=list(findings))

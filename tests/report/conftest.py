@@ -27,3 +27,12 @@ def paper_runs(tmp_path_factory):
             result = lmpgel.run(scene, material, out=base / f"{scene}-{material}", progress=False, **params)
             runs[scene, material] = result.folder
     return runs
+
+
+@pytest.fixture(scope="session")
+def second_seed_runs(tmp_path_factory):
+    """``{material: run folder}`` of the cheap puncture with packing seed 2 (a two-seed ensemble with seed 1)."""
+    base = tmp_path_factory.mktemp("seed-2")
+    return {material: lmpgel.run("puncture", material, out=base / material, progress=False, seed=2,
+                                 **CHEAP["puncture"]).folder
+            for material in ("high", "low")}

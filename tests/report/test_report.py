@@ -142,3 +142,25 @@ def test_universe_keeps_extra_columns(paper_runs):
     frames = Morphology(run).run().results.frames
     assert frames[0]["damage"].max() == 0.0 and frames[-1]["damage"].max() > 0.0
     assert frames[-1]["broken"] == len(run.breaks)
+
+
+def test_seed_ensemble_report(paper_runs, second_seed_runs, tmp_path):
+    folders = [paper_runs["puncture", "high"], paper_runs["puncture", "low"],
+               second_seed_runs["high"], second_seed_runs["low"]]
+    out = tmp_path / "ensemble"
+    html = report(folders, out=out, write_run_results=False)
+    assert_links_exist(html)
+    runs = json.loads((out / "results.json").read_text())
+    assert [r["seed"] for r in runs] == [1, 1, 2, 2] and {r["packing"] for r in runs} == {"random"}
+    table = pd.read_csv(out / "ensemble.csv").set_index("material")
+    for material in ("high", "low"):
+        forces = [r["peak_force"] for r in runs if r["material"] == material]
+        row = table.loc[material]
+        assert row["runs"] == 2 and row["seeds"] == "1 2"
+        assert row["peak_force_mean"] == pytest.approx(sum(forces) / 2)
+        assert row["peak_force_sd"] == pytest.approx(abs(forces[0] - forces[1]) / 2 ** 0.5)
+    findings = {(f["key"], f["scope"]): f for f in json.loads((out / "findings.json").read_text())}
+    assert findings["stronger", "puncture"]["cases"] == 2, "high and low paired by seed"
+    assert findings["energy_near_zero", "puncture low"]["cases"] == 2
+    text = html.read_text()
+    assert "Ensembles" in text and "puncture-high-2d-s2" in text and "findings, checked on these runs" in text

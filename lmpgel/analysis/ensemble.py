@@ -1,0 +1,184 @@
+"""Many runs together: statistics over packing seeds, and the paper's findings checked on them.
+
+A random packing is one sample of a disordered gel: at the default 2 mm
+(1193 discs) the puncture fracture distance of one gel varies by a third
+from seed to seed, as much as it differs between the two gels
+(docs/reports.md). A finding about the gels therefore has to hold over an
+ensemble of seeds. High and low runs with the same seed share the same
+packing, so paired findings (high stiffer, stronger, ...) are checked pair
+by pair, and per-run findings (strain energy near zero after fracture, ...)
+run by run; a finding is reproduced when it holds in every case.
+
+>>> from lmpgel.analysis import FractureAnalysis, ensemble_table, paper_findings
+>>> runs = [FractureAnalysis(f).run().summary() for f in folders]       # doctest: +SKIP
+>>> ensemble_table(runs)                        # mean, sd, min, max per scene, gel, sample  # doctest: +SKIP
+>>> [(f.claim, f.holds, f.cases) for f in paper_findings(runs)]          # doctest: +SKIP
+"""
+
+from __future__ import annotations
+
+from collections import defaultdict
+from dataclasses import dataclass
+
+import numpy as np
+import pandas as pd
+
+#: "strain energy drops to nearly zero": its lowest value after the peak below this fraction of its value there
+NEAR_ZERO = 0.1
+#: "high cross-link is stiffer / stronger": at least this ratio (the presets' K_n ratio is 2)
+CLEARLY_MORE = 1.5
+
+GROUP_KEYS = ("scene", "material", "dim", "packing", "resolution")
+STATISTICS = ("peak_force", "peak_stress", "fracture_distance", "fracture_strain", "stiffness", "modulus",
+              "strain_energy_remaining")
+
+
+def strain_energy_remaining(summary: dict) -> float | None:
+    """Lowest strain energy after the fracture point over its value there (the paper: drops to nearly zero)."""
+    at, after = summary.get("strain_energy_at_fracture"), summary.get("strain_energy_after_fracture")
+    if at is None or after is None or at <= 0:
+        return None
+    return after / at
+
+
+def ensemble_table(summaries) -> pd.DataFrame:
+    """One row per scene, gel and sample kind: the number of runs (seeds) and mean, sd, min, max of each property.
+
+    ``sd`` is the sample standard deviation (``NaN`` for a single run); a
+    property that is ``None`` in some runs (no fracture) is averaged over the
+    others and ``<key>_n`` says over how many.
+    """
+    groups = defaultdict(list)
+    for s in summaries:
+        groups[tuple(s.get(k) for k in GROUP_KEYS)].append(s)
+    rows = []
+    for key, runs in groups.items():
+        row = dict(zip(GROUP_KEYS, key), runs=len(runs), seeds=" ".join(str(s.get("seed")) for s in runs))
+        for name in STATISTICS:
+            values = np.array([v for v in (_value(s, name) for s in runs) if v is not None], dtype=float)
+            if not len(values):
+                continue
+            row.update({f"{name}_mean": values.mean(), f"{name}_sd": values.std(ddof=1) if len(values) > 1 else np.nan,
+                        f"{name}_min": values.min(), f"{name}_max": values.max(), f"{name}_n": len(values)})
+        row["initial_fractures"] = sum(s.get("initial_fracture_force") is not None for s in runs)
+        rows.append(row)
+    return pd.DataFrame(rows)
+
+
+def _value(summary: dict, name: str):
+    return strain_energy_remaining(summary) if name == "strain_energy_remaining" else summary.get(name)
+
+
+@dataclass(frozen=True)
+class Finding:
+    """One of the paper's qualitative findings, checked on runs: it holds in ``holds`` of ``cases``."""
+
+    key: str
+    scope: str
+    claim: str
+    holds: int
+    cases: int
+    measured: str
+
+    @property
+    def reproduced(self) -> bool:
+        return self.cases > 0 and self.holds == self.cases
+
+
+def paper_findings(summaries) -> list[Finding]:
+    """Check DESIGN.md's list of the paper's findings on run summaries (``results.json`` mappings).
+
+    A finding is checked only where its runs are present (tensile findings
+    need tensile runs, paired ones both gels with the same seed and sample).
+    """
+    runs = defaultdict(list)
+    for s in summaries:
+        runs[s["scene"], s["material"]].append(s)
+    found = []
+    for check in (_stiffer, _stronger, _longer_distance, _tensile_strains, _energy_near_zero, _initial_fracture):
+        found.extend(check(runs))
+    return found
+
+
+def _pairs(runs, scene):
+    """(high, low) summaries of the same sample: same dim, packing, resolution and seed."""
+    def sample(s):
+        return tuple(s.get(k) for k in ("dim", "packing", "resolution", "seed"))
+    low = {sample(s): s for s in runs.get((scene, "low"), [])}
+    return [(h, low[sample(h)]) for h in runs.get((scene, "high"), []) if sample(h) in low]
+
+
+def _compare(key, scope, claim, pairs, name, unit, holds):
+    if not pairs:
+        return []
+    ok = sum(bool(holds(h.get(name), l.get(name))) for h, l in pairs)
+    hi, lo = _mean([h.get(name) for h, _ in pairs]), _mean([l.get(name) for _, l in pairs])
+    return [Finding(key, scope, claim, ok, len(pairs),
+                    f"{name}: high {_fmt(hi)} vs low {_fmt(lo)} {unit} (mean of {len(pairs)})")]
+
+
+def _ratio_at_least(factor):
+    return lambda h, l: h is not None and l is not None and l > 0 and h > factor * l
+
+
+def _stiffer(runs):
+    claim = "high cross-link rises faster (is stiffer)"
+    return (_compare("stiffer", "puncture", claim, _pairs(runs, "puncture"), "stiffness", "mN/mm",
+                     _ratio_at_least(CLEARLY_MORE))
+            + _compare("stiffer", "tensile", claim, _pairs(runs, "tensile"), "modulus", "kPa",
+                       _ratio_at_least(CLEARLY_MORE)))
+
+
+def _stronger(runs):
+    claim = "high cross-link breaks at a larger force"
+    return [f for scene in ("puncture", "tensile")
+            for f in _compare("stronger", scene, claim, _pairs(runs, scene), "peak_force", "mN",
+                              _ratio_at_least(CLEARLY_MORE))]
+
+
+def _longer_distance(runs):
+    return _compare("longer_distance", "puncture", "high cross-link takes a longer distance to fracture",
+                    _pairs(runs, "puncture"), "fracture_distance", "mm",
+                    lambda h, l: h is not None and l is not None and h > l)
+
+
+def _per_run(key, scope, claim, group, value, holds, unit=""):
+    if not group:
+        return []
+    values = [value(s) for s in group]
+    ok = sum(v is not None and bool(holds(v)) for v in values)
+    shown = ", ".join(_fmt(v) for v in values)
+    return [Finding(key, scope, claim, ok, len(group), f"{shown}{' ' + unit if unit else ''}")]
+
+
+def _tensile_strains(runs):
+    strain = lambda s: s.get("fracture_strain")  # noqa: E731
+    return (_per_run("low_strain", "tensile low", "low cross-link fractures after strain 0.3 (well before 0.6)",
+                     runs.get(("tensile", "low"), []), strain, lambda v: 0.3 <= v < 0.6)
+            + _per_run("high_strain", "tensile high", "high cross-link fractures beyond strain 0.6",
+                       runs.get(("tensile", "high"), []), strain, lambda v: v > 0.6))
+
+
+def _energy_near_zero(runs):
+    return [f for scene in ("puncture", "tensile") for material in ("high", "low")
+            for f in _per_run("energy_near_zero", f"{scene} {material}",
+                              f"strain energy drops to nearly zero after fracture (below {NEAR_ZERO:g} of its value "
+                              f"at fracture)", runs.get((scene, material), []), strain_energy_remaining,
+                              lambda v: v < NEAR_ZERO, "of the value at fracture")]
+
+
+def _initial_fracture(runs):
+    def distance(s):
+        return s.get("initial_fracture_distance")
+    return _per_run("initial_fracture", "puncture high", "high cross-link: an initial-fracture peak before the "
+                    "highest peak", runs.get(("puncture", "high"), []), distance,
+                    lambda v: v is not None, "mm (initial fracture distance)")
+
+
+def _mean(values):
+    values = [v for v in values if v is not None]
+    return sum(values) / len(values) if values else None
+
+
+def _fmt(value) -> str:
+    return "none" if value is None else f"{value:.3g}"
