@@ -23,6 +23,8 @@ from pathlib import Path
 
 import lmpgel
 from lmpgel.analysis import paper_findings
+from lmpgel.cli import split_settings
+from lmpgel.materials import Material, material
 from lmpgel.report import report
 from lmpgel.scenes import scene as make_scene
 
@@ -36,19 +38,18 @@ def parse(argv, scene: str, default_out: str):
                         help="packing seeds 1..K of each gel (random packings only; default 1)")
     parser.add_argument("--out", default=default_out)
     parser.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
-                        help="further scene parameters (numbers), e.g. step_budget=50000")
+                        help="any scene or material parameter, as for 'lmpgel run', e.g. step_budget=50000 or "
+                             "criterion=spring (applied to both gels)")
     parser.add_argument("--experiment", help="measured curve CSV to overlay")
     return parser.parse_args(argv)
 
 
 def run_gels(scene: str, args) -> list[Path]:
     """Both gels (and every seed of an ensemble): their run folders."""
-    params = {"dim": args.dim}
+    params, overrides = split_settings(scene, args.set)
+    params["dim"] = args.dim
     if args.resolution is not None:
         params["resolution"] = args.resolution
-    for item in args.set:
-        key, _, value = item.partition("=")
-        params[key.strip()] = value.strip()
     seeds = [None]
     if args.seeds > 1:
         if make_scene(scene, "high", **params).params.packing != "random":
@@ -56,15 +57,15 @@ def run_gels(scene: str, args) -> list[Path]:
                              f"add --set packing=random")
         seeds = list(range(1, args.seeds + 1))
     folders = []
-    for material in ("high", "low"):
+    for gel in ("high", "low"):
         for seed in seeds:
-            folders.append(run_one(scene, material, seed, params, args))
+            folders.append(run_one(scene, material(gel, **overrides), seed, params, args))
     return folders
 
 
-def run_one(scene: str, material: str, seed, params: dict, args) -> Path:
-    """One run into ``DIR/<material>`` (``DIR/<material>-s<seed>`` in a seed ensemble), kept when finished."""
-    folder = Path(args.out) / (material if seed is None else f"{material}-s{seed}")
+def run_one(scene: str, gel: Material, seed, params: dict, args) -> Path:
+    """One run into ``DIR/<gel>`` (``DIR/<gel>-s<seed>`` in a seed ensemble), kept when finished."""
+    folder = Path(args.out) / (gel.name if seed is None else f"{gel.name}-s{seed}")
     if seed is not None:
         params = dict(params, seed=seed)
     done = folder / "results.json"
@@ -72,7 +73,7 @@ def run_one(scene: str, material: str, seed, params: dict, args) -> Path:
         print(f"{scene} {folder.name}: {folder} is finished; kept")
         return folder
     started = time.perf_counter()
-    result = lmpgel.run(scene, material, out=folder, nprocs=args.nprocs, force=True, **params)
+    result = lmpgel.run(scene, gel, out=folder, nprocs=args.nprocs, force=True, **params)
     print(f"{scene} {folder.name}: {result.reason} in {time.perf_counter() - started:.0f} s")
     return folder
 

@@ -126,10 +126,12 @@ class FractureAnalysis(Analysis):
         }
         return out
 
-    def plot(self, ax=None, quantity: str = "stress", label: str | None = None, color=None, arrows: bool = True):
+    def plot(self, ax=None, quantity: str = "stress", label: str | None = None, color=None, arrows: bool = True,
+             notes: bool = True):
         """Draw stress (or ``force``, ``strain_energy``) against displacement (strain in tension).
 
-        The fracture point is marked by an arrow (and the initial fracture, if any, by a hollow one).
+        The fracture point is marked by an arrow (and the initial fracture, if any, by a hollow one),
+        written next to it; with ``notes`` false (many curves in one plot) by a triangle over the point.
         """
         ax = self._axes(ax)
         r = self.results
@@ -141,6 +143,9 @@ class FractureAnalysis(Analysis):
             if r.initial is not None:
                 points.append((r.initial.index, "initial fracture", "-|>", "none"))
             for k, text, style, face in points:
+                if not notes:
+                    ax.plot(x[k], y[k], marker="v", ms=6, color=line.get_color(), mfc=face, ls="none")
+                    continue
                 label_text = text if quantity != "strain_energy" or text == "fracture" else ""
                 ax.annotate(f"{label_text}\n@ {x[k]:.3g}" if label_text else "", xy=(x[k], y[k]),
                             xytext=(20, -14), textcoords="offset points", ha="left", va="top", fontsize=7.5,

@@ -149,7 +149,8 @@ def report(folders, out=None, experiment: str | Path | Experiment | None = None,
             _fig(shared, "puncture", figures.puncture_curves(fas, measured), figs, "puncture_curves",
                  "Fig 4 style: (a) normal stress (punch force / punch area) against punch displacement, (b) strain "
                  "energy of the intact bonds. Filled arrows: fracture point (highest force; its displacement is "
-                 "the fracture distance). Hollow arrows: initial fracture, where there is one.")
+                 "the fracture distance). Hollow arrows: initial fracture, where there is one. Several runs of one gel "
+                 "(seeds): one legend entry, triangles instead of arrows.")
             _fig(shared, "force", figures.force_curves(fas, measured), figs, "puncture_force",
                  "Punch force against displacement, with the fracture points.")
         else:

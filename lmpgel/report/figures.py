@@ -31,9 +31,24 @@ def colour(label: str, k: int) -> str:
 
 
 def labels(analyses) -> list[str]:
-    """Legend labels: the material, with the folder name where two runs share a material."""
+    """Legend labels: the material; runs that share one (an ensemble of seeds) get one entry, "high (5 runs)"."""
     names = [a.run_folder.material for a in analyses]
-    return [n if names.count(n) == 1 else f"{n} ({a.run_folder.folder.name})" for n, a in zip(names, analyses)]
+    out, seen = [], set()
+    for name in names:
+        if names.count(name) == 1:
+            out.append(name)
+        elif name in seen:
+            out.append(f"_{name}")          # matplotlib leaves labels starting with "_" out of the legend
+        else:
+            seen.add(name)
+            out.append(f"{name} ({names.count(name)} runs)")
+    return out
+
+
+def _alone(analyses) -> list[bool]:
+    """Whether each run is the only one of its material (else its arrows carry no text, to stay legible)."""
+    names = [a.run_folder.material for a in analyses]
+    return [names.count(n) == 1 for n in names]
 
 
 def save(fig, folder: Path, name: str) -> list[Path]:
@@ -96,25 +111,26 @@ def _experiment(ax, experiment, x_kind, y_kind):
 def puncture_curves(analyses, experiment=None):
     """Fig 4: (a) normal stress-displacement, (b) strain energy-displacement; arrows at the fracture points."""
     fig, (a, b) = plt.subplots(1, 2, figsize=(11, 4.4), constrained_layout=True)
-    for k, (fa, name) in enumerate(zip(analyses, labels(analyses))):
+    for k, (fa, name, alone) in enumerate(zip(analyses, labels(analyses), _alone(analyses))):
         c = colour(fa.run_folder.material, k)
-        fa.plot(a, "stress", label=name, color=c)
-        fa.plot(b, "strain_energy", label=name, color=c)
+        fa.plot(a, "stress", label=name, color=c, notes=alone)
+        fa.plot(b, "strain_energy", label=name, color=c, notes=alone)
     _experiment(a, experiment, "displacement", "stress")
     a.set_title("(a) stress-displacement curve of the puncture test", fontsize=10)
     b.set_title("(b) strain energy-displacement curves", fontsize=10)
     for ax in (a, b):
         _style(ax)
         ax.legend(fontsize=8, frameon=False)
-    fig.suptitle("Puncture test (Fig 4 style): arrows mark the fracture point (highest force)", fontsize=11)
+    fig.suptitle("Puncture test (Fig 4 style): arrows (triangles in ensembles) mark the fracture point (highest "
+                 "force)", fontsize=11)
     return fig
 
 
 def force_curves(analyses, experiment=None):
     """Force-displacement of the puncture runs (the quantity experiments usually report)."""
     fig, ax = plt.subplots(figsize=(6, 4.4), constrained_layout=True)
-    for k, (fa, name) in enumerate(zip(analyses, labels(analyses))):
-        fa.plot(ax, "force", label=name, color=colour(fa.run_folder.material, k))
+    for k, (fa, name, alone) in enumerate(zip(analyses, labels(analyses), _alone(analyses))):
+        fa.plot(ax, "force", label=name, color=colour(fa.run_folder.material, k), notes=alone)
     _experiment(ax, experiment, "displacement", "force")
     ax.set_title("force-displacement (puncture)", fontsize=10)
     _style(ax)
@@ -125,9 +141,9 @@ def force_curves(analyses, experiment=None):
 def tensile_curves(analyses, experiment=None):
     """Fig 5: engineering stress-strain, with arrows at the fracture points and the modulus fit dashed."""
     fig, ax = plt.subplots(figsize=(6.5, 4.6), constrained_layout=True)
-    for k, (fa, name) in enumerate(zip(analyses, labels(analyses))):
+    for k, (fa, name, alone) in enumerate(zip(analyses, labels(analyses), _alone(analyses))):
         c = colour(fa.run_folder.material, k)
-        fa.plot(ax, "stress", label=name, color=c)
+        fa.plot(ax, "stress", label=name, color=c, notes=alone)
         fit = fa.results.fit
         xs = np.linspace(fit.x_range[0], fit.x_range[1], 20)
         ax.plot(xs, fit(xs), color=c, lw=3, alpha=0.25,

@@ -6,6 +6,7 @@ import html
 import os
 from pathlib import Path
 
+import pandas as pd
 from jinja2 import Environment, PackageLoader, StrictUndefined, select_autoescape
 
 from .. import __version__
@@ -60,9 +61,9 @@ def _ensemble_rows(table) -> list[dict]:
         return []
     rows = []
     for _, g in table[table["runs"] > 1].iterrows():
-        cells = [(text, unit, f"{_num(g[f'{k}_mean'])} ± {_num(g[f'{k}_sd'], 2)} ({_num(g[f'{k}_min'])} – "
-                              f"{_num(g[f'{k}_max'])})") for k, text, unit in ENSEMBLE_COLUMNS if f"{k}_mean" in g
-                 and g[f"{k}_mean"] == g[f"{k}_mean"]]
+        cells = [(text, unit, f"{_num(g[f'{k}_mean'])} ± {_num(g[f'{k}_sd'], 2)} "
+                              f"({_num(g[f'{k}_min'])} – {_num(g[f'{k}_max'])})")
+                 for k, text, unit in ENSEMBLE_COLUMNS if pd.notna(g.get(f"{k}_mean"))]
         rows.append({"name": f"{g['scene']} {g['material']} {g['dim']}d, {g['packing']} {_num(g['resolution'])} mm",
                      "runs": int(g["runs"]), "seeds": g["seeds"], "initial": int(g["initial_fractures"]),
                      "cells": cells})
