@@ -318,11 +318,14 @@ def run_script(folder: Path, script: str, report=None) -> dict:
                     if line.strip() and not line.lstrip().startswith("#"):
                         lmp.command(line)
                 stopped = lmp.extract_variable("stopped")
+                # on every rank: a variable may be collective (tensile's force is fcm(), an MPI_Allreduce
+                # on every evaluation), and rank 0 alone would wait in it for ever
+                status = (int(lmp.get_thermo("step")), max_steps, lmp.extract_variable("displacement"),
+                          lmp.extract_variable("force"))
                 if rank == 0:
                     write_csv(folder)
                     if report:
-                        report(int(lmp.get_thermo("step")), max_steps, lmp.extract_variable("displacement"),
-                               lmp.extract_variable("force"))
+                        report(*status)
                 if stopped != "running":
                     break
             lmp.commands_string("\n".join(finish))

@@ -115,10 +115,13 @@ def test_kill_then_resume_equals_uninterrupted(tmp_path):
     np.testing.assert_allclose(b.to_numpy(), a.to_numpy(), rtol=1e-7, atol=1e-7)
 
 
-def test_mpi_matches_serial_before_fracture(tmp_path):
+@pytest.mark.parametrize("scene_name", ["puncture", "tensile"])
+def test_mpi_matches_serial_before_fracture(tmp_path, scene_name):
+    # tensile's clamp force is a group function (fcm), collective on every evaluation: the runner must
+    # evaluate what it reports on every rank, or rank 0 waits alone in MPI_Allreduce (it hung there)
     settings = dict(**COARSE[2], step_budget=3000, output_interval=0.5, restart_interval=0.0, stroke=12.0)
-    serial = lmpgel.run("puncture", out=tmp_path / "np1", progress=False, **settings)
-    parallel = lmpgel.run("puncture", out=tmp_path / "np2", progress=False, nprocs=2, **settings)
+    serial = lmpgel.run(scene_name, out=tmp_path / "np1", progress=False, **settings)
+    parallel = lmpgel.run(scene_name, out=tmp_path / "np2", progress=False, nprocs=2, **settings)
     a, b = serial.series, parallel.series
     intact = (a.bonds_intact == serial.summary["bonds"]) & (b.bonds_intact == serial.summary["bonds"])
     assert intact.sum() >= 5
