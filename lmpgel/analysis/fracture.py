@@ -130,7 +130,7 @@ def fracture_point(position, value, drop: float = 0.3) -> FracturePoint:
 
 
 def initial_fracture(position, value, broken=None, prominence: float = 0.08, min_burst: int = 3,
-                     lead: int = 2, window: int = 10) -> InitialFracture | None:
+                     lead: float = 0.1, window: float = 0.5) -> InitialFracture | None:
     """The first significant peak before the highest one, followed by a drop and a burst of breaks.
 
     Parameters
@@ -143,12 +143,13 @@ def initial_fracture(position, value, broken=None, prominence: float = 0.08, min
         Smallest prominence of the peak (scipy's: height above the higher of the two bases), and
         smallest fall within ``window`` rows after it, as fractions of the curve's highest value.
     min_burst
-        Fewest bonds that must break from ``lead`` rows before the peak to the bottom of the drop.
+        Fewest bonds that must break from ``lead`` before the peak to the bottom of the drop.
     lead
-        Rows before the peak included in the burst window (breaks start as the load peaks).
+        Distance (units of ``position``, mm) before the peak included in the burst, and at least
+        the row before it (breaks start as the load peaks).
     window
-        Rows after the peak within which the drop must happen (a fracture is sudden; the
-        time series has a row every 0.05 mm by default, so 10 rows are 0.5 mm).
+        Distance after the peak within which the drop must happen (a fracture is sudden). Both
+        are distances, not rows, so the answer does not depend on the output interval.
 
     Returns
     -------
@@ -166,14 +167,16 @@ def initial_fracture(position, value, broken=None, prominence: float = 0.08, min
     for k, right in zip(peaks, props["right_bases"]):
         if k >= top:
             continue
-        end = min(right, k + window)
+        slack = 1e-9 * max(abs(x[k]), 1.0)     # rows exactly window / lead away are in (round-off)
+        end = min(right, int(np.searchsorted(x, x[k] + window + slack, side="right")) - 1)
         bottom = k + int(np.argmin(head[k:end + 1]))
         if head[k] - head[bottom] < prominence * y[top]:
             continue
         fall = (head[k] - head[bottom]) / head[k] if head[k] > 0 else 0.0
         burst = None
         if counts is not None:
-            burst = int(counts[bottom] - counts[max(0, k - lead)])
+            start = min(int(np.searchsorted(x, x[k] - lead - slack)), max(k - 1, 0))   # at least one row back
+            burst = int(counts[bottom] - counts[start])
             if burst < min_burst:
                 continue
         return InitialFracture(int(k), float(x[k]), float(head[k]), float(fall), burst)

@@ -49,6 +49,20 @@ def test_double_peak_initial_then_final():
     assert initial_fracture(U, f, np.where(U >= 14.0, 80, 0)) is None
 
 
+def test_initial_fracture_does_not_depend_on_the_output_interval():
+    """The window and lead are distances: the same curve sampled every 0.01 mm or 0.2 mm gives the same answer
+    (a window of 10 rows would be 0.1 mm at 0.01 mm rows, shorter than this 0.2 mm fall of 8 %)."""
+    for row in (0.01, 0.05, 0.2):
+        u = np.arange(row, 40.0, row)
+        first = np.where(u <= 8.0, 6.0e4 * u / 8.0, np.maximum(6.0e4 - 4.0e4 * (u - 8.0), 4.0e4))
+        f = np.where(u > 14.0, ramp_drop(u, 14.0, 1.0e5), np.maximum(first, np.minimum(
+            4.0e4 + 1.0e4 * np.clip(u - 8.5, 0, None), 1.0e5)))
+        broken = np.where(u >= 8.0, 12, 0) + np.where(u >= 14.0, 80, 0)
+        init = initial_fracture(u, f, broken)
+        assert init is not None, f"rows every {row} mm"
+        assert init.position == pytest.approx(8.0, abs=row) and init.burst == 12
+
+
 def test_noisy_plateau_then_fracture():
     """Rise, a noisy plateau (noise 1 %), a fall: the peak lies on the plateau, the noise is no initial fracture."""
     rng = np.random.default_rng(4)
