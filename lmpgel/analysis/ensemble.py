@@ -142,21 +142,20 @@ def _longer_distance(runs):
                     lambda h, l: h is not None and l is not None and h > l)
 
 
-def _per_run(key, scope, claim, group, value, holds, unit=""):
+def _per_run(key, scope, claim, group, value, holds, what):
     if not group:
         return []
     values = [value(s) for s in group]
     ok = sum(v is not None and bool(holds(v)) for v in values)
-    shown = ", ".join(_fmt(v) for v in values)
-    return [Finding(key, scope, claim, ok, len(group), f"{shown}{' ' + unit if unit else ''}")]
+    return [Finding(key, scope, claim, ok, len(group), f"{what}: {', '.join(_fmt(v) for v in values)}")]
 
 
 def _tensile_strains(runs):
     strain = lambda s: s.get("fracture_strain")  # noqa: E731
     return (_per_run("low_strain", "tensile low", "low cross-link fractures after strain 0.3 (well before 0.6)",
-                     runs.get(("tensile", "low"), []), strain, lambda v: 0.3 <= v < 0.6)
+                     runs.get(("tensile", "low"), []), strain, lambda v: 0.3 <= v < 0.6, "fracture strain")
             + _per_run("high_strain", "tensile high", "high cross-link fractures beyond strain 0.6",
-                       runs.get(("tensile", "high"), []), strain, lambda v: v > 0.6))
+                       runs.get(("tensile", "high"), []), strain, lambda v: v > 0.6, "fracture strain"))
 
 
 def _energy_near_zero(runs):
@@ -164,7 +163,7 @@ def _energy_near_zero(runs):
             for f in _per_run("energy_near_zero", f"{scene} {material}",
                               f"strain energy drops to nearly zero after fracture (below {NEAR_ZERO:g} of its value "
                               f"at fracture)", runs.get((scene, material), []), strain_energy_remaining,
-                              lambda v: v < NEAR_ZERO, "of the value at fracture")]
+                              lambda v: v < NEAR_ZERO, "lowest strain energy after / at fracture")]
 
 
 def _initial_fracture(runs):
@@ -172,7 +171,7 @@ def _initial_fracture(runs):
         return s.get("initial_fracture_distance")
     return _per_run("initial_fracture", "puncture high", "high cross-link: an initial-fracture peak before the "
                     "highest peak", runs.get(("puncture", "high"), []), distance,
-                    lambda v: v is not None, "mm (initial fracture distance)")
+                    lambda v: v is not None, "initial fracture at [mm]")
 
 
 def _mean(values):
