@@ -94,10 +94,44 @@ def paper_findings(summaries) -> list[Finding]:
     runs = defaultdict(list)
     for s in summaries:
         runs[s["scene"], s["material"]].append(s)
-    found = []
-    for check in (_stiffer, _stronger, _longer_distance, _tensile_strains, _energy_near_zero, _initial_fracture):
-        found.extend(check(runs))
-    return found
+    found = [f for args in PAIRED for f in _paired(runs, *args)]
+    return found + [f for args in PER_RUN for f in _per_run(runs, *args)]
+
+
+def _ratio_at_least(factor):
+    return lambda h, l: h is not None and l is not None and l > 0 and h > factor * l
+
+
+def _larger(h, l):
+    return h is not None and l is not None and h > l
+
+
+_STIFFER = "high cross-link rises faster (is stiffer)"
+_STRONGER = "high cross-link breaks at a larger force"
+_NEAR_ZERO = f"strain energy drops to nearly zero after fracture (below {NEAR_ZERO:g} of its value at fracture)"
+
+#: (key, scene, the paper's claim, summary key, unit, holds(high, low)) of the findings comparing the gels
+PAIRED = [
+    ("stiffer", "puncture", _STIFFER, "stiffness", "mN/mm", _ratio_at_least(CLEARLY_MORE)),
+    ("stiffer", "tensile", _STIFFER, "modulus", "kPa", _ratio_at_least(CLEARLY_MORE)),
+    ("stronger", "puncture", _STRONGER, "peak_force", "mN", _ratio_at_least(CLEARLY_MORE)),
+    ("stronger", "tensile", _STRONGER, "peak_force", "mN", _ratio_at_least(CLEARLY_MORE)),
+    ("longer_distance", "puncture", "high cross-link takes a longer distance to fracture", "fracture_distance", "mm",
+     _larger),
+]
+
+#: (key, scene, gel, the paper's claim, what is measured, value(summary), holds(value)) of the per-run findings
+PER_RUN = [
+    ("low_strain", "tensile", "low", "low cross-link fractures after strain 0.3 (well before 0.6)", "fracture strain",
+     lambda s: s.get("fracture_strain"), lambda v: 0.3 <= v < 0.6),
+    ("high_strain", "tensile", "high", "high cross-link fractures beyond strain 0.6", "fracture strain",
+     lambda s: s.get("fracture_strain"), lambda v: v > 0.6),
+    *[("energy_near_zero", scene, gel, _NEAR_ZERO, "lowest strain energy after / at fracture",
+       strain_energy_remaining, lambda v: v < NEAR_ZERO)
+      for scene in ("puncture", "tensile") for gel in ("high", "low")],
+    ("initial_fracture", "puncture", "high", "high cross-link: an initial-fracture peak before the highest peak",
+     "initial fracture at [mm]", lambda s: s.get("initial_fracture_distance"), lambda v: True),
+]
 
 
 def _pairs(runs, scene):
@@ -108,70 +142,23 @@ def _pairs(runs, scene):
     return [(h, low[sample(h)]) for h in runs.get((scene, "high"), []) if sample(h) in low]
 
 
-def _compare(key, scope, claim, pairs, name, unit, holds):
+def _paired(runs, key, scene, claim, name, unit, holds):
+    pairs = _pairs(runs, scene)
     if not pairs:
         return []
     ok = sum(bool(holds(h.get(name), l.get(name))) for h, l in pairs)
     hi, lo = _mean([h.get(name) for h, _ in pairs]), _mean([l.get(name) for _, l in pairs])
-    return [Finding(key, scope, claim, ok, len(pairs),
+    return [Finding(key, scene, claim, ok, len(pairs),
                     f"{name}: high {_fmt(hi)} vs low {_fmt(lo)} {unit} (mean of {len(pairs)})")]
 
 
-def _ratio_at_least(factor):
-    return lambda h, l: h is not None and l is not None and l > 0 and h > factor * l
-
-
-def _stiffer(runs):
-    claim = "high cross-link rises faster (is stiffer)"
-    return (_compare("stiffer", "puncture", claim, _pairs(runs, "puncture"), "stiffness", "mN/mm",
-                     _ratio_at_least(CLEARLY_MORE))
-            + _compare("stiffer", "tensile", claim, _pairs(runs, "tensile"), "modulus", "kPa",
-                       _ratio_at_least(CLEARLY_MORE)))
-
-
-def _stronger(runs):
-    claim = "high cross-link breaks at a larger force"
-    return [f for scene in ("puncture", "tensile")
-            for f in _compare("stronger", scene, claim, _pairs(runs, scene), "peak_force", "mN",
-                              _ratio_at_least(CLEARLY_MORE))]
-
-
-def _longer_distance(runs):
-    return _compare("longer_distance", "puncture", "high cross-link takes a longer distance to fracture",
-                    _pairs(runs, "puncture"), "fracture_distance", "mm",
-                    lambda h, l: h is not None and l is not None and h > l)
-
-
-def _per_run(key, scope, claim, group, value, holds, what):
+def _per_run(runs, key, scene, gel, claim, what, value, holds):
+    group = runs.get((scene, gel), [])
     if not group:
         return []
     values = [value(s) for s in group]
     ok = sum(v is not None and bool(holds(v)) for v in values)
-    return [Finding(key, scope, claim, ok, len(group), f"{what}: {', '.join(_fmt(v) for v in values)}")]
-
-
-def _tensile_strains(runs):
-    strain = lambda s: s.get("fracture_strain")  # noqa: E731
-    return (_per_run("low_strain", "tensile low", "low cross-link fractures after strain 0.3 (well before 0.6)",
-                     runs.get(("tensile", "low"), []), strain, lambda v: 0.3 <= v < 0.6, "fracture strain")
-            + _per_run("high_strain", "tensile high", "high cross-link fractures beyond strain 0.6",
-                       runs.get(("tensile", "high"), []), strain, lambda v: v > 0.6, "fracture strain"))
-
-
-def _energy_near_zero(runs):
-    return [f for scene in ("puncture", "tensile") for material in ("high", "low")
-            for f in _per_run("energy_near_zero", f"{scene} {material}",
-                              f"strain energy drops to nearly zero after fracture (below {NEAR_ZERO:g} of its value "
-                              f"at fracture)", runs.get((scene, material), []), strain_energy_remaining,
-                              lambda v: v < NEAR_ZERO, "lowest strain energy after / at fracture")]
-
-
-def _initial_fracture(runs):
-    def distance(s):
-        return s.get("initial_fracture_distance")
-    return _per_run("initial_fracture", "puncture high", "high cross-link: an initial-fracture peak before the "
-                    "highest peak", runs.get(("puncture", "high"), []), distance,
-                    lambda v: v is not None, "initial fracture at [mm]")
+    return [Finding(key, f"{scene} {gel}", claim, ok, len(group), f"{what}: {', '.join(_fmt(v) for v in values)}")]
 
 
 def _mean(values):
