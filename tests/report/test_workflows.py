@@ -1,0 +1,44 @@
+"""The paper workflows run end to end at a cheap resolution: seeds, material overrides, the report, the findings."""
+
+import json
+import runpy
+import sys
+from pathlib import Path
+
+import pandas as pd
+import pytest
+
+WORKFLOWS = Path(__file__).resolve().parents[2] / "workflows"
+CHEAP = ["--resolution", "6", "--set", "step_budget=4000", "--set", "stroke=30", "--set", "output_interval=0.5"]
+
+
+def workflow(name: str):
+    sys.path.insert(0, str(WORKFLOWS))
+    try:
+        return runpy.run_path(str(WORKFLOWS / f"{name}.py"), run_name="not_main")
+    finally:
+        sys.path.remove(str(WORKFLOWS))
+
+
+def test_puncture_workflow_with_seeds_and_a_material_override(tmp_path, capsys):
+    main = workflow("paper_puncture")["main"]
+    out = tmp_path / "punch"
+    assert main(CHEAP + ["--seeds", "2", "--set", "criterion=spring", "--out", str(out)]) == 0
+    folders = sorted(p.name for p in out.iterdir())
+    assert folders == ["high-s1", "high-s2", "low-s1", "low-s2", "report"]
+    for name in ("high-s2", "low-s1"):
+        record = json.loads((out / name / "parameters.json").read_text())
+        assert record["material"]["criterion"]["value"] == "spring", "the override reached both gels"
+    ensemble = pd.read_csv(out / "report" / "ensemble.csv")
+    assert sorted(ensemble["material"]) == ["high", "low"] and set(ensemble["runs"]) == {2}
+    printed = capsys.readouterr().out
+    assert "(2 of 2), puncture: high cross-link breaks at a larger force" in printed
+    # a second call keeps the finished runs
+    assert main(CHEAP + ["--seeds", "2", "--set", "criterion=spring", "--out", str(out)]) == 0
+    assert printed.count("is finished; kept") == 0 and capsys.readouterr().out.count("is finished; kept") == 4
+
+
+def test_seeds_need_a_random_packing(tmp_path):
+    main = workflow("paper_puncture")["main"]
+    with pytest.raises(SystemExit, match="packing=random"):
+        main(["--seeds", "2", "--set", "packing=hexagonal", "--out", str(tmp_path / "x")], scene="tensile")
