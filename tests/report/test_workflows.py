@@ -42,3 +42,18 @@ def test_seeds_need_a_random_packing(tmp_path):
     main = workflow("paper_puncture")["main"]
     with pytest.raises(SystemExit, match="packing=random"):
         main(["--seeds", "2", "--set", "packing=hexagonal", "--out", str(tmp_path / "x")], scene="tensile")
+
+
+def test_bond_energy_map_accounts_for_all_of_the_strain_energy(paper_runs, tmp_path, capsys):
+    folder = paper_runs["puncture", "high"]
+    tool = workflow("bond_energy_map")
+    table = tool["bond_table"](folder, "restart/final.bin")
+    last = pd.read_csv(folder / "timeseries.csv").iloc[-1]
+    assert table["step"] == last["step"]
+    # the bonds' energies add up to ebond, and to the series' last row (printed with 12 digits)
+    assert table["energy"].sum() == pytest.approx(table["ebond"], rel=1e-12)
+    assert table["energy"].sum() == pytest.approx(last["strain_energy"], rel=1e-10)
+    assert len(table["energy"]) == last["bonds_intact"]
+    out = tmp_path / "map.png"
+    assert tool["main"]([str(folder), "--out", str(out), "--top", "3"]) == 0
+    assert out.stat().st_size > 1000 and "the most loaded tenth" in capsys.readouterr().out
