@@ -141,7 +141,7 @@ def initial_fracture(position, value, broken=None, prominence: float = 0.08, min
         Cumulative count of broken bonds per row (optional: without it only the drop is checked).
     prominence
         Smallest prominence of the peak (scipy's: height above the higher of the two bases), and
-        smallest fall within ``window`` rows after it, as fractions of the curve's highest value.
+        smallest fall within ``window`` after it, as fractions of the curve's highest value.
     min_burst
         Fewest bonds that must break from ``lead`` before the peak to the bottom of the drop.
     lead
