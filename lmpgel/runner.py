@@ -252,19 +252,24 @@ def summarise(folder: Path, reason: str, wall_time: float, nprocs: int, lammps_v
         peak = max(range(len(force)), key=force.__getitem__)
         strain = table["strain_energy"]
         top = max(strain) or 1.0
-        # the loading before the peak, once the strain energy has reached 10 % of its peak (the punch or
-        # clamps start at full speed: the start-up transient is not part of the check)
-        ratios = [k / s for k, s in zip(table["kinetic_energy"][: peak + 1], strain[: peak + 1]) if s >= 0.1 * top]
+        # rows once the strain energy has reached 10 % of its peak (the punch or clamps start at
+        # full speed: the start-up transient is not part of the check)
+        def worst_ratio(rows: slice):
+            ratios = [k / s for k, s in zip(table["kinetic_energy"][rows], strain[rows]) if s >= 0.1 * top]
+            return max(ratios) if ratios else None
+        worst = worst_ratio(slice(None, peak + 1))
         limit = record["parameters"]["quasi_static_limit"]["value"]
-        worst = max(ratios) if ratios else None
         summary.update({
             "steps": int(table["step"][-1]), "displacement": table["displacement"][-1],
             "peak_force": force[peak], "displacement_at_peak": table["displacement"][peak],
             "peak_stress": table["stress"][peak], "peak_strain_energy": top,
             "final_strain_energy": strain[-1], "bonds_intact": int(table["bonds_intact"][-1]),
             "broken_tension": int(table["broken_tension"][-1]), "broken_shear": int(table["broken_shear"][-1]),
+            # after the peak the check is reported, not judged: a scaled mass rings there where the
+            # real gel is overdamped (docs/scenes.md, "Time step and the dashpot remedy")
             "quasi_static": {"max_kinetic_over_strain_energy_before_peak": worst, "limit": limit,
-                             "ok": worst is not None and worst <= limit},
+                             "ok": worst is not None and worst <= limit,
+                             "max_kinetic_over_strain_energy_after_peak": worst_ratio(slice(peak + 1, None))},
         })
         if "strain" in table:
             summary["strain_at_peak"] = table["strain"][peak]

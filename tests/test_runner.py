@@ -49,6 +49,15 @@ def test_short_run_leaves_a_complete_folder(tmp_path, name, dim):
     assert record["timestep"]["remedy"].startswith("density scaling")
     summary = result.summary
     assert summary["quasi_static"]["max_kinetic_over_strain_energy_before_peak"] is not None
+    # the two ratios, recomputed from the series: before and after the peak force, rows from 10 % of
+    # the largest strain energy on
+    peak = int(series.force.idxmax())
+    loaded = series.strain_energy >= 0.1 * series.strain_energy.max()
+    ratio = series.kinetic_energy / series.strain_energy
+    for key, rows in (("before", series.index <= peak), ("after", series.index > peak)):
+        expected_ratio = ratio[loaded & rows].max() if (loaded & rows).any() else None
+        measured = summary["quasi_static"][f"max_kinetic_over_strain_energy_{key}_peak"]
+        assert measured == (pytest.approx(expected_ratio, rel=1e-6) if expected_ratio is not None else None), key
     assert summary["timestep"] <= record["timestep"]["limit"]
     if name == "tensile":
         p = record["parameters"]
