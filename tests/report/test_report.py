@@ -67,6 +67,20 @@ def test_single_run_report(paper_runs, tmp_path):
     assert len(table) == 1 and table["peak_force"].iloc[0] == pytest.approx(results["peak_force"])
 
 
+def test_after_peak_ratio_is_shown_and_older_run_folders_still_report(paper_runs, tmp_path):
+    """The kinetic / strain energy after the peak is a row of the report; a results.json written before
+    that key existed is still reported, the row left empty."""
+    folder = tmp_path / "run"
+    shutil.copytree(paper_runs["puncture", "high"], folder)
+    ratio = json.loads((folder / "results.json").read_text())["quasi_static"]["max_kinetic_over_strain_energy_after_peak"]
+    assert ratio is not None and ratio > 0
+    assert "after the peak (reported, not judged)" in report(folder).read_text()
+    record = json.loads((folder / "results.json").read_text())
+    del record["quasi_static"]["max_kinetic_over_strain_energy_after_peak"]
+    (folder / "results.json").write_text(json.dumps(record))
+    assert_links_exist(report(folder, out=tmp_path / "older"))
+
+
 def test_several_runs_overlay_and_experiment(paper_runs, tmp_path):
     measured = tmp_path / "gelatin.csv"
     measured.write_text("# a made-up measured curve\nstrain [%], stress [kPa]\n0, 0\n5, 300\n10, 600\n15, 200\n")
