@@ -5,7 +5,8 @@
 - :func:`puncture_curves` -- Fig 4: stress-displacement and strain energy-displacement, several runs;
 - :func:`tensile_curves` -- Fig 5: stress-strain, several runs, with the modulus fit;
 - :func:`broken_bonds` -- broken bonds by mode;
-- :func:`energy_budget` -- where the work of the punch/clamps went.
+- :func:`energy_budget` -- where the work of the punch/clamps went;
+- :func:`speed_error` -- the error of cheaper runs against their cost (workflows/speed_accuracy.py).
 
 Every function takes analyses that have been run and returns the figure;
 :func:`save` writes ``<name>.png`` and ``<name>.svg``.
@@ -20,6 +21,8 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
+
+from ..analysis.convergence import QUANTITIES  # noqa: E402
 
 #: Colours by material (the paper's two gels), then a cycle for others.
 COLOURS = {"high": "#c92a2a", "low": "#1971c2"}
@@ -177,4 +180,29 @@ def energy_budget(budget, label: str = ""):
                  f"(closure error {100 * budget.results.closure_error:.2g} % of the work)", fontsize=10)
     _style(ax)
     ax.legend(fontsize=7.5, frameon=False, loc="upper left")
+    return fig
+
+
+def speed_error(table, scene: str):
+    """Relative error of each fracture property against wall time (log-log), one point per run.
+
+    ``table`` is :func:`lmpgel.analysis.speed_against_error`'s; the reference run (error 0) is the
+    dotted vertical line.
+    """
+    fig, ax = plt.subplots(figsize=(6.5, 4.4), constrained_layout=True)
+    others = table[table["curve_error"] > 0]
+    for k, name in enumerate((*QUANTITIES[scene], "curve")):
+        column = "curve_error" if name == "curve" else f"error_{name}"
+        error = others[column].abs().astype(float)
+        ax.plot(others["wall_time"], error.where(error > 0), "o-", color=CYCLE[k % len(CYCLE)], lw=1.2,
+                label="load curve (RMS / peak)" if name == "curve" else name.replace("_", " "))
+    for _, row in others.iterrows():
+        ax.text(row["wall_time"], 0.02, f" {int(row['step_budget']):,}", transform=ax.get_xaxis_transform(),
+                fontsize=7, rotation=90, va="bottom", ha="center", color="#495057")
+    ax.axvline(table.loc[table["curve_error"] == 0, "wall_time"].iloc[0], ls=":", color="#495057",
+               label="reference run")
+    ax.set(xscale="log", yscale="log", xlabel="wall time [s]", ylabel="|relative error| against the reference")
+    ax.set_title(f"{scene}: speed against error (labels: step budget)", fontsize=10)
+    _style(ax)
+    ax.legend(fontsize=7.5, frameon=False)
     return fig
