@@ -63,8 +63,8 @@ def run_budget(args, budget: int, params: dict, gel) -> Path:
 def markdown(table) -> str:
     """The table as docs/reports.md shows it: cost, then signed relative errors (curve error unsigned)."""
     errors = [c for c in table.columns if c.startswith("error_")] + ["curve_error"]
-    def pct(value, signed=True):
-        return "-" if value is None or value != value else f"{value:{'+' if signed else ''}.2%}"
+    def pct(value, signed=True):      # two significant digits: errors span orders of magnitude
+        return "-" if value is None or value != value else f"{100 * value:{'+' if signed else ''}.2g} %"
     lines = ["| step budget | mass scale | steps | wall time [s] | kinetic / strain | "
              + " | ".join(c.removeprefix("error_") for c in errors) + " |", "|---" * (5 + len(errors)) + "|"]
     for _, row in table.iterrows():
