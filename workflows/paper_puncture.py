@@ -26,6 +26,7 @@ from lmpgel.analysis import paper_findings
 from lmpgel.cli import split_settings
 from lmpgel.materials import Material, material
 from lmpgel.report import report
+from lmpgel.runner import RunResult
 from lmpgel.scenes import scene as make_scene
 
 
@@ -68,8 +69,7 @@ def run_one(scene: str, gel: Material, seed, params: dict, args) -> Path:
     folder = Path(args.out) / (gel.name if seed is None else f"{gel.name}-s{seed}")
     if seed is not None:
         params = dict(params, seed=seed)
-    done = folder / "results.json"
-    if done.exists() and json.loads(done.read_text()).get("reason"):
+    if RunResult.load(folder).reason:
         print(f"{scene} {folder.name}: {folder} is finished; kept")
         return folder
     started = time.perf_counter()

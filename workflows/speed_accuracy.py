@@ -17,7 +17,6 @@ numbers: docs/reports.md, "Speed against error".
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 import time
 from pathlib import Path
@@ -27,6 +26,7 @@ from lmpgel.analysis import speed_against_error
 from lmpgel.cli import split_settings
 from lmpgel.materials import material
 from lmpgel.report.figures import save, speed_error
+from lmpgel.runner import RunResult
 
 BUDGETS = (37500, 75000, 150000, 300000, 1200000)
 
@@ -49,8 +49,7 @@ def parse(argv):
 
 def run_budget(args, budget: int, params: dict, gel) -> Path:
     folder = Path(args.out) / f"budget-{budget}"
-    done = folder / "results.json"
-    if done.exists() and json.loads(done.read_text()).get("reason"):
+    if RunResult.load(folder).reason:
         print(f"{folder}: finished; kept")
         return folder
     started = time.perf_counter()

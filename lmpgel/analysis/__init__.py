@@ -22,6 +22,6 @@ from .readers import COLUMN_UNITS, RunFolder, RunReadError, read_breaks, read_du
 __all__ = [
     "Analysis", "BrokenBonds", "COLUMN_UNITS", "EnergyBudget", "Finding", "FractureAnalysis", "FracturePoint",
     "InitialFracture", "LinearFit", "Morphology", "NotComputedError", "Results", "RunFolder", "RunReadError",
-    "SUMMARY_UNITS", "curve_error", "ensemble_table", "fracture_point", "initial_fracture", "linear_fit", "paper_findings",
-    "read_breaks", "read_dump", "read_timeseries", "speed_against_error",
+    "SUMMARY_UNITS", "curve_error", "ensemble_table", "fracture_point", "initial_fracture", "linear_fit",
+    "paper_findings", "read_breaks", "read_dump", "read_timeseries", "speed_against_error",
 ]

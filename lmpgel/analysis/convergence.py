@@ -62,10 +62,10 @@ def speed_against_error(folders, reference: str | Path | None = None) -> pd.Data
     Returns
     -------
     DataFrame
-        ``run``, ``step_budget``, ``mass_scale``, ``timestep`` [s], ``steps``, ``wall_time`` [s],
-        ``kinetic_over_strain`` (before the peak), then per quantity of :data:`QUANTITIES` its
-        value and ``error_<quantity>`` = (value - reference) / reference, and ``curve_error``
-        (:func:`curve_error`). Rows ordered by steps.
+        ``run``, ``reference`` (bool), ``step_budget``, ``mass_scale``, ``timestep`` [s], ``steps``,
+        ``wall_time`` [s], ``kinetic_over_strain`` (before the peak), then per quantity of
+        :data:`QUANTITIES` its value and ``error_<quantity>`` = (value - reference) / reference,
+        and ``curve_error`` (:func:`curve_error`). Rows ordered by steps.
     """
     runs = [RunFolder(f) for f in folders]
     if len(runs) < 2:
@@ -84,9 +84,9 @@ def speed_against_error(folders, reference: str | Path | None = None) -> pd.Data
     rows = []
     for run, analysis in zip(runs, analyses):
         summary, done = analysis.summary(), run.summary
-        row = {"run": run.folder.name, "step_budget": run.parameter("step_budget"),
-               "mass_scale": done["mass_scale"], "timestep": done["timestep"], "steps": done["steps"],
-               "wall_time": done["wall_time"],
+        row = {"run": run.folder.name, "reference": analysis is analyses[ref],
+               "step_budget": run.parameter("step_budget"), "mass_scale": done["mass_scale"],
+               "timestep": done["timestep"], "steps": done["steps"], "wall_time": done["wall_time"],
                "kinetic_over_strain": done["quasi_static"]["max_kinetic_over_strain_energy_before_peak"]}
         for name in quantities:
             value, exact = summary[name], ref_summary[name]

@@ -190,7 +190,7 @@ def speed_error(table, scene: str):
     dotted vertical line.
     """
     fig, ax = plt.subplots(figsize=(6.5, 4.4), constrained_layout=True)
-    others = table[table["curve_error"] > 0]
+    others = table[~table["reference"]]
     for k, name in enumerate((*QUANTITIES[scene], "curve")):
         column = "curve_error" if name == "curve" else f"error_{name}"
         error = others[column].abs().astype(float)
@@ -199,7 +199,7 @@ def speed_error(table, scene: str):
     for _, row in others.iterrows():
         ax.text(row["wall_time"], 0.02, f" {int(row['step_budget']):,}", transform=ax.get_xaxis_transform(),
                 fontsize=7, rotation=90, va="bottom", ha="center", color="#495057")
-    ax.axvline(table.loc[table["curve_error"] == 0, "wall_time"].iloc[0], ls=":", color="#495057",
+    ax.axvline(table.loc[table["reference"], "wall_time"].iloc[0], ls=":", color="#495057",
                label="reference run")
     ax.set(xscale="log", yscale="log", xlabel="wall time [s]", ylabel="|relative error| against the reference")
     ax.set_title(f"{scene}: speed against error (labels: step budget)", fontsize=10)

@@ -72,7 +72,8 @@ def test_after_peak_ratio_is_shown_and_older_run_folders_still_report(paper_runs
     that key existed is still reported, the row left empty."""
     folder = tmp_path / "run"
     shutil.copytree(paper_runs["puncture", "high"], folder)
-    ratio = json.loads((folder / "results.json").read_text())["quasi_static"]["max_kinetic_over_strain_energy_after_peak"]
+    checks = json.loads((folder / "results.json").read_text())["quasi_static"]
+    ratio = checks["max_kinetic_over_strain_energy_after_peak"]
     assert ratio is not None and ratio > 0
     assert "after the peak (reported, not judged)" in report(folder).read_text()
     record = json.loads((folder / "results.json").read_text())

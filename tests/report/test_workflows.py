@@ -71,6 +71,7 @@ def test_speed_accuracy_workflow_errors_are_against_the_costliest_run(tmp_path, 
     # the peak force error, recomputed from the runner's own results.json (its largest row of the series)
     peaks = [json.loads((out / f"budget-{b}" / "results.json").read_text())["peak_force"] for b in (2000, 4000)]
     assert table["error_peak_force"].iloc[0] == pytest.approx(peaks[0] / peaks[1] - 1, rel=1e-9)
+    assert list(table["reference"]) == [False, True], "the run with the most steps"
     reference = table.iloc[-1]
     assert reference["curve_error"] == 0.0
     assert all(reference[c] == 0.0 for c in table.columns if c.startswith("error_"))
