@@ -69,12 +69,18 @@ def run_one(scene: str, gel: Material, seed, params: dict, args) -> Path:
     folder = Path(args.out) / (gel.name if seed is None else f"{gel.name}-s{seed}")
     if seed is not None:
         params = dict(params, seed=seed)
+    return run_kept(scene, gel, folder, args.nprocs, **params)
+
+
+def run_kept(scene: str, gel: Material, folder: Path, nprocs: int, **params) -> Path:
+    """One run into ``folder``, or the finished run already there (delete it to rerun); the other workflows'
+    runs too. ``params`` go to :func:`lmpgel.run`."""
     if RunResult.load(folder).reason:
         print(f"{scene} {folder.name}: {folder} is finished; kept")
         return folder
     started = time.perf_counter()
-    result = lmpgel.run(scene, gel, out=folder, nprocs=args.nprocs, force=True, **params)
-    print(f"{scene} {folder.name}: {result.reason} in {time.perf_counter() - started:.0f} s")
+    result = lmpgel.run(scene, gel, out=folder, nprocs=nprocs, force=True, **params)
+    print(f"{scene} {folder.name}: {result.reason} in {time.perf_counter() - started:.0f} s", flush=True)
     return folder
 
 

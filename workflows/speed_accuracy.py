@@ -18,15 +18,15 @@ from __future__ import annotations
 
 import argparse
 import sys
-import time
 from pathlib import Path
 
-import lmpgel
 from lmpgel.analysis import speed_against_error
 from lmpgel.cli import split_settings
 from lmpgel.materials import material
 from lmpgel.report.figures import save, speed_error
-from lmpgel.runner import RunResult
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from paper_puncture import run_kept  # noqa: E402
 
 BUDGETS = (37500, 75000, 150000, 300000, 1200000)
 
@@ -45,18 +45,6 @@ def parse(argv):
     if len(set(args.budgets)) < 2:
         parser.error(f"--budgets {' '.join(map(str, args.budgets))}: give two different budgets or more")
     return args
-
-
-def run_budget(args, budget: int, params: dict, gel) -> Path:
-    folder = Path(args.out) / f"budget-{budget}"
-    if RunResult.load(folder).reason:
-        print(f"{folder}: finished; kept")
-        return folder
-    started = time.perf_counter()
-    result = lmpgel.run(args.scene, gel, out=folder, nprocs=args.nprocs, force=True, progress=False,
-                        **params, step_budget=budget)
-    print(f"{folder}: {result.reason} in {time.perf_counter() - started:.0f} s", flush=True)
-    return folder
 
 
 def markdown(table) -> str:
@@ -79,9 +67,10 @@ def main(argv=None) -> int:
     if "step_budget" in params or "mass_scale" in params or "timestep" in params:
         raise SystemExit("--set step_budget / mass_scale / timestep: the budgets are this workflow's variable")
     gel = material(args.material, **overrides)
-    folders = [run_budget(args, budget, params, gel) for budget in sorted(set(args.budgets))]
-    table = speed_against_error(folders)
     out = Path(args.out)
+    folders = [run_kept(args.scene, gel, out / f"budget-{budget}", args.nprocs, progress=False, **params,
+                        step_budget=budget) for budget in sorted(set(args.budgets))]
+    table = speed_against_error(folders)
     table.to_csv(out / "speed_accuracy.csv", index=False)
     save(speed_error(table, args.scene), out, "speed_accuracy")
     print(markdown(table))
