@@ -96,6 +96,9 @@ def _summary(result) -> None:
         print(f"  time step {s['timestep']:.4g} s, remedy: {s['remedy']} (mass x {s['mass_scale']:.4g}); "
               f"quasi-static check: kinetic/strain energy <= {qs['max_kinetic_over_strain_energy_before_peak']:.3g} "
               f"before the peak ({'ok' if qs['ok'] else 'NOT quasi-static'}, limit {qs['limit']:g})")
+        if s["reason"] == "unloaded":
+            print("  the force fell with next to no bond broken: the sample slid, tipped over or buckled away "
+                  "from the punch; no fracture (report.html shows the morphology)")
         if qs.get("max_kinetic_over_strain_energy_after_peak") is not None:
             print(f"  after the peak: kinetic/strain energy <= {qs['max_kinetic_over_strain_energy_after_peak']:.3g} "
                   "(reported, not judged: docs/scenes.md)")

@@ -93,6 +93,26 @@ def test_stop_after_fracture_is_recorded(tmp_path):
     assert "lmpgel: stopped: fracture" in (result.folder / "log.lammps").read_text()
 
 
+def test_a_sample_that_tips_over_is_unloaded_not_fractured(tmp_path):
+    """Frictionless walls, unbreakable bonds, a narrow sample: it tips away from the punch (0.3 s)."""
+    from lmpgel.materials import material
+    gel = material("high", wall_friction=0, n_bond=1e9, s_bond=1e9)
+    result = lmpgel.run("puncture", gel, out=tmp_path / "run", progress=False, width=30.0, stroke=30.0,
+                        resolution=6.0, step_budget=4000, output_interval=0.5)
+    assert result.reason == "unloaded"
+    assert "lmpgel: stopped: unloaded" in (result.folder / "log.lammps").read_text()
+    series = result.series
+    assert series.force.iloc[-1] < 0.2 * series.force.max(), "the load fell"
+    assert (series.broken_tension + series.broken_shear).max() == 0
+    summary = json.loads((result.folder / "results.json").read_text())
+    assert summary["fractured"] is False and summary["unloaded"] is True and summary["fracture_distance"] is None
+    assert "slid, tipped over or buckled away" in (result.folder / "report.html").read_text()
+    # what happened: the sample moved sideways out from under the punch
+    from lmpgel.analysis import RunFolder
+    first, last = (RunFolder(result.folder).frame(k)["columns"]["x"] for k in (0, -1))
+    assert abs(last.mean() - first.mean()) > 5.0
+
+
 def test_kill_then_resume_equals_uninterrupted(tmp_path):
     settings = dict(step_budget=30000, output_interval=0.5, dump_interval=8.0, restart_interval=8.0, stroke=30.0)
     straight = lmpgel.run("puncture", out=tmp_path / "straight", progress=False, **COARSE[2], **settings)

@@ -12,7 +12,7 @@ import numpy as np
 import pandas as pd
 
 from .base import Analysis
-from .fracture import fracture_point, initial_fracture, linear_fit
+from .fracture import MIN_BREAKS, fracture_point, initial_fracture, linear_fit
 
 #: Units of the keys of :meth:`FractureAnalysis.summary` (and of ``results.json``).
 SUMMARY_UNITS = {
@@ -20,7 +20,7 @@ SUMMARY_UNITS = {
     "peak_force": "mN", "peak_stress": "kPa", "fracture_distance": "mm", "fracture_strain": "-", "modulus": "kPa",
     "initial_fracture_force": "mN", "initial_fracture_distance": "mm",
     "strain_energy_at_fracture": "uJ", "strain_energy_after_fracture": "uJ", "strain_energy_final": "uJ",
-    "broken_tension": "-", "broken_shear": "-", "fractured": "-",
+    "broken_tension": "-", "broken_shear": "-", "fractured": "-", "unloaded": "-",
     "stiffness": "mN/mm", "modulus_fit_strain": "-", "stiffness_fit_displacement": "mm", "tensile_strength": "kPa",
     "energy_closure_error": "-", "partial": "-", "rows": "-", "last_displacement": "mm",
 }
@@ -36,7 +36,8 @@ class FractureAnalysis(Analysis):
     drop
         Fall of the force after its peak, as a fraction of the peak, that counts as fracture.
     prominence, min_burst
-        Initial-fracture detection (:func:`~lmpgel.analysis.fracture.initial_fracture`).
+        Initial-fracture detection (:func:`~lmpgel.analysis.fracture.initial_fracture`); ``min_burst``
+        is also the fewest bonds broken by the bottom of the final fall for a fracture.
     tolerance
         Linear-fit tolerance of the modulus (:func:`~lmpgel.analysis.fracture.linear_fit`).
 
@@ -56,7 +57,7 @@ class FractureAnalysis(Analysis):
         or force-displacement (puncture, slope = stiffness [mN/mm]).
     """
 
-    def __init__(self, run, drop: float = 0.3, prominence: float = 0.08, min_burst: int = 3,
+    def __init__(self, run, drop: float = 0.3, prominence: float = 0.08, min_burst: int = MIN_BREAKS,
                  tolerance: float = 0.02):
         super().__init__(run)
         self.drop, self.prominence, self.min_burst, self.tolerance = drop, prominence, min_burst, tolerance
@@ -76,7 +77,7 @@ class FractureAnalysis(Analysis):
         r.scene, r.material, r.dim = run.scene, run.material, run.dim
         r.packing, r.resolution, r.seed = (run.parameter(k) for k in ("packing", "resolution", "seed"))
         r.partial = not run.finished
-        fp = fracture_point(curve["displacement"], curve["force"], self.drop)
+        fp = fracture_point(curve["displacement"], curve["force"], self.drop, curve["broken"], self.min_burst)
         r.fracture = fp
         r.initial = initial_fracture(curve["displacement"], curve["force"], curve["broken"],
                                      self.prominence, self.min_burst)
@@ -116,7 +117,7 @@ class FractureAnalysis(Analysis):
             "strain_energy_after_fracture": r.strain_energy_after_fracture,
             "strain_energy_final": r.strain_energy_final,
             "broken_tension": r.broken_tension, "broken_shear": r.broken_shear,
-            "fractured": fp.fractured,
+            "fractured": fp.fractured, "unloaded": fp.unloaded,
             "stiffness": None if self.tensile else fit.slope,
             "modulus_fit_strain": list(fit.x_range) if self.tensile else None,
             "stiffness_fit_displacement": None if self.tensile else list(fit.x_range),

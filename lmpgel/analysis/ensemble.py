@@ -34,7 +34,10 @@ STATISTICS = ("peak_force", "peak_stress", "fracture_distance", "fracture_strain
 
 
 def strain_energy_remaining(summary: dict) -> float | None:
-    """Lowest strain energy after the fracture point over its value there (the paper: drops to nearly zero)."""
+    """Lowest strain energy after the fracture point over its value there (the paper: drops to nearly zero);
+    ``None`` for a run that did not fracture (a sample that tipped over also loses its strain energy)."""
+    if summary.get("fractured") is False:
+        return None
     at, after = summary.get("strain_energy_at_fracture"), summary.get("strain_energy_after_fracture")
     if at is None or after is None or at <= 0:
         return None

@@ -5,8 +5,11 @@ Definitions (the paper, section 3, and docs/reports.md):
 - **fracture point**: the highest force (stress) of the curve; its
   displacement is the *fracture distance* (strain: the *fracture strain*).
   The curve counts as fractured when, after that peak, the force falls by at
-  least ``drop`` (default 30 %) of the peak; otherwise the maximum is only
-  the largest load reached (``fractured = False``).
+  least ``drop`` (default 30 %) of the peak and (where the broken bonds are
+  known) at least ``MIN_BREAKS`` bonds have broken by the bottom of that
+  fall; otherwise the maximum is only the largest load reached
+  (``fractured = False``). A load that falls with fewer breaks is
+  ``unloaded``: the sample slid, tipped over or buckled away from the punch.
 - **initial fracture**: the first significant peak *before* the fracture
   point that is followed by a drop (its prominence is at least
   ``prominence`` x the peak force) together with a burst of broken bonds (at
@@ -26,6 +29,9 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
+#: Fewest broken bonds that make a fall of the load a fracture, and an initial-fracture drop a burst
+MIN_BREAKS = 3
+
 
 @dataclass(frozen=True)
 class FracturePoint:
@@ -40,9 +46,16 @@ class FracturePoint:
     value
         Peak force [mN] (or stress [kPa]).
     fractured
-        Whether the load fell by at least the ``drop`` fraction after the peak.
+        Whether the load fell by at least the ``drop`` fraction after the peak, and (where the broken
+        bonds are known) at least ``min_breaks`` bonds had broken by the bottom of that fall: a load
+        that falls with no bond broken is a sample that slid, tipped over or buckled away from the
+        punch, not a fracture.
     drop
         Largest fall after the peak as a fraction of the peak value.
+    breaks
+        Bonds broken from the start to the bottom of the fall (``None`` where not known).
+    unloaded
+        The load fell by ``drop`` but too few bonds had broken: not a fracture.
     """
 
     index: int
@@ -50,6 +63,8 @@ class FracturePoint:
     value: float
     fractured: bool
     drop: float
+    breaks: int | None = None
+    unloaded: bool = False
 
     def as_dict(self) -> dict:
         return asdict(self)
@@ -103,7 +118,7 @@ def _arrays(position, value):
     return x, y
 
 
-def fracture_point(position, value, drop: float = 0.3) -> FracturePoint:
+def fracture_point(position, value, drop: float = 0.3, broken=None, min_breaks: int = MIN_BREAKS) -> FracturePoint:
     """The fracture point of a load curve: the highest value and whether the load fell after it.
 
     Parameters
@@ -114,22 +129,31 @@ def fracture_point(position, value, drop: float = 0.3) -> FracturePoint:
         Force [mN] or stress [kPa].
     drop
         Fall after the peak, as a fraction of the peak, that makes the peak a fracture.
+    broken
+        Cumulative count of broken bonds per row (optional: without it only the fall is checked).
+    min_breaks
+        Fewest bonds broken by the bottom of the fall for a fracture.
 
     Examples
     --------
     >>> fp = fracture_point([0, 1, 2, 3], [0, 5, 10, 1])
     >>> fp.position, fp.value, fp.fractured
     (2.0, 10.0, True)
+    >>> fracture_point([0, 1, 2, 3], [0, 5, 10, 1], broken=[0, 0, 0, 1]).unloaded
+    True
     """
     x, y = _arrays(position, value)
     k = int(np.argmax(y))
     peak = float(y[k])
-    after = float(y[k:].min())
-    fall = (peak - after) / peak if peak > 0 else 0.0
-    return FracturePoint(k, float(x[k]), peak, bool(peak > 0 and fall >= drop), float(fall))
+    bottom = k + int(np.argmin(y[k:]))
+    fall = (peak - float(y[bottom])) / peak if peak > 0 else 0.0
+    fell = bool(peak > 0 and fall >= drop)
+    breaks = None if broken is None else int(np.asarray(broken)[bottom])
+    enough = breaks is None or breaks >= min_breaks
+    return FracturePoint(k, float(x[k]), peak, fell and enough, float(fall), breaks, fell and not enough)
 
 
-def initial_fracture(position, value, broken=None, prominence: float = 0.08, min_burst: int = 3,
+def initial_fracture(position, value, broken=None, prominence: float = 0.08, min_burst: int = MIN_BREAKS,
                      lead: float = 0.1, window: float = 0.5) -> InitialFracture | None:
     """The first significant peak before the highest one, followed by a drop and a burst of breaks.
 

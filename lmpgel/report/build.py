@@ -89,6 +89,11 @@ def analyse(folder) -> RunReport:
     if not run.finished:
         notes.append(f"partial run: no results.json; reported up to its last complete record "
                      f"(u = {fa.results.curve['displacement'].iloc[-1]:.4g} mm, {run.series_info['file']})")
+    fp = fa.results.fracture
+    if fp.unloaded:
+        notes.append(f"the load fell by {100 * fp.drop:.0f} % after its peak, but only {fp.breaks} bond(s) had "
+                     f"broken by then: the sample slid, tipped over or buckled away (no fracture; see the "
+                     f"morphology). With frictionless walls (wall_friction = 0) nothing holds it under the punch.")
     summary = fa.summary()
     summary["energy_closure_error"] = eb.results.closure_error if eb is not None else None
     summary["units"] = {k: SUMMARY_UNITS.get(k, "-") for k in summary}

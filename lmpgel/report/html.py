@@ -43,7 +43,7 @@ ROWS = [
     ("strain_energy_at_fracture", "strain energy at fracture"),
     ("strain_energy_after_fracture", "lowest strain energy after fracture"), ("strain_energy_final", "final strain energy"),
     ("broken_tension", "bonds broken in tension"), ("broken_shear", "bonds broken in shear"),
-    ("fractured", "fractured (force fell by 30 % after the peak)"), ("energy_closure_error", "energy closure error"),
+    ("fractured", "fractured (force fell by 30 % after the peak, bonds broken)"), ("energy_closure_error", "energy closure error"),
     ("last_displacement", "last displacement"), ("partial", "partial run"),
 ]
 

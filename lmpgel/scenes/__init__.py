@@ -18,6 +18,7 @@ from dataclasses import replace
 from functools import cached_property
 
 from .. import __version__
+from ..analysis.fracture import MIN_BREAKS
 from ..materials import Material, material as make_material
 from ..packings import SHAPES, coordination, packing
 from ..parameters import Parameter, ParameterError, ParameterSet
@@ -211,7 +212,9 @@ class Scene:
         """Everything the template needs."""
         sample, mat, p = self.sample, self.material, self.params
         r_max = float(sample.radii.max())
-        longest = 2 * r_max * (1 + BOND_GAP) + 2 * mat.break_elongation
+        # a bond is longest just before it breaks; one that breaks only beyond the stroke (n_bond / K_n
+        # larger than it: "unbreakable") cannot stretch further than the loader moves
+        longest = 2 * r_max * (1 + BOND_GAP) + 2 * min(mat.break_elongation, self.stroke)
         skin = 0.5 * float(sample.radii.min())
         sample.description = self.sample_description()
         versions = versions or {"lmpgel": __version__}
@@ -223,7 +226,7 @@ class Scene:
             "mass_scale": self.timestep["mass_scale"], "dt": self.timestep["dt"], "timestep": self.timestep,
             "integrate_group": "all", "speed": p.speed, "geometry": self.geometry(),
             "loader": "punch", "columns": self.columns(),
-            "stop": {"fraction": p.stop_fraction, "displacement": p.stop_displacement},
+            "stop": {"fraction": p.stop_fraction, "displacement": p.stop_displacement, "min_breaks": MIN_BREAKS},
             "state": (resume or {}).get("state", {"peak": 0.0, "since": -1.0, "work": 0.0}),
             "resume": resume, **self.steps(),
         }

@@ -87,6 +87,20 @@ def test_no_fracture():
     assert initial_fracture(U, f) is None
 
 
+def test_a_fall_without_broken_bonds_is_unloaded_not_a_fracture():
+    """The same load curve: a fracture with a burst of breaks at the peak, unloading with none or two."""
+    f = ramp_drop(U, 14.0, 1.0e5)
+    burst = np.where(U >= 14.0, 40, 0)
+    fp = fracture_point(U, f, broken=burst)
+    assert fp.fractured and not fp.unloaded and fp.breaks == 40
+    for few in (0, 2):                  # fewer than MIN_BREAKS (3): the sample slid or tipped away
+        fp = fracture_point(U, f, broken=np.where(U >= 14.0, few, 0))
+        assert not fp.fractured and fp.unloaded and fp.breaks == few
+        assert fp.position == pytest.approx(14.0, abs=ROW), "the peak is still the highest load"
+    rising = fracture_point(U, 1.0e3 * U, broken=np.zeros_like(U))
+    assert not rising.fractured and not rising.unloaded, "no fall: neither"
+
+
 def test_modulus_fit_linear_then_failing():
     """Linear (E = 800 kPa) to strain 0.2, then softening to a peak at 0.3 and failure: the fit finds E and stops
     in the softening, and states its range."""
