@@ -26,7 +26,7 @@ from lmpgel.analysis import paper_findings
 from lmpgel.cli import split_settings
 from lmpgel.materials import Material, material
 from lmpgel.report import report
-from lmpgel.runner import RunResult
+from lmpgel.runner import RunResult, spec_of
 from lmpgel.scenes import scene as make_scene
 
 
@@ -47,41 +47,53 @@ def parse(argv, scene: str, default_out: str):
 
 def run_gels(scene: str, args) -> list[Path]:
     """Both gels (and every seed of an ensemble): their run folders."""
+    return [run_kept(scene, gel, folder, args.nprocs, **params) for gel, folder, params in plan(scene, args)]
+
+
+def plan(scene: str, args) -> list[tuple[Material, Path, dict]]:
+    """Each run of both gels (and of every seed): material, folder ``DIR/<gel>`` (``DIR/<gel>-s<seed>``) and
+    :func:`lmpgel.run` parameters, all checked before anything runs."""
     params, overrides = split_settings(scene, args.set)
     params["dim"] = args.dim
     if args.resolution is not None:
         params["resolution"] = args.resolution
-    seeds = [None]
-    if args.seeds > 1:
-        if make_scene(scene, "high", **params).params.packing != "random":
-            raise SystemExit(f"--seeds {args.seeds}: the {scene} sample is a lattice here (no seed); "
-                             f"add --set packing=random")
-        seeds = list(range(1, args.seeds + 1))
-    folders = []
-    for gel in ("high", "low"):
-        for seed in seeds:
-            folders.append(run_one(scene, material(gel, **overrides), seed, params, args))
-    return folders
+    gels = [material(gel, **overrides) for gel in ("high", "low")]
+    packing = make_scene(scene, gels[0], **params).params.packing
+    if args.seeds == 1:
+        return [(gel, Path(args.out) / gel.name, params) for gel in gels]
+    if packing != "random":
+        raise SystemExit(f"--seeds {args.seeds}: the {scene} sample is a lattice here (no seed); "
+                         f"add --set packing=random")
+    return [(gel, Path(args.out) / f"{gel.name}-s{seed}", dict(params, seed=seed))
+            for gel in gels for seed in range(1, args.seeds + 1)]
 
 
-def run_one(scene: str, gel: Material, seed, params: dict, args) -> Path:
-    """One run into ``DIR/<gel>`` (``DIR/<gel>-s<seed>`` in a seed ensemble), kept when finished."""
-    folder = Path(args.out) / (gel.name if seed is None else f"{gel.name}-s{seed}")
-    if seed is not None:
-        params = dict(params, seed=seed)
-    return run_kept(scene, gel, folder, args.nprocs, **params)
-
-
-def run_kept(scene: str, gel: Material, folder: Path, nprocs: int, **params) -> Path:
-    """One run into ``folder``, or the finished run already there (delete it to rerun); the other workflows'
-    runs too. ``params`` go to :func:`lmpgel.run`."""
+def run_kept(scene: str, gel: Material, folder: Path, nprocs: int, progress: bool = True, **params) -> Path:
+    """One run into ``folder``, or the finished run of the same case already there (delete it to rerun); the
+    other workflows' runs too. ``params`` are scene parameters. A finished run of another case is refused,
+    not overwritten."""
+    built = make_scene(scene, gel, **params)
     if RunResult.load(folder).reason:
+        differences = case_differences(RunResult.load(folder).parameters["spec"], spec_of(built))
+        if differences:
+            raise SystemExit(f"{folder} holds a finished run of another case ({'; '.join(differences)}): "
+                             f"delete it or choose another --out")
         print(f"{scene} {folder.name}: {folder} is finished; kept")
         return folder
     started = time.perf_counter()
-    result = lmpgel.run(scene, gel, out=folder, nprocs=nprocs, force=True, **params)
+    result = lmpgel.run(built, out=folder, nprocs=nprocs, force=True, progress=progress)
     print(f"{scene} {folder.name}: {result.reason} in {time.perf_counter() - started:.0f} s", flush=True)
     return folder
+
+
+def case_differences(there: dict, asked: dict) -> list[str]:
+    """What differs between a run folder's scene spec and the one asked for ("wall_friction 0.5 there, 0.1
+    asked")."""
+    asked = json.loads(json.dumps(asked))          # as parameters.json stores it (tuples become lists)
+    if there["scene"] != asked["scene"]:
+        return [f"scene {there['scene']} there, {asked['scene']} asked"]
+    return [f"{key} {there[group].get(key)!r} there, {value!r} asked" for group in ("material", "params")
+            for key, value in asked[group].items() if there[group].get(key) != value]
 
 
 def main(argv=None, scene: str = "puncture", default_out: str = "runs/paper-puncture") -> int:

@@ -68,8 +68,8 @@ def main(argv=None) -> int:
         raise SystemExit("--set step_budget / mass_scale / timestep: the budgets are this workflow's variable")
     gel = material(args.material, **overrides)
     out = Path(args.out)
-    folders = [run_kept(args.scene, gel, out / f"budget-{budget}", args.nprocs, progress=False, **params,
-                        step_budget=budget) for budget in sorted(set(args.budgets))]
+    folders = [run_kept(args.scene, gel, out / f"budget-{budget}", args.nprocs, progress=False,
+                        **params, step_budget=budget) for budget in sorted(set(args.budgets))]
     table = speed_against_error(folders)
     table.to_csv(out / "speed_accuracy.csv", index=False)
     save(speed_error(table, args.scene), out, "speed_accuracy")

@@ -1,5 +1,5 @@
 """Analysis of run folders: readers, load curves, fracture points, broken bonds, energy budget, morphology,
-ensembles of runs (statistics over seeds, the paper's findings), and speed against error.
+ensembles of runs (statistics over seeds, the paper's findings, parameter sweeps), and speed against error.
 
 Analysis reads run folders and never runs LAMMPS. Each analysis follows the
 prepare / per-frame / conclude life cycle (:class:`~lmpgel.analysis.base.Analysis`):
@@ -14,7 +14,7 @@ prepare / per-frame / conclude life cycle (:class:`~lmpgel.analysis.base.Analysi
 from .base import Analysis, NotComputedError, Results
 from .curves import SUMMARY_UNITS, BrokenBonds, EnergyBudget, FractureAnalysis
 from .convergence import curve_error, speed_against_error
-from .ensemble import Finding, ensemble_table, paper_findings
+from .ensemble import Finding, ensemble_table, paper_findings, sweep_tables
 from .fracture import FracturePoint, InitialFracture, LinearFit, fracture_point, initial_fracture, linear_fit
 from .morphology import Morphology
 from .readers import COLUMN_UNITS, RunFolder, RunReadError, read_breaks, read_dump, read_timeseries
@@ -23,5 +23,5 @@ __all__ = [
     "Analysis", "BrokenBonds", "COLUMN_UNITS", "EnergyBudget", "Finding", "FractureAnalysis", "FracturePoint",
     "InitialFracture", "LinearFit", "Morphology", "NotComputedError", "Results", "RunFolder", "RunReadError",
     "SUMMARY_UNITS", "curve_error", "ensemble_table", "fracture_point", "initial_fracture", "linear_fit",
-    "paper_findings", "read_breaks", "read_dump", "read_timeseries", "speed_against_error",
+    "paper_findings", "read_breaks", "read_dump", "read_timeseries", "speed_against_error", "sweep_tables",
 ]

@@ -13,6 +13,10 @@ run by run; a finding is reproduced when it holds in every case.
 >>> runs = [FractureAnalysis(f).run().summary() for f in folders]       # doctest: +SKIP
 >>> ensemble_table(runs)                        # mean, sd, min, max per scene, gel, sample  # doctest: +SKIP
 >>> [(f.claim, f.holds, f.cases) for f in paper_findings(runs)]          # doctest: +SKIP
+
+A parameter the paper does not give (wall friction, the bond friction
+angle, ...) can move these findings; :func:`sweep_tables` lays ensembles at
+several values of one parameter side by side (workflows/sweep.py).
 """
 
 from __future__ import annotations
@@ -66,6 +70,26 @@ def ensemble_table(summaries) -> pd.DataFrame:
         row["initial_fractures"] = sum(s.get("initial_fracture_force") is not None for s in runs)
         rows.append(row)
     return pd.DataFrame(rows)
+
+
+def sweep_tables(parameter: str, points: dict) -> tuple[pd.DataFrame, pd.DataFrame]:
+    """Ensembles at several values of one parameter: ``points`` maps each value to its run summaries.
+
+    Returns ``(properties, findings)``: :func:`ensemble_table` of each value,
+    and one row per value and paper finding (``holds`` of ``cases``), both
+    with ``parameter`` and ``value`` columns first, values in the order given.
+    """
+    properties = pd.concat([ensemble_table(runs).assign(value=value) for value, runs in points.items()],
+                           ignore_index=True)
+    findings = pd.DataFrame([{"value": value, "finding": f.key, "scope": f.scope, "holds": f.holds,
+                              "cases": f.cases, "reproduced": f.reproduced, "claim": f.claim}
+                             for value, runs in points.items() for f in paper_findings(runs)])
+    return tuple(_first(table, parameter) for table in (properties, findings))
+
+
+def _first(table: pd.DataFrame, parameter: str) -> pd.DataFrame:
+    table.insert(0, "parameter", parameter)
+    return table[["parameter", "value", *(c for c in table.columns if c not in ("parameter", "value"))]]
 
 
 def _value(summary: dict, name: str):

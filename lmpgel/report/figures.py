@@ -6,7 +6,8 @@
 - :func:`tensile_curves` -- Fig 5: stress-strain, several runs, with the modulus fit;
 - :func:`broken_bonds` -- broken bonds by mode;
 - :func:`energy_budget` -- where the work of the punch/clamps went;
-- :func:`speed_error` -- the error of cheaper runs against their cost (workflows/speed_accuracy.py).
+- :func:`speed_error` -- the error of cheaper runs against their cost (workflows/speed_accuracy.py);
+- :func:`sweep` -- fracture properties against one parameter's value, per gel (workflows/sweep.py).
 
 Every function takes analyses that have been run and returns the figure;
 :func:`save` writes ``<name>.png`` and ``<name>.svg``.
@@ -23,6 +24,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from ..analysis.convergence import QUANTITIES  # noqa: E402
+from ..analysis.ensemble import NEAR_ZERO  # noqa: E402
 
 #: Colours by material (the paper's two gels), then a cycle for others.
 COLOURS = {"high": "#c92a2a", "low": "#1971c2"}
@@ -205,4 +207,48 @@ def speed_error(table, scene: str):
     ax.set_title(f"{scene}: speed against error (labels: step budget)", fontsize=10)
     _style(ax)
     ax.legend(fontsize=7.5, frameon=False)
+    return fig
+
+
+#: (column, axis label, scale to the label's unit) of each sweep panel, by scene
+SWEEP_PANELS = {
+    "puncture": (("peak_force", "peak force [N]", 1e-3), ("fracture_distance", "fracture distance [mm]", 1.0)),
+    "tensile": (("peak_force", "peak force [N]", 1e-3), ("fracture_strain", "fracture strain [-]", 1.0)),
+}
+
+
+def sweep(properties, scene: str):
+    """Fracture properties (mean and sd over the seeds) against the swept value, one line per gel.
+
+    ``properties`` is :func:`lmpgel.analysis.sweep_tables`'s first table;
+    the values sit evenly along x in the order swept (they may be words,
+    e.g. a criterion).
+    """
+    values = list(dict.fromkeys(properties["value"]))
+    panels = (*SWEEP_PANELS[scene], ("strain_energy_remaining", "strain energy left after fracture [-]", 1.0),
+              ("initial_fractures", "runs with an initial fracture [-]", 1.0))
+    fig, axes = plt.subplots(2, 2, figsize=(8.5, 6.2), constrained_layout=True, sharex=True)
+    for k, (gel, rows) in enumerate(properties.groupby("material", sort=False)):
+        x = [values.index(v) for v in rows["value"]]
+        for ax, (name, label, scale) in zip(axes.flat, panels):
+            if name == "initial_fractures":
+                mean, sd = rows[name] / rows["runs"], None
+            else:
+                mean, sd = rows.get(f"{name}_mean"), rows.get(f"{name}_sd")
+                if mean is None:
+                    continue
+            ax.errorbar(x, mean * scale, yerr=None if sd is None else sd * scale, fmt="o-", capsize=3, lw=1.2,
+                        color=colour(gel, k), label=gel)
+            ax.set_ylabel(label, fontsize=9)
+    axes.flat[2].axhline(NEAR_ZERO, ls=":", color="#495057", label=f"'near zero' ({NEAR_ZERO:g})")
+    parameter = properties["parameter"].iloc[0]
+    for ax in axes.flat:
+        ax.set_xticks(range(len(values)), [str(v) for v in values])
+        _style(ax)
+    for ax in axes[1]:
+        ax.set_xlabel(parameter)
+    axes.flat[2].legend(fontsize=7.5, frameon=False)
+    runs = int(properties["runs"].max())
+    fig.suptitle(f"{scene}: sweep of {parameter} (mean and sd over {runs} run{'s' * (runs > 1)} per point)",
+                 fontsize=10)
     return fig

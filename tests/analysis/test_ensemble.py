@@ -4,7 +4,7 @@ import math
 
 import pytest
 
-from lmpgel.analysis import ensemble_table, paper_findings
+from lmpgel.analysis import ensemble_table, paper_findings, sweep_tables
 from lmpgel.analysis.ensemble import NEAR_ZERO, strain_energy_remaining
 
 
@@ -78,3 +78,20 @@ def test_strain_energy_remaining():
                                     "strain_energy_after_fracture": 10.0}) == pytest.approx(0.05)
     assert strain_energy_remaining({"strain_energy_at_fracture": 0.0, "strain_energy_after_fracture": 0.0}) is None
     assert 0 < NEAR_ZERO < 1
+
+
+def test_sweep_tables_lay_the_values_side_by_side_in_the_order_swept():
+    points = {"0.5": [puncture("high", 1, 150.0, 20.0, 8.0, remaining=0.2), puncture("low", 1, 50.0, 15.0, 4.0)],
+              "0.1": [puncture("high", 1, 140.0, 18.0, 8.0, initial=100.0), puncture("low", 1, 50.0, 15.0, 4.0)]}
+    properties, findings = sweep_tables("wall_friction", points)
+    assert list(properties.columns[:3]) == ["parameter", "value", "scene"]
+    assert list(zip(properties["value"], properties["material"])) == [("0.5", "high"), ("0.5", "low"),
+                                                                      ("0.1", "high"), ("0.1", "low")]
+    assert set(properties["parameter"]) == {"wall_friction"}
+    assert list(properties["peak_force_mean"]) == [150.0, 50.0, 140.0, 50.0]
+    assert list(properties["initial_fractures"]) == [0, 0, 1, 0]
+    rows = findings.set_index(["value", "finding", "scope"])
+    assert rows.loc[("0.5", "energy_near_zero", "puncture high"), "holds"] == 0
+    assert rows.loc[("0.1", "energy_near_zero", "puncture high"), "holds"] == 1
+    assert bool(rows.loc[("0.1", "initial_fracture", "puncture high"), "reproduced"])
+    assert rows.loc[("0.5", "longer_distance", "puncture"), "cases"] == 1

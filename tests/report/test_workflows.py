@@ -44,6 +44,48 @@ def test_seeds_need_a_random_packing(tmp_path):
         main(["--seeds", "2", "--set", "packing=hexagonal", "--out", str(tmp_path / "x")], scene="tensile")
 
 
+def test_sweep_workflow_runs_every_value_and_counts_the_findings_at_each(tmp_path, capsys):
+    main = workflow("sweep")["main"]
+    out = tmp_path / "sweep"
+    assert main(["wall_friction", "0", "0.5", "--out", str(out)] + CHEAP) == 0
+    assert sorted(p.name for p in out.iterdir() if p.is_dir()) == ["wall_friction-0", "wall_friction-0.5"]
+    summaries = {}
+    for value in ("0", "0.5"):
+        for gel in ("high", "low"):
+            folder = out / f"wall_friction-{value}" / gel
+            record = json.loads((folder / "parameters.json").read_text())
+            assert record["material"]["wall_friction"]["value"] == float(value)
+            summaries[value, gel] = json.loads((folder / "results.json").read_text())
+    properties = pd.read_csv(out / "sweep.csv", dtype={"value": str})
+    assert list(zip(properties["value"], properties["material"])) == [("0", "high"), ("0", "low"),
+                                                                      ("0.5", "high"), ("0.5", "low")]
+    for row in properties.itertuples():
+        assert row.peak_force_mean == pytest.approx(summaries[row.value, row.material]["peak_force"], rel=1e-12)
+    findings = pd.read_csv(out / "sweep_findings.csv", dtype={"value": str}).set_index(["value", "finding"])
+    for value in ("0", "0.5"):     # "stronger": recomputed from the runs' own results.json
+        high, low = (summaries[value, gel]["peak_force"] for gel in ("high", "low"))
+        assert findings.loc[(value, "stronger"), "holds"] == int(high > 1.5 * low)
+    for ext in ("png", "svg"):
+        assert (out / f"sweep.{ext}").stat().st_size > 1000
+    printed = capsys.readouterr().out
+    assert "| wall_friction | stiffer (puncture) |" in printed and "| 0.5 | " in printed
+    # a finished run of another case is refused, not overwritten or silently kept
+    with pytest.raises(SystemExit, match=r"another case \(wall_friction 0.0 there, 0.5 asked\)"):
+        workflow("paper_puncture")["main"](CHEAP + ["--out", str(out / "wall_friction-0")])
+
+
+def test_sweep_checks_every_value_before_running_any(tmp_path):
+    from lmpgel.parameters import ParameterError
+    main = workflow("sweep")["main"]
+    with pytest.raises(ParameterError, match="wall_friction"):
+        main(["wall_friction", "0.5", "-1", "--out", str(tmp_path / "bad")] + CHEAP)
+    assert not (tmp_path / "bad").exists(), "nothing ran"
+    with pytest.raises(SystemExit):
+        main(["wall_friction", "0.5", "--set", "wall_friction=1", "--out", str(tmp_path / "x")])
+    with pytest.raises(SystemExit):
+        main(["wall_friction", "0.5", "0.5", "--out", str(tmp_path / "x")])
+
+
 def test_bond_energy_map_accounts_for_all_of_the_strain_energy(paper_runs, tmp_path, capsys):
     folder = paper_runs["puncture", "high"]
     tool = workflow("bond_energy_map")

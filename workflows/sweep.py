@@ -1,0 +1,86 @@
+"""One parameter at several values: both gels (and seeds) at each, their fracture properties and the paper's findings.
+
+    python workflows/sweep.py PARAMETER VALUE [VALUE ...] [--scene puncture|tensile] [--seeds K]
+                              [--resolution MM] [--dim 2|3] [--np N] [--out DIR] [--set key=value ...]
+
+For the parameters the paper does not give (wall and particle friction, the
+bond friction angle, the tension criterion, ...): how much does each move
+the results? Any ``lmpgel run --set`` key can be swept; a material
+parameter is set for both gels. Each value runs like
+``workflows/paper_puncture.py`` into ``DIR/<PARAMETER>-<VALUE>/<gel>-s<seed>``
+(kept when finished: delete it to rerun). Writes ``DIR/sweep.csv`` (per
+value and gel: mean, sd, min, max over the seeds, as the ensemble table),
+``DIR/sweep_findings.csv`` (per value and finding: in how many of the
+cases it holds) and ``DIR/sweep.png`` / ``.svg``, and prints the findings
+as a markdown table. Measured sweeps: docs/reports.md.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from lmpgel.analysis import sweep_tables
+from lmpgel.report.figures import save, sweep
+from lmpgel.runner import RunResult
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from paper_puncture import plan, run_kept  # noqa: E402
+
+
+def parse(argv):
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("parameter", help="any 'lmpgel run --set' key (lmpgel parameters lists them)")
+    parser.add_argument("values", nargs="+", metavar="VALUE")
+    parser.add_argument("--scene", choices=("puncture", "tensile"), default="puncture")
+    parser.add_argument("--seeds", type=int, default=1, metavar="K",
+                        help="packing seeds 1..K of each gel at each value (random packings only; default 1)")
+    parser.add_argument("--resolution", type=float, help="mean particle diameter [mm] (scene default)")
+    parser.add_argument("--dim", type=int, choices=(2, 3), default=2)
+    parser.add_argument("--np", type=int, default=1, dest="nprocs", help="MPI ranks per run")
+    parser.add_argument("--out", help="default runs/sweep-<PARAMETER>")
+    parser.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                        help="any other scene or material parameter, the same at every value")
+    args = parser.parse_args(argv)
+    if len(set(args.values)) < len(args.values):
+        parser.error(f"{args.parameter} {' '.join(args.values)}: a value is given twice")
+    if any(item.partition("=")[0].strip() == args.parameter for item in args.set):
+        parser.error(f"--set {args.parameter}=...: {args.parameter} is the swept parameter")
+    args.out = Path(args.out or f"runs/sweep-{args.parameter}")
+    return args
+
+
+def plans(args) -> dict[str, list]:
+    """The runs at each value (:func:`paper_puncture.plan`), every value checked before anything runs."""
+    return {value: plan(args.scene, argparse.Namespace(**{**vars(args), "set": [*args.set, f"{args.parameter}={value}"],
+                                                           "out": args.out / f"{args.parameter}-{value}"}))
+            for value in args.values}
+
+
+def markdown(findings) -> str:
+    """The findings per value, as docs/reports.md shows them: one column per finding, 'holds / cases'."""
+    columns = list(dict.fromkeys(zip(findings["finding"], findings["scope"])))
+    lines = [f"| {findings['parameter'].iloc[0]} | " + " | ".join(f"{key} ({scope})" for key, scope in columns) + " |",
+             "|---" * (1 + len(columns)) + "|"]
+    for value, rows in findings.groupby("value", sort=False):
+        cell = {(r.finding, r.scope): f"{r.holds} / {r.cases}" for r in rows.itertuples()}
+        lines.append(f"| {value} | " + " | ".join(cell.get(c, "-") for c in columns) + " |")
+    return "\n".join(lines)
+
+
+def main(argv=None) -> int:
+    args = parse(argv)
+    summaries = {value: [RunResult.load(run_kept(args.scene, gel, folder, args.nprocs, **params)).summary
+                         for gel, folder, params in runs] for value, runs in plans(args).items()}
+    properties, findings = sweep_tables(args.parameter, summaries)
+    properties.to_csv(args.out / "sweep.csv", index=False)
+    findings.to_csv(args.out / "sweep_findings.csv", index=False)
+    save(sweep(properties, args.scene), args.out, "sweep")
+    print(markdown(findings))
+    print(f"tables: {args.out / 'sweep.csv'}, {args.out / 'sweep_findings.csv'}; figure: {args.out / 'sweep.png'}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
