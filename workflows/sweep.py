@@ -11,8 +11,8 @@ parameter is set for both gels. Each value runs like
 (kept when finished: delete it to rerun). Writes ``DIR/sweep.csv`` (per
 value and gel: mean, sd, min, max over the seeds, as the ensemble table),
 ``DIR/sweep_findings.csv`` (per value and finding: in how many of the
-cases it holds) and ``DIR/sweep.png`` / ``.svg``, and prints the findings
-as a markdown table. Measured sweeps: docs/reports.md.
+cases it holds) and ``DIR/sweep.png`` / ``.svg``, and prints both as
+markdown tables. Measured sweeps: docs/reports.md.
 """
 
 from __future__ import annotations
@@ -58,6 +58,37 @@ def plans(args) -> dict[str, list]:
             for value in args.values}
 
 
+#: (column, heading, scale to the heading's unit) of the printed properties table, by scene
+PROPERTIES = {
+    "puncture": (("peak_force", "peak force [N]", 1e-3), ("fracture_distance", "fracture distance [mm]", 1.0)),
+    "tensile": (("peak_force", "peak force [N]", 1e-3), ("fracture_strain", "fracture strain", 1.0)),
+}
+
+
+def property_markdown(properties, scene: str) -> str:
+    """Per value and gel: mean ± sd of the fracture properties (over how many runs fractured), the strain
+    energy left after fracture (mean, min-max) and the runs with an initial fracture."""
+    columns = PROPERTIES[scene]
+    lines = [f"| {properties['parameter'].iloc[0]} | gel | " + " | ".join(h for _, h, _ in columns)
+             + " | strain energy left (min-max) | initial fracture |", "|---" * (4 + len(columns)) + "|"]
+    for row in properties.to_dict("records"):
+        cells = [_mean_sd(row, name, scale) for name, _, scale in columns]
+        left = (f"{row['strain_energy_remaining_mean']:.3f} ({row['strain_energy_remaining_min']:.3f}-"
+                f"{row['strain_energy_remaining_max']:.3f})" if row.get("strain_energy_remaining_n", 0) > 0 else "-")
+        lines.append(f"| {row['value']} | {row['material']} | " + " | ".join(cells)
+                     + f" | {left} | {row['initial_fractures']} of {row['runs']} |")
+    return "\n".join(lines)
+
+
+def _mean_sd(row: dict, name: str, scale: float) -> str:
+    n = row.get(f"{name}_n", 0)
+    if not n > 0:
+        return "-"
+    sd = row[f"{name}_sd"]
+    spread = "" if sd != sd else f" ± {scale * sd:.3g}"          # NaN for one run
+    return f"{scale * row[f'{name}_mean']:.4g}{spread}" + ("" if n == row["runs"] else f" ({n} of {row['runs']})")
+
+
 def markdown(findings) -> str:
     """The findings per value, as docs/reports.md shows them: one column per finding, 'holds / cases'."""
     columns = list(dict.fromkeys(zip(findings["finding"], findings["scope"])))
@@ -77,7 +108,7 @@ def main(argv=None) -> int:
     properties.to_csv(args.out / "sweep.csv", index=False)
     findings.to_csv(args.out / "sweep_findings.csv", index=False)
     save(sweep(properties, args.scene), args.out, "sweep")
-    print(markdown(findings))
+    print(property_markdown(properties, args.scene), markdown(findings), sep="\n\n")
     print(f"tables: {args.out / 'sweep.csv'}, {args.out / 'sweep_findings.csv'}; figure: {args.out / 'sweep.png'}")
     return 0
 

@@ -69,6 +69,8 @@ def test_sweep_workflow_runs_every_value_and_counts_the_findings_at_each(tmp_pat
         assert (out / f"sweep.{ext}").stat().st_size > 1000
     printed = capsys.readouterr().out
     assert "| wall_friction | stiffer (puncture) |" in printed and "| 0.5 | " in printed
+    high = summaries["0.5", "high"]
+    assert f"| 0.5 | high | {high['peak_force'] / 1000:.4g} | " in printed, "one run: the mean is its peak force"
     # a finished run of another case is refused, not overwritten or silently kept
     with pytest.raises(SystemExit, match=r"another case \(wall_friction 0.0 there, 0.5 asked\)"):
         workflow("paper_puncture")["main"](CHEAP + ["--out", str(out / "wall_friction-0")])
