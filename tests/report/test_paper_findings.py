@@ -53,12 +53,13 @@ def test_high_fractures_beyond_strain_0_6(findings):
     pytest.param("puncture high", marks=pytest.mark.xfail(strict=False, reason=(
         "measured at resolution 4, stroke 30 mm: the punch keeps wedging the crack open, strain energy stays "
         "at 0.23 of its value at fracture (the paper: near zero); at 2 mm over seeds 1-10: 0.067-0.329, "
-        "below 0.1 in 2 of 10")))])
+        "below 0.1 in 2 of 10 (6 of 10 with contact_friction=1, which removes the initial fractures)")))])
 def test_strain_energy_falls_to_near_zero_after_fracture(findings, scope):
     check(findings, "energy_near_zero", scope)
 
 
 @pytest.mark.xfail(strict=False, reason="measured at resolution 4: the first peak of the high curve is its highest; "
-                                        "at 2 mm no initial fracture in seeds 1-10 either (docs/reports.md)")
+                                        "at 2 mm no initial fracture in seeds 1-10 either; 3 of 5 with wall_friction=0.1, "
+                                        "but then the low gel has them too (docs/reports.md)")
 def test_high_puncture_shows_an_initial_fracture_before_the_final_peak(findings):
     check(findings, "initial_fracture", "puncture high")
