@@ -12,13 +12,13 @@ import numpy as np
 import pandas as pd
 
 from .base import Analysis
-from .fracture import MIN_BREAKS, fracture_point, initial_fracture, linear_fit
+from .fracture import MIN_BREAKS, fracture_point, initial_fracture, largest_fall_before_peak, linear_fit
 
 #: Units of the keys of :meth:`FractureAnalysis.summary` (and of ``results.json``).
 SUMMARY_UNITS = {
     "scene": "-", "material": "-", "dim": "-", "packing": "-", "resolution": "mm", "seed": "-",
     "peak_force": "mN", "peak_stress": "kPa", "fracture_distance": "mm", "fracture_strain": "-", "modulus": "kPa",
-    "initial_fracture_force": "mN", "initial_fracture_distance": "mm",
+    "initial_fracture_force": "mN", "initial_fracture_distance": "mm", "largest_fall_before_peak": "-",
     "strain_energy_at_fracture": "uJ", "strain_energy_after_fracture": "uJ", "strain_energy_final": "uJ",
     "broken_tension": "-", "broken_shear": "-", "fractured": "-", "unloaded": "-",
     "stiffness": "mN/mm", "modulus_fit_strain": "-", "stiffness_fit_displacement": "mm", "tensile_strength": "kPa",
@@ -50,6 +50,9 @@ class FractureAnalysis(Analysis):
         :class:`~lmpgel.analysis.fracture.FracturePoint` of the force-displacement curve.
     initial
         :class:`~lmpgel.analysis.fracture.InitialFracture` or ``None``.
+    largest_fall_before_peak
+        (fall over the peak force, displacement where it starts) of
+        :func:`~lmpgel.analysis.fracture.largest_fall_before_peak`.
     strain_energy_at_fracture, strain_energy_after_fracture, strain_energy_final
         [uJ]: at the peak, the lowest after it, at the last row.
     fit
@@ -81,6 +84,7 @@ class FractureAnalysis(Analysis):
         r.fracture = fp
         r.initial = initial_fracture(curve["displacement"], curve["force"], curve["broken"],
                                      self.prominence, self.min_burst)
+        r.largest_fall_before_peak = largest_fall_before_peak(curve["displacement"], curve["force"])
         energy = curve["strain_energy"].to_numpy()
         r.strain_energy_at_fracture = float(energy[fp.index])
         r.strain_energy_after_fracture = float(energy[fp.index:].min())
@@ -113,6 +117,7 @@ class FractureAnalysis(Analysis):
             "modulus": fit.slope if self.tensile else None,
             "initial_fracture_force": r.initial.value if r.initial else None,
             "initial_fracture_distance": r.initial.position if r.initial else None,
+            "largest_fall_before_peak": r.largest_fall_before_peak[0],
             "strain_energy_at_fracture": r.strain_energy_at_fracture,
             "strain_energy_after_fracture": r.strain_energy_after_fracture,
             "strain_energy_final": r.strain_energy_final,

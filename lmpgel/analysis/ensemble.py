@@ -34,7 +34,7 @@ CLEARLY_MORE = 1.5
 
 GROUP_KEYS = ("scene", "material", "dim", "packing", "resolution")
 STATISTICS = ("peak_force", "peak_stress", "fracture_distance", "fracture_strain", "stiffness", "modulus",
-              "strain_energy_remaining")
+              "strain_energy_remaining", "largest_fall_before_peak")
 
 
 def strain_energy_remaining(summary: dict) -> float | None:

@@ -207,6 +207,27 @@ def initial_fracture(position, value, broken=None, prominence: float = 0.08, min
     return None
 
 
+def largest_fall_before_peak(position, value, window: float = 0.5) -> tuple[float, float | None]:
+    """The largest fall of the load within ``window`` after any row before its highest value, over that value,
+    and where it starts (``None`` for a curve that never falls before its peak).
+
+    The threshold-free measure behind :func:`initial_fracture`: whether the high gel's dips before its
+    final peak are larger than the low gel's does not depend on the 8 % prominence chosen there.
+
+    >>> largest_fall_before_peak([0, 1, 2, 3, 4], [0, 4, 3, 10, 1], window=1.0)
+    (0.1, 1.0)
+    """
+    x, y = _arrays(position, value)
+    top = int(np.argmax(y))
+    if top < 1 or y[top] <= 0:
+        return 0.0, None
+    slack = 1e-9 * max(abs(float(x[top])), 1.0)
+    ends = np.minimum(np.searchsorted(x, x[:top] + window + slack, side="right"), top + 1)
+    falls = np.array([y[i] - y[i:end].min() for i, end in enumerate(ends)])
+    k = int(np.argmax(falls))
+    return (float(falls[k] / y[top]), float(x[k])) if falls[k] > 0 else (0.0, None)
+
+
 def linear_fit(position, value, stop: int | None = None, tolerance: float = 0.02, min_points: int = 5,
                start: int = 0) -> LinearFit:
     """Fit the initial linear part of a curve (see the module docstring).

@@ -40,6 +40,7 @@ ROWS = [
     ("modulus", "modulus (initial linear fit)"), ("modulus_fit_strain", "modulus fit range (strain)"),
     ("stiffness", "initial stiffness (force/displacement)"), ("stiffness_fit_displacement", "stiffness fit range"),
     ("initial_fracture_force", "initial fracture force"), ("initial_fracture_distance", "initial fracture distance"),
+    ("largest_fall_before_peak", "largest fall of the force before the peak (within 0.5 mm, over the peak)"),
     ("strain_energy_at_fracture", "strain energy at fracture"),
     ("strain_energy_after_fracture", "lowest strain energy after fracture"), ("strain_energy_final", "final strain energy"),
     ("broken_tension", "bonds broken in tension"), ("broken_shear", "bonds broken in shear"),
@@ -52,6 +53,7 @@ ENSEMBLE_COLUMNS = [
     ("peak_force", "peak force", "mN"), ("fracture_distance", "fracture distance", "mm"),
     ("fracture_strain", "fracture strain", "-"), ("stiffness", "stiffness", "mN/mm"), ("modulus", "modulus", "kPa"),
     ("strain_energy_remaining", "strain energy after / at fracture", "-"),
+    ("largest_fall_before_peak", "largest fall before the peak / peak", "-"),
 ]
 
 

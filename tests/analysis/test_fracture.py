@@ -8,7 +8,7 @@ within the noise amplitude where noise is added.
 import numpy as np
 import pytest
 
-from lmpgel.analysis import fracture_point, initial_fracture, linear_fit
+from lmpgel.analysis import fracture_point, initial_fracture, largest_fall_before_peak, linear_fit
 
 U = np.arange(0.05, 40.0, 0.05)          # displacement [mm], as the time series rows
 ROW = 0.05
@@ -47,6 +47,10 @@ def test_double_peak_initial_then_final():
     assert init.burst >= 12
     # the same drop without a burst of broken bonds is not an initial fracture
     assert initial_fracture(U, f, np.where(U >= 14.0, 80, 0)) is None
+    # whatever the thresholds: the first peak falls by 2e4 mN (6e4 to 4e4 over 0.5 mm), a fifth of 1e5
+    fall, at = largest_fall_before_peak(U, f)
+    assert fall == pytest.approx(0.2, rel=1e-9) and at == pytest.approx(8.0, abs=ROW)
+    assert largest_fall_before_peak(U, 1.0e3 * U) == (0.0, None), "a rising curve never falls"
 
 
 def test_initial_fracture_does_not_depend_on_the_output_interval():
