@@ -93,7 +93,7 @@ def analyse(folder) -> RunReport:
     if fp.unloaded:
         notes.append(f"the load fell by {100 * fp.drop:.0f} % after its peak, but only {fp.breaks} bond(s) had "
                      f"broken by then: the sample slid, tipped over or buckled away (no fracture; see the "
-                     f"morphology). With frictionless walls (wall_friction = 0) nothing holds it under the punch.")
+                     f"morphology; frictionless walls, wall_friction = 0, let a sample slip out from under the punch).")
     summary = fa.summary()
     summary["energy_closure_error"] = eb.results.closure_error if eb is not None else None
     summary["units"] = {k: SUMMARY_UNITS.get(k, "-") for k in summary}
