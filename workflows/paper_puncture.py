@@ -54,6 +54,9 @@ def plan(scene: str, args) -> list[tuple[Material, Path, dict]]:
     """Each run of both gels (and of every seed): material, folder ``DIR/<gel>`` (``DIR/<gel>-s<seed>``) and
     :func:`lmpgel.run` parameters, all checked before anything runs."""
     params, overrides = split_settings(scene, args.set)
+    for option in ("dim", "resolution"):
+        if option in params:
+            raise SystemExit(f"--set {option}=...: give it as --{option}")
     params["dim"] = args.dim
     if args.resolution is not None:
         params["resolution"] = args.resolution

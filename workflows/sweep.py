@@ -7,8 +7,10 @@ For the parameters the paper does not give (wall and particle friction, the
 bond friction angle, the tension criterion, ...): how much does each move
 the results? Any ``lmpgel run --set`` key can be swept; a material
 parameter is set for both gels. Each value runs like
-``workflows/paper_puncture.py`` into ``DIR/<PARAMETER>-<VALUE>/<gel>-s<seed>``
-(kept when finished: delete it to rerun). Writes ``DIR/sweep.csv`` (per
+``workflows/paper_puncture.py`` into ``DIR/<PARAMETER>-<VALUE>/<gel>`` (with
+``--seeds``: ``<gel>-s<seed>``; kept when finished: delete it to rerun).
+``dim`` and ``resolution`` (``--dim``, ``--resolution`` elsewhere) can be
+swept too. Writes ``DIR/sweep.csv`` (per
 value and gel: mean, sd, min, max over the seeds, as the ensemble table),
 ``DIR/sweep_findings.csv`` (per value and finding: in how many of the
 cases it holds) and ``DIR/sweep.png`` / ``.svg``, and prints both as
@@ -47,15 +49,31 @@ def parse(argv):
         parser.error(f"{args.parameter} {' '.join(args.values)}: a value is given twice")
     if any(item.partition("=")[0].strip() == args.parameter for item in args.set):
         parser.error(f"--set {args.parameter}=...: {args.parameter} is the swept parameter")
+    if args.parameter == "resolution" and args.resolution is not None:
+        parser.error("--resolution: resolution is the swept parameter")
     args.out = Path(args.out or f"runs/sweep-{args.parameter}")
     return args
 
 
+#: Parameters that :func:`paper_puncture.plan` takes as options rather than as --set, with their types
+OPTIONS = {"dim": int, "resolution": float}
+
+
 def plans(args) -> dict[str, list]:
     """The runs at each value (:func:`paper_puncture.plan`), every value checked before anything runs."""
-    return {value: plan(args.scene, argparse.Namespace(**{**vars(args), "set": [*args.set, f"{args.parameter}={value}"],
-                                                           "out": args.out / f"{args.parameter}-{value}"}))
-            for value in args.values}
+    return {value: plan(args.scene, point(args, value)) for value in args.values}
+
+
+def point(args, value: str) -> argparse.Namespace:
+    """The arguments of one value: the swept parameter set, its own output folder."""
+    if args.parameter in OPTIONS:
+        try:
+            swept = {args.parameter: OPTIONS[args.parameter](value)}
+        except ValueError:
+            raise SystemExit(f"{args.parameter} {value!r}: not a number") from None
+    else:
+        swept = {"set": [*args.set, f"{args.parameter}={value}"]}
+    return argparse.Namespace(**{**vars(args), **swept, "out": args.out / f"{args.parameter}-{value}"})
 
 
 #: (column, heading, scale to the heading's unit) of the printed properties table, by scene

@@ -76,6 +76,20 @@ def test_sweep_workflow_runs_every_value_and_counts_the_findings_at_each(tmp_pat
         workflow("paper_puncture")["main"](CHEAP + ["--out", str(out / "wall_friction-0")])
 
 
+def test_a_sweep_of_the_resolution_sets_it_per_value(tmp_path):
+    main = workflow("sweep")["main"]
+    out = tmp_path / "res"
+    with pytest.raises(SystemExit):                       # --resolution and a resolution sweep at once
+        main(["resolution", "6", "8", "--out", str(out)] + CHEAP)
+    rest = [a for a in CHEAP if a not in ("--resolution", "6")]
+    assert main(["resolution", "6", "8", "--out", str(out)] + rest) == 0
+    for value in ("6", "8"):
+        record = json.loads((out / f"resolution-{value}" / "high" / "parameters.json").read_text())
+        assert record["parameters"]["resolution"]["value"] == float(value)
+    with pytest.raises(SystemExit, match="give it as --resolution"):
+        workflow("paper_puncture")["main"](rest + ["--set", "resolution=6", "--out", str(tmp_path / "x")])
+
+
 def test_sweep_checks_every_value_before_running_any(tmp_path):
     from lmpgel.parameters import ParameterError
     main = workflow("sweep")["main"]
