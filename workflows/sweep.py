@@ -24,7 +24,7 @@ import sys
 from pathlib import Path
 
 from lmpgel.analysis import sweep_tables
-from lmpgel.report.figures import save, sweep
+from lmpgel.report.figures import SWEEP_PANELS, save, sweep
 from lmpgel.runner import RunResult
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
@@ -76,17 +76,10 @@ def point(args, value: str) -> argparse.Namespace:
     return argparse.Namespace(**{**vars(args), **swept, "out": args.out / f"{args.parameter}-{value}"})
 
 
-#: (column, heading, scale to the heading's unit) of the printed properties table, by scene
-PROPERTIES = {
-    "puncture": (("peak_force", "peak force [N]", 1e-3), ("fracture_distance", "fracture distance [mm]", 1.0)),
-    "tensile": (("peak_force", "peak force [N]", 1e-3), ("fracture_strain", "fracture strain", 1.0)),
-}
-
-
 def property_markdown(properties, scene: str) -> str:
     """Per value and gel: mean ± sd of the fracture properties (over how many runs fractured), the strain
     energy left after fracture (mean, min-max) and the runs with an initial fracture."""
-    columns = PROPERTIES[scene]
+    columns = SWEEP_PANELS[scene]          # the figure's panels: (column, heading with unit, scale)
     lines = [f"| {properties['parameter'].iloc[0]} | gel | " + " | ".join(h for _, h, _ in columns)
              + " | strain energy left (min-max) | initial fracture |", "|---" * (4 + len(columns)) + "|"]
     for row in properties.to_dict("records"):

@@ -24,5 +24,6 @@ __all__ = [
     "Analysis", "BrokenBonds", "COLUMN_UNITS", "EnergyBudget", "Finding", "FractureAnalysis", "FracturePoint",
     "InitialFracture", "LinearFit", "Morphology", "NotComputedError", "Results", "RunFolder", "RunReadError",
     "SUMMARY_UNITS", "curve_error", "ensemble_table", "fracture_point", "initial_fracture",
-    "largest_fall_before_peak", "linear_fit", "paper_findings", "read_breaks", "read_dump", "read_timeseries", "speed_against_error", "sweep_tables",
+    "largest_fall_before_peak", "linear_fit", "paper_findings", "read_breaks", "read_dump", "read_timeseries",
+    "speed_against_error", "sweep_tables",
 ]
