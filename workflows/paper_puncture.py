@@ -76,8 +76,9 @@ def run_kept(scene: str, gel: Material, folder: Path, nprocs: int, progress: boo
     other workflows' runs too. ``params`` are scene parameters. A finished run of another case is refused,
     not overwritten."""
     built = make_scene(scene, gel, **params)
-    if RunResult.load(folder).reason:
-        differences = case_differences(RunResult.load(folder).parameters["spec"], spec_of(built))
+    kept = RunResult.load(folder)
+    if kept.reason:
+        differences = case_differences(kept.parameters["spec"], spec_of(built))
         if differences:
             raise SystemExit(f"{folder} holds a finished run of another case ({'; '.join(differences)}): "
                              f"delete it or choose another --out")
