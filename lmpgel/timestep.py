@@ -16,9 +16,9 @@ the dashpot limit is far below the undamped one (DESIGN, physics item 3).
 eigenvalue of M^-1/2 K M^-1/2 (``lambda_k``) and of M^-1/2 C M^-1/2
 (``lambda_c``) of the linearised model, with translational and rotational
 degrees of freedom, every bond (normal, shear, bending springs of eqs 1-2
-and the dashpots of eq 3), a contact at every bonded pair (``pair_style
-granular``: normal and tangential spring and damping, in parallel with the
-bond) and a wall contact on every particle. The limit is the dt solving
+and the dashpots of eq 3; at each bonded pair the stiffer and more damped of
+the bond and the contact of ``pair_style granular`` it becomes when it
+breaks: one spring per pair) and a wall contact on every particle. The limit is the dt solving
 ``lambda_k dt^2 + 2 lambda_c dt = 4``; runs use ``safety`` times it
 (contacts that form later, nonlinearity).
 
@@ -87,17 +87,25 @@ def masses(sample: Sample, density: float, thickness: float = 1.0):
 
 
 def _bond_matrices(sample: Sample, mat: Material):
-    """Per-bond local stiffness and damping matrices (bonds + contacts at bonded pairs)."""
+    """Per-bond local stiffness and damping matrices.
+
+    One spring per pair: a bonded pair has the bond only and becomes a contact
+    when the bond breaks, so each pair gets the stiffer and the more damped of
+    the two laws. The shear kinematics use the lever arms of the bond (to the
+    middle of the gap, a_i + a_j = r).
+    """
     dim = sample.dim
     i, j = sample.bonds[:, 0], sample.bonds[:, 1]
     d = sample.positions[j] - sample.positions[i]
-    n = d / np.linalg.norm(d, axis=1)[:, None]
+    r = np.linalg.norm(d, axis=1)
+    n = d / r[:, None]
     ri, rj = sample.radii[i], sample.radii[j]
+    ai, aj = 0.5 * (r + ri - rj), 0.5 * (r - ri + rj)
     contact = mat.contact
-    kn = mat.kn + contact["k_n"]
-    ks = mat.ks + contact["k_t"]
-    cn = mat.eta_n * mat.kn + contact["eta_n"]
-    cs = mat.eta_s * mat.ks + contact["x_gammat"] * contact["eta_n"]
+    kn = max(mat.kn, contact["k_n"])
+    ks = max(mat.ks, contact["k_t"])
+    cn = max(mat.eta_n * mat.kn, contact["eta_n"])
+    cs = max(mat.eta_s * mat.ks, contact["x_gammat"] * contact["eta_n"])
     kb = mat.kn * (mat["lambda"] * np.minimum(ri, rj)) ** 2       # K_n l_k^2 / 4
     nb = len(i)
     if dim == 2:
@@ -105,7 +113,7 @@ def _bond_matrices(sample: Sample, mat: Material):
         t = np.stack([-n2[:, 1], n2[:, 0]], axis=1)
         zero, one = np.zeros(nb), np.ones(nb)
         b_n = np.concatenate([-n2, zero[:, None], n2, zero[:, None]], axis=1)[:, None, :]
-        b_s = np.concatenate([-t, -ri[:, None], t, -rj[:, None]], axis=1)[:, None, :]
+        b_s = np.concatenate([-t, -ai[:, None], t, -aj[:, None]], axis=1)[:, None, :]
         b_b = np.stack([zero, zero, -one, zero, zero, one], axis=1)[:, None, :]
     else:
         proj = np.eye(3)[None] - n[:, :, None] * n[:, None, :]
@@ -115,7 +123,7 @@ def _bond_matrices(sample: Sample, mat: Material):
         cross[:, 2, 0], cross[:, 2, 1] = -n[:, 1], n[:, 0]
         zero3 = np.zeros((nb, 3, 3))
         b_n = np.concatenate([-n, np.zeros((nb, 3)), n, np.zeros((nb, 3))], axis=1)[:, None, :]
-        b_s = np.concatenate([-proj, ri[:, None, None] * cross, proj, rj[:, None, None] * cross], axis=2)
+        b_s = np.concatenate([-proj, ai[:, None, None] * cross, proj, aj[:, None, None] * cross], axis=2)
         b_b = np.concatenate([zero3, -proj, zero3, proj], axis=2)
 
     def outer(b, k):

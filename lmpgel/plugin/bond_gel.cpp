@@ -91,6 +91,25 @@ static inline void rotate_into_plane(double &x, double &y, double &z, double dx,
   if (DIM == 3) z *= s;
 }
 
+/* ----------------------------------------------------------------------
+   step 3 (3D twist): X (perpendicular to n) turned by theta about n,
+   X <- X cos(theta) + (n x X) sin(theta). The SIMD kernel uses the Taylor
+   series of cos and sin below TWIST_SERIES_MAX (truncation below
+   theta^7/5040 < 2e-18, under round-off) and this function above it.
+------------------------------------------------------------------------- */
+
+static constexpr double TWIST_SERIES_MAX = 1.0e-2;
+
+static inline void turn_one(double &x, double &y, double &z, double nx, double ny, double nz,
+                            double theta)
+{
+  const double c = cos(theta), s = sin(theta);
+  const double ox = x, oy = y, oz = z;
+  x = ox * c + (ny * oz - nz * oy) * s;
+  y = oy * c + (nz * ox - nx * oz) * s;
+  z = oz * c + (nx * oy - ny * ox) * s;
+}
+
 static inline double inverse_or_zero(double a)
 {
   return (a > 0.0) ? 1.0 / a : 0.0;
@@ -520,12 +539,23 @@ void BondGel::init_style()
   if (force->bond != this)
     error->all(FLERR, "Bond style gel cannot be used as a sub-style of bond_style hybrid");
 
-  if (force->pair && (force->special_lj[1] != 1.0 || force->special_coul[1] != 1.0) &&
-      comm->me == 0)
-    error->warning(FLERR,
-                   "Bond style gel: special_bonds 1-2 weights are not 1.0, so bonded pairs get "
-                   "no contact force, also after their bond breaks "
-                   "(use 'special_bonds lj/coul 1.0 1.0 1.0' for contact in parallel)");
+  // one spring per pair (DESIGN decision 6): bonded pairs stay in the pair
+  // style's neighbour list with weight 0 (lj 0, coul 1) and fix GEL_BONDS
+  // gives them the contact when the bond breaks; 1-3 and 1-4 weights of 1
+  // keep the special lists to 1-2 partners. 'lj/coul 1 1 1' (contact in
+  // parallel with the bond) is accepted for comparison.
+  if (force->pair) {
+    const double *lj = force->special_lj, *coul = force->special_coul;
+    const bool far_one = lj[2] == 1.0 && lj[3] == 1.0 && coul[2] == 1.0 && coul[3] == 1.0;
+    const bool exclude = lj[1] == 0.0 && coul[1] == 1.0 && far_one;
+    const bool parallel = lj[1] == 1.0 && coul[1] == 1.0 && far_one;
+    if (!exclude && !parallel)
+      error->all(FLERR,
+                 "Bond style gel requires 'special_bonds lj 0 1 1 coul 1 1 1' (a bonded pair "
+                 "has no contact until its bond breaks) or 'special_bonds lj/coul 1 1 1' "
+                 "(contact in parallel), got lj {} {} {} coul {} {} {}",
+                 lj[1], lj[2], lj[3], coul[1], coul[2], coul[3]);
+  }
 
   // the history keeper; looked up on every init (it may have been unfixed).
   // After read_restart it was created before LAMMPS read the fix section of

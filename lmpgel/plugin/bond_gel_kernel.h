@@ -101,6 +101,52 @@ __attribute__((noinline, cold)) static void break_info(int brk, int ten, const v
   }
 }
 
+// the lanes of turn_about_axis in 'redo' done again with cos and sin, from
+// the original vectors; out of line, it is rarely needed
+__attribute__((noinline, cold)) static void turn_redo(int redo, vd &sx, vd &sy, vd &sz, vd &mx,
+                                                      vd &my, vd &mz, const vd (&orig)[6],
+                                                      const vd &nx, const vd &ny, const vd &nz,
+                                                      const vd &theta)
+{
+  for (int L = 0; L < W; L++) {
+    if (!(redo & (1 << L))) continue;
+    double a = orig[0][L], b = orig[1][L], c = orig[2][L];
+    double d = orig[3][L], e = orig[4][L], f = orig[5][L];
+    turn_one(a, b, c, nx[L], ny[L], nz[L], theta[L]);
+    turn_one(d, e, f, nx[L], ny[L], nz[L], theta[L]);
+    sx[L] = a;
+    sy[L] = b;
+    sz[L] = c;
+    mx[L] = d;
+    my[L] = e;
+    mz[L] = f;
+  }
+}
+
+// step 3 (3D twist): F_s and M, both perpendicular to n, turned by theta
+// about n: X <- X cos(theta) + (n x X) sin(theta) (Rodrigues' formula for
+// X . n = 0). cos and sin from their Taylor series, equal to them to
+// round-off for |theta| < TWIST_SERIES_MAX (a bond turns far less per
+// step); a lane with a larger angle (or NaN) is redone by turn_one
+static inline void turn_about_axis(vd &sx, vd &sy, vd &sz, vd &mx, vd &my, vd &mz, vd nx, vd ny,
+                                   vd nz, vd theta)
+{
+  const vd t2 = theta * theta;
+  const vd s = theta * (bc(1.0) - t2 * bc(1.0 / 6.0) * (bc(1.0) - t2 * bc(1.0 / 20.0)));
+  const vd c =
+      bc(1.0) - t2 * bc(0.5) * (bc(1.0) - t2 * bc(1.0 / 12.0) * (bc(1.0) - t2 * bc(1.0 / 30.0)));
+  const vd orig[6] = {sx, sy, sz, mx, my, mz};
+  sx = orig[0] * c + (ny * orig[2] - nz * orig[1]) * s;
+  sy = orig[1] * c + (nz * orig[0] - nx * orig[2]) * s;
+  sz = orig[2] * c + (nx * orig[1] - ny * orig[0]) * s;
+  mx = orig[3] * c + (ny * orig[5] - nz * orig[4]) * s;
+  my = orig[4] * c + (nz * orig[3] - nx * orig[5]) * s;
+  mz = orig[5] * c + (nx * orig[4] - ny * orig[3]) * s;
+  const int redo = ((1 << W) - 1) & ~movemask(lt(t2, bc(TWIST_SERIES_MAX * TWIST_SERIES_MAX)));
+  if (__builtin_expect(redo != 0, 0))
+    turn_redo(redo, sx, sy, sz, mx, my, mz, orig, nx, ny, nz, theta);
+}
+
 // per-type constants of the W bonds at t (broadcast if ONE)
 template <int ONE> static inline vd per_type(const double *c, const int *t)
 {
@@ -133,8 +179,8 @@ static int gel_block(const GelKernelArgs &a, GelBlock &b, int nblk)
   const vd vdt = bc(a.dt);
   const int nvec = (nblk + W - 1) / W;
 
-  alignas(64) double g_rinv[GelBlock::SIZE], g_rsqinv[GelBlock::SIZE], g_sinv[GelBlock::SIZE],
-      g_minv[GelBlock::SIZE];
+  alignas(64) double g_r[GelBlock::SIZE], g_rinv[GelBlock::SIZE], g_rsqinv[GelBlock::SIZE],
+      g_sinv[GelBlock::SIZE], g_minv[GelBlock::SIZE];
 
   // ---- pass 2: geometry (step 1) and the reciprocals
   for (int q = 0; q < nvec; q++) {
@@ -188,7 +234,9 @@ static int gel_block(const GelKernelArgs &a, GelBlock &b, int nblk)
     vstore(&b.dy[k], dy);
     if constexpr (DIM == 3) vstore(&b.dz[k], dz);
     vstore(&g_rsqinv[k], rsqinv);
-    vstore(&g_rinv[k], vsqrt(rsqinv));
+    const vd rinv = vsqrt(rsqinv);
+    vstore(&g_rinv[k], rinv);
+    vstore(&g_r[k], rsq * rinv);
     vstore(&g_sinv[k], sinv);
     if constexpr (DIM == 3) vstore(&g_minv[k], minv);
   }
@@ -220,7 +268,15 @@ static int gel_block(const GelKernelArgs &a, GelBlock &b, int nblk)
     const vd wiz = gather<3>(omega + 2, bi);
     const vd wjz = gather<3>(omega + 2, bj);
 
-    // v_rel = (v_j - v_i) - (r_i w_i + r_j w_j) x n; v_n = v_rel.n; v_s = v_rel - v_n n
+    // lever arms to the middle of the gap between the surfaces (a_i + a_j = r;
+    // the radii when the particles touch): rigid motions of gapped and
+    // stretched pairs create no force, and the torques balance the moment
+    const vd rdiff = ri - rj;
+    const vd r = vload(&g_r[k]);
+    const vd ai = bc(0.5) * (r + rdiff);
+    const vd aj = bc(0.5) * (r - rdiff);
+
+    // v_rel = (v_j - v_i) - (a_i w_i + a_j w_j) x n; v_n = v_rel.n; v_s = v_rel - v_n n
     const vd dvx = gather<3>(v + 0, bj) - gather<3>(v + 0, bi);
     const vd dvy = gather<3>(v + 1, bj) - gather<3>(v + 1, bi);
     vd vrx, vry, vrz, vn, wix, wiy, wjx, wjy;
@@ -230,15 +286,15 @@ static int gel_block(const GelKernelArgs &a, GelBlock &b, int nblk)
       wjx = gather<3>(omega + 0, bj);
       wjy = gather<3>(omega + 1, bj);
       const vd dvz = gather<3>(v + 2, bj) - gather<3>(v + 2, bi);
-      const vd ax = ri * wix + rj * wjx;
-      const vd ay = ri * wiy + rj * wjy;
-      const vd az = ri * wiz + rj * wjz;
+      const vd ax = ai * wix + aj * wjx;
+      const vd ay = ai * wiy + aj * wjy;
+      const vd az = ai * wiz + aj * wjz;
       vrx = dvx - (ay * nz - az * ny);
       vry = dvy - (az * nx - ax * nz);
       vrz = dvz - (ax * ny - ay * nx);
       vn = vrx * nx + vry * ny + vrz * nz;
     } else {
-      const vd az = ri * wiz + rj * wjz;
+      const vd az = ai * wiz + aj * wjz;
       vrx = dvx - (-(az * ny));
       vry = dvy - (az * nx);
       vrz = bc(0.0);
@@ -267,6 +323,12 @@ static int gel_block(const GelKernelArgs &a, GelBlock &b, int nblk)
     const vd kb = kn_t * lam2_t * rmin2;    // K_n l_k^2 / 4
 
     if constexpr (!SETUP) {
+      // step 3 (3D): the stored vectors turn about n with the pair's mean
+      // spin about n over the step (2D: the spin is normal to n, no twist)
+      if constexpr (DIM == 3) {
+        const vd theta = bc(0.5) * ((wix + wjx) * nx + (wiy + wjy) * ny + (wiz + wjz) * nz) * vdt;
+        turn_about_axis(sx, sy, sz, mx, my, mz, nx, ny, nz, theta);
+      }
       // step 3: increments, eq 1 (normal, bending) and eq 2 (shear)
       fn = fn + kn_t * vn * vdt;
       if constexpr (DIM == 3) {
@@ -331,20 +393,20 @@ static int gel_block(const GelKernelArgs &a, GelBlock &b, int nblk)
       vstore(&b.diss[k], (fnv * vn + cs_t * vs2) * vdt);
     }
 
-    // step 6: f_i = N n + S = -f_j; t_i = r_i n x S + M; t_j = r_j n x S - M
+    // step 6: f_i = N n + S = -f_j; t_i = a_i n x S + M; t_j = a_j n x S - M
     vstore(&b.fx[k], tn * nx + tx);
     vstore(&b.fy[k], tn * ny + ty);
     const vd cz = nx * ty - ny * tx;
-    vstore(&b.tiz[k], ri * cz + mz);
-    vstore(&b.tjz[k], rj * cz - mz);
+    vstore(&b.tiz[k], ai * cz + mz);
+    vstore(&b.tjz[k], aj * cz - mz);
     if constexpr (DIM == 3) {
       vstore(&b.fz[k], tn * nz + tz);
       const vd cx = ny * tz - nz * ty;
       const vd cy = nz * tx - nx * tz;
-      vstore(&b.tix[k], ri * cx + mx);
-      vstore(&b.tiy[k], ri * cy + my);
-      vstore(&b.tjx[k], rj * cx - mx);
-      vstore(&b.tjy[k], rj * cy - my);
+      vstore(&b.tix[k], ai * cx + mx);
+      vstore(&b.tiy[k], ai * cy + my);
+      vstore(&b.tjx[k], aj * cx - mx);
+      vstore(&b.tjy[k], aj * cy - my);
     }
 
     // step 7: strain energy, for the tally

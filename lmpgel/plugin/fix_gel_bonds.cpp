@@ -19,8 +19,11 @@
 #include "comm.h"
 #include "domain.h"
 #include "error.h"
+#include "force.h"
 #include "memory.h"
+#include "neigh_list.h"
 #include "neighbor.h"
+#include "pair.h"
 #include "update.h"
 
 #include <cstring>
@@ -68,6 +71,7 @@ FixGelBonds::FixGelBonds(LAMMPS *lmp, int narg, char **arg) :
   e_dissipated = e_released = 0.0;
   n_tension = n_shear = 0.0;
   nevents = maxevents = 0;
+  exclude_bonded = 0;
 
   grow_arrays(atom->nmax);
   atom->add_callback(Atom::GROW);
@@ -98,6 +102,7 @@ int FixGelBonds::setmask()
   mask |= MIN_PRE_EXCHANGE;
   mask |= MIN_POST_NEIGHBOR;
   mask |= POST_RUN;
+  mask |= PRE_FORCE;
   return mask;
 }
 
@@ -106,6 +111,9 @@ int FixGelBonds::setmask()
 void FixGelBonds::init()
 {
   check_layout();
+  // BondGel::init_style has checked the special_bonds weights
+  exclude_bonded = (force->pair != nullptr) && (force->special_lj[1] == 0.0);
+  newly_broken.clear();
 }
 
 /* ----------------------------------------------------------------------
@@ -150,6 +158,73 @@ void FixGelBonds::pre_exchange()
 {
   if (store_valid && store_dirty) write_back();
   store_valid = 0;
+  if (exclude_bonded) remove_broken_specials();
+}
+
+/* ----------------------------------------------------------------------
+   the partner of every broken bond (type 0) of an owned atom leaves its
+   1-2 special list (if still there), so that the next neighbour build
+   gives the pair a contact. With special weights lj 0 1 1 coul 1 1 1
+   LAMMPS builds no 1-3 and 1-4 lists: all three counts are the 1-2 count.
+------------------------------------------------------------------------- */
+
+void FixGelBonds::remove_broken_specials()
+{
+  int **nspecial = atom->nspecial;
+  tagint **special = atom->special;
+  const int nlocal = atom->nlocal;
+  for (int i = 0; i < nlocal; i++) {
+    for (int m = 0; m < atom->num_bond[i]; m++) {
+      if (atom->bond_type[i][m] != 0) continue;
+      const tagint partner = atom->bond_atom[i][m];
+      tagint *slist = special[i];
+      const int n1 = nspecial[i][0];
+      int k = 0;
+      while (k < n1 && slist[k] != partner) k++;
+      if (k == n1) continue;    // removed before
+      for (; k < n1 - 1; k++) slist[k] = slist[k + 1];
+      nspecial[i][0] = nspecial[i][1] = nspecial[i][2] = n1 - 1;
+    }
+  }
+}
+
+/* ----------------------------------------------------------------------
+   bonds broken in the last force evaluation: their pairs lose the 1-2 bits
+   in the pair style's neighbour list (the list is kept until the next
+   build). Both ranks of a split bond break it; the pair sits in the list
+   of an owned atom of one of them.
+------------------------------------------------------------------------- */
+
+void FixGelBonds::pre_force(int /*vflag*/)
+{
+  if (newly_broken.empty()) return;
+  NeighList *list = force->pair ? force->pair->list : nullptr;
+  if (!list) {
+    newly_broken.clear();
+    return;
+  }
+  const tagint *tag = atom->tag;
+  const int nlocal = atom->nlocal;
+  for (const auto &pair : newly_broken) {
+    for (int a = 0; a < 2; a++) {
+      const tagint mine = a ? pair.second : pair.first;
+      const tagint other = a ? pair.first : pair.second;
+      const int i = atom->map(mine);
+      if (i < 0 || i >= nlocal) continue;
+      int *jlist = list->firstneigh[i];
+      const int jnum = list->numneigh[i];
+      for (int jj = 0; jj < jnum; jj++) {
+        const int j = jlist[jj] & NEIGHMASK;
+        if (tag[j] == other) jlist[jj] = j;
+      }
+    }
+  }
+  newly_broken.clear();
+}
+
+void FixGelBonds::setup_pre_force(int vflag)
+{
+  pre_force(vflag);
 }
 
 void FixGelBonds::min_pre_exchange()
@@ -334,6 +409,7 @@ void FixGelBonds::break_bond(int n, int mode, double energy, int owner, const do
     bondslot[n][a] = -1;
   }
   for (int k = 0; k < nstorew; k++) bondstore[n][k] = 0.0;
+  if (exclude_bonded) newly_broken.emplace_back(itag, jtag);
 
   if (!owner) return;
 

@@ -10,7 +10,14 @@
      works on, refreshed after every neighbor-list build and written back
      to the atoms before atoms are exchanged;
    - the cumulative energy and break counters (global vector) and the
-     list of break events (local array).
+     list of break events (local array);
+   - one spring per pair (special_bonds lj 0 1 1 coul 1 1 1): bonded pairs
+     are in the pair's neighbour list with the 1-2 bits, so the contact
+     skips them; when a bond breaks, the bits of that pair are cleared in
+     the neighbour list before the next force evaluation and the partners
+     leave each other's special lists before the next neighbour build
+     (what LAMMPS's fix update/special/bonds does for the BPM bonds), so
+     the pair is a frictional contact from the next step on.
    Users never create it; it is documented in docs/plugin.md.
 ------------------------------------------------------------------------- */
 
@@ -18,6 +25,9 @@
 #define LMPGEL_FIX_GEL_BONDS_H
 
 #include "fix.h"
+
+#include <utility>
+#include <vector>
 
 namespace LAMMPS_NS {
 
@@ -48,6 +58,8 @@ class FixGelBonds : public Fix {
   void post_neighbor() override;
   void min_post_neighbor() override;
   void post_run() override;
+  void setup_pre_force(int) override;
+  void pre_force(int) override;
 
   double compute_vector(int) override;
 
@@ -90,6 +102,11 @@ class FixGelBonds : public Fix {
   double e_dissipated, e_released;
   double n_tension, n_shear;
 
+  // one spring per pair: bonded pairs get no contact (special_lj[1] = 0);
+  // pairs (atom IDs) broken since the last pre_force
+  int exclude_bonded;
+  std::vector<std::pair<tagint, tagint>> newly_broken;
+
   // break events recorded by this rank
   int nevents, maxevents;
   double **events;
@@ -102,6 +119,7 @@ class FixGelBonds : public Fix {
                   tagint jtag);
   void grow_events(int);
   double count_intact() const;
+  void remove_broken_specials();
 };
 
 }    // namespace LAMMPS_NS

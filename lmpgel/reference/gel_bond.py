@@ -175,6 +175,12 @@ def rotate_into_plane(X, n):
     return X * scale
 
 
+def turn_about_axis(X, n, theta):
+    """3D twist (physics.md item 3): ``X`` (3, B), perpendicular to ``n``, turned by
+    ``theta`` about ``n``: ``X cos(theta) + (n x X) sin(theta)`` (Rodrigues for X.n = 0)."""
+    return X * np.cos(theta) + _cross(n, X) * np.sin(theta)
+
+
 @dataclass
 class BondResult:
     """What one evaluation of the bonds produced ((B, 3) arrays, bond order)."""
@@ -221,8 +227,13 @@ def compute_bonds(state: BondState, table: CoeffTable, x, v, omega, radius, dt: 
     d = x_j - x_i
     n = d * (1.0 / _norm(d))
     r_i, r_j = radius[i], radius[j]
+    # lever arms to the middle of the gap (a_i + a_j = r; the radii for a touching pair), so
+    # that rigid motions of gapped and stretched pairs create no force
+    r = _norm(d)
+    a_i = 0.5 * (r + (r_i - r_j))
+    a_j = 0.5 * (r - (r_i - r_j))
     w_i, w_j = np.take(W, i, axis=1), np.take(W, j, axis=1)
-    v_rel = (np.take(V, j, axis=1) - np.take(V, i, axis=1)) - _cross(r_i * w_i + r_j * w_j, n)
+    v_rel = (np.take(V, j, axis=1) - np.take(V, i, axis=1)) - _cross(a_i * w_i + a_j * w_j, n)
     v_n = _dot(v_rel, n)
     v_s = v_rel - v_n * n
     w_rel = w_j - w_i
@@ -245,6 +256,11 @@ def compute_bonds(state: BondState, table: CoeffTable, x, v, omega, radius, dt: 
         M = rotate_into_plane(M, n)
 
     if not setup:
+        # 3 (3D). the stored vectors turn about n with the pair's mean spin about n
+        if dim == 3:
+            theta = 0.5 * _dot(w_i + w_j, n) * dt
+            F_s = turn_about_axis(F_s, n, theta)
+            M = turn_about_axis(M, n, theta)
         # 3. increments (item 3), skipped in set-up.
         # eq 1, per sub-spring dF_1,2 = 1/2 K_n v_n dt +- 1/4 K_n l_k theta_dot dt;
         #   summed: dF_n = K_n v_n dt; differenced (M = (F_1 - F_2) l_k / 2): dM = k_b w_b dt
@@ -284,8 +300,8 @@ def compute_bonds(state: BondState, table: CoeffTable, x, v, omega, radius, dt: 
     S = F_s + Fvs_s
     f_i = N * n + S
     nxS = _cross(n, S)
-    t_i = r_i * nxS + M
-    t_j = r_j * nxS - M
+    t_i = a_i * nxS + M
+    t_j = a_j * nxS - M
 
     any_broken = bool(broken_now.any())
     keep = ~broken_now

@@ -90,7 +90,7 @@ class GranularContact:
         """``pair_style``/``pair_coeff`` lines (with what they require)."""
         return ("pair_style granular\n"
                 f"pair_coeff * * {self.model_args()}\n"
-                "special_bonds lj 1 1 1  # bonded pairs touch too (parallel bond)\n"
+                "special_bonds lj 0 1 1 coul 1 1 1  # one spring per pair: no contact while bonded\n"
                 "comm_modify vel yes\n")
 
     def wall_command(self, fix_id: str, axis: str, lo, hi, group: str = "all") -> str:

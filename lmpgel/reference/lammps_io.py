@@ -134,7 +134,7 @@ def commands(system: System, data_file: str | Path, atom_style: str | None = Non
     if len(system.bonds):
         for t, c in sorted(system.bond_coeffs.items()):
             out.append(c.as_bond_coeff(t))
-    out += ["special_bonds lj 1 1 1 coul 1 1 1",
+    out += ["special_bonds lj 0 1 1 coul 1 1 1",
             f"neighbor {_f(skin)} bin", "neigh_modify delay 0 every 1 check yes",
             f"timestep {_f(system.dt)}"]
     fixed = []

@@ -190,13 +190,18 @@ class System:
         t = np.zeros((n, 3))
         history_update = not setup
 
-        # contacts (pair_style granular), all overlapping pairs, bonded or not
+        # contacts (pair_style granular): overlapping pairs without an intact bond (one spring
+        # per pair; a bond broken in this step's bond evaluation gives a contact from the next)
         if self.contact is not None:
             a, b = neighbors.touching_pairs(self.x, self.radius, self.dim)
             swap = self.ids[a] > self.ids[b]
             i = np.where(swap, b, a)
             j = np.where(swap, a, b)
-            keys = self.ids[i] * (int(self.ids.max()) + 1) + self.ids[j]
+            keys = self._pair_keys(i, j)
+            if len(self.bonds):
+                intact = self.bonds.intact
+                free = ~np.isin(keys, self._pair_keys(self.bonds.i[intact], self.bonds.j[intact]))
+                i, j, keys = i[free], j[free], keys[free]
             hist = self.contacts.lookup(keys)
             self.n_contacts, self.n_sliding = len(keys), 0
             if len(i):
@@ -242,6 +247,10 @@ class System:
         self.f, self.torque = f, t
         for g in self.moving:
             self.group_force[g.name] = f[g.index].sum(axis=0)
+
+    def _pair_keys(self, i, j):
+        """One integer per pair of particles (i has the smaller ID)."""
+        return self.ids[i] * (int(self.ids.max()) + 1) + self.ids[j]
 
     # -------------------------------------------------------------- integrator
     def setup(self):

@@ -32,7 +32,7 @@ def header(data: Path, dim: int, cutoff: float = 3.0) -> str:
         f"boundary        s s {'p' if dim == 2 else 's'}",
         "atom_style      bpm/sphere",
         "newton          on off",
-        "special_bonds   lj 1 1 1 coul 1 1 1",
+        "special_bonds   lj 0 1 1 coul 1 1 1",
         f"comm_modify     vel yes cutoff {cutoff}",
         f"read_data       {data}",
     ]

@@ -95,3 +95,46 @@ def test_rupture_outcome_matches_serial(tmp_path):
     assert intact + tension + shear == sample.n_bonds
     for nprocs in RANKS:
         assert outcome[nprocs] == outcome[1], f"{nprocs} ranks: {outcome[nprocs]} vs serial {outcome[1]}"
+
+
+def broken_pair_script(procs: str) -> str:
+    """A bonded pair across the middle of the box (one atom per rank on 2 ranks), pushed
+    together, slid until the bond breaks in shear, then left to its contact; the force on
+    atom 1, the break counters and the separation are printed every step."""
+    contact = "hooke 100.0 0.0 tangential linear_history 80.0 0.0 0.5 damping velocity limit_damping"
+    return "\n".join([
+        "units lj", "dimension 3", "boundary f f f", "atom_style bpm/sphere", "newton on off",
+        "comm_modify vel yes", f"processors {procs}",
+        "region box block -3 3 -3 3 -3 3",
+        "create_box 1 box bond/types 1 extra/bond/per/atom 2 extra/special/per/atom 2",
+        "create_atoms 1 single -0.5 0 0", "create_atoms 1 single 0.5 0 0",
+        "set type 1 diameter 1.0", "set type 1 density 1.0",
+        "special_bonds lj 0 1 1 coul 1 1 1",
+        "pair_style granular", f"pair_coeff * * {contact}",
+        "bond_style gel", "bond_coeff 1 100.0 100.0 1e9 0.45 0.0 0.0 0.0 1.0",
+        "create_bonds single/bond 1 1 2",
+        "neighbor 0.3 bin", "neigh_modify every 1 delay 0 check yes", "timestep 0.01",
+        "group one id 1", "group two id 2",
+        "variable fx1 equal fx[1]", "variable fy1 equal fy[1]", "variable gap equal x[2]-x[1]",
+        "fix out all print 1 \"$(step) $(v_fx1:%.17g) $(v_fy1:%.17g) $(v_gap:%.17g) "
+        "$(f_GEL_BONDS[4]) $(f_GEL_BONDS[5])\" file forces.txt screen no",
+        "fix hold one move linear 0 0 0", "fix push two move linear -0.1 0 0", "run 20",
+        "unfix push", "fix slide two move linear 0 0.1 0", "run 5", "unfix slide",
+        "fix integrate two nve/sphere", "run 100", ""])
+
+
+def test_a_broken_pair_across_ranks_becomes_a_contact_as_in_serial(tmp_path):
+    """The pair's neighbour-list entry lives on one rank, its bond is computed on both:
+    the contact must appear in the step after the break on 2 ranks as serially (forces
+    equal to round-off, 1e-12 relative; the trajectory is short and smooth)."""
+    runs = {}
+    for nprocs, procs in ((1, "1 1 1"), (2, "2 1 1")):
+        run_lmp(tmp_path / f"np{nprocs}", broken_pair_script(procs), nprocs)
+        runs[nprocs] = np.loadtxt(tmp_path / f"np{nprocs}" / "forces.txt", ndmin=2)
+    serial = runs[1]
+    broken = serial[:, 4] == 1
+    first = int(np.argmax(broken))
+    assert broken.any() and serial[first, 0] == 25
+    # the contact pushes atom 1 away (-x) from the step after the break on
+    assert serial[first, 1] == 0.0 and serial[first + 1, 1] < -1.0
+    np.testing.assert_allclose(runs[2], serial, rtol=1e-12, atol=1e-12)

@@ -28,7 +28,7 @@ import pytest
 from lmpgel import reference as ref
 from lmpgel.lammps import start
 from lmpgel.reference import lammps_io
-from lmpgel.samples import face_centred_cubic, hexagonal
+from lmpgel.samples import bounding_box, face_centred_cubic, hexagonal
 
 RTOL = 1e-9
 EVERY = 100
@@ -138,4 +138,30 @@ def test_3d_cluster_against_wall(tmp_path):
     system.dt = stable_dt(system)
     worst, _ = compare(tmp_path, system, 2000)
     assert system.walls[0].n_touching > 0, "the cluster must reach the floor"
+    assert_close(worst)
+
+
+@pytest.mark.parametrize("dim", [2, 3])
+def test_gapped_random_cluster(tmp_path, dim):
+    """(d) A bonded cluster whose bonds all span gaps of 3-10 % (centres 1.04 d apart
+    +-0.01 d, radii 0.95-1 x d/2; random packings bond across gaps up to 5 %),
+    polydisperse, random velocities and spins, contacts on, 1000 steps: the lever arms to
+    the middle of the gap must agree in both codes. (With gaps near 15 % this ad hoc time
+    step, 0.02 sqrt(m/k), is no longer stable in 3D, in both codes; scenes take theirs
+    from lmpgel.timestep's eigenvalue bound, which includes the lever arms.)"""
+    sample = hexagonal(8, 8) if dim == 2 else face_centred_cubic(3, 3, 3)
+    rng = np.random.default_rng(11)
+    jitter = rng.uniform(-0.01, 0.01, sample.positions.shape)
+    if dim == 2:
+        jitter[:, 2] = 0.0
+    sample.positions = sample.positions * 1.04 + jitter
+    sample.radii = sample.radii * rng.uniform(0.95, 1.0, sample.n_particles)
+    sample.box = bounding_box(sample.positions, sample.radii, dim)
+    v, w = random_motion(sample.n_particles, dim, speed=2e-3, spin=4.0, seed=4)
+    coeffs = ref.GelBondCoeffs(K_n=1e3, K_s=7e2, n_bond=1e9, s_bond=1e9, eta_n=1e-4, eta_s=1e-4,
+                               phi_degrees=30.0, lam=0.8)
+    system = kernel_system(sample, coeffs, dim, v, w, dt=1.0)
+    system.dt = stable_dt(system)
+    worst, events = compare(tmp_path, system, 1000)
+    assert events == []
     assert_close(worst)

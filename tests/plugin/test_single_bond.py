@@ -122,9 +122,11 @@ def test_shear_break_mohr_coulomb(pair_factory, pre_normal, k_break):
     First atom 2 is moved along the axis for 20 steps: F_n = pre_normal
     (compression -2.0, or tension 0.5 < n_bond). Then both atoms spin about
     their own centres at the same w: no bending (w_rel = 0), no normal rate,
-    pure shear v_s = -(r_1 + r_2) w (y): |F_s| = K_s (r_1 + r_2) w dt k = 0.1 k.
-    s_bond = 1, phi = 30 deg: strength 1 + 2 tan 30 = 2.155 -> k = 22 under
-    compression, 1 - 0.5 tan 30 = 0.711 -> k = 8 under tension. Mode: shear.
+    pure shear v_s = -(a_1 + a_2) w = -r w (y; the lever arms reach the middle
+    of the gap, a_1 + a_2 = r, the pre-loaded separation 0.98 or 1.005):
+    |F_s| = K_s r w dt k = 0.1 r k. s_bond = 1, phi = 30 deg: strength
+    1 + 2 tan 30 = 2.155 -> k = 22 under compression (0.098 per step),
+    1 - 0.5 tan 30 = 0.711 -> k = 8 under tension (0.1005). Mode: shear.
     """
     kn, ks, dt, w, nsteps_pre = 100.0, 100.0, 0.01, 0.1, 20
     p = pair_factory(coeff_line(kn=kn, ks=ks, nbond=1.0e3, sbond=1.0, phi=30.0), dt=dt)
@@ -139,12 +141,13 @@ def test_shear_break_mohr_coulomb(pair_factory, pre_normal, k_break):
     p.run(k_break - 1)
     assert p.gel(5) == 1.0
     _, _, _, b1, b2, b3 = p.bond_local()
-    assert (b1, b2, b3) == pytest.approx((pre_normal, 0.1 * (k_break - 1), 0.0), rel=RTOL, abs=1e-12)
+    assert (b1, b2, b3) == pytest.approx((pre_normal, 0.1 * x2 * (k_break - 1), 0.0), rel=RTOL,
+                                         abs=1e-12)
     p.run(1)
     assert (p.gel(3), p.gel(4), p.gel(5)) == (0.0, 1.0, 0.0)
     (event,) = p.events()
     assert event[:4].tolist() == [nsteps_pre + k_break, 1.0, 2.0, 2.0]
-    fs = 0.1 * k_break
+    fs = 0.1 * x2 * k_break
     assert p.gel(2) == pytest.approx(pre_normal**2 / (2 * kn) + fs**2 / (2 * ks), rel=RTOL)
 
 

@@ -279,3 +279,91 @@ def test_coefficients_from_a_material_match_its_bond_coeff_line():
     mat = materials.material("low")
     assert ref.GelBondCoeffs.from_material(mat).as_bond_coeff(1) == "bond_coeff " + mat.bond_coeff(1)
     assert ref.GranularContact.from_material(mat).model_args() == mat.contact["args"]
+
+
+def _rigid_turn(state, separation, axis, nsteps, dim):
+    """Turn the pair (centres +-separation/2 on x) rigidly by 90 degrees about ``axis``
+    through its midpoint; positions and velocities of the exact rigid motion at the same
+    instant (as ``fix move rotate`` sets them), spins equal to the rotation rate."""
+    c = coeffs(n_bond=1e9, s_bond=1e9)
+    table = gel_bond.CoeffTable({1: c})
+    radius = np.array([R, R])
+    W = 1.0
+    dt = (math.pi / 2) / (W * nsteps)
+    axis = np.asarray(axis, dtype=float)
+    w = W * axis
+    for k in range(1, nsteps + 1):
+        th = W * k * dt
+        # Rodrigues rotation of the initial offsets +-s/2 x by th about axis
+        e = np.array([1.0, 0.0, 0.0])
+        u = e * math.cos(th) + np.cross(axis, e) * math.sin(th) + axis * (axis @ e) * (1 - math.cos(th))
+        x = np.array([-0.5 * separation * u, 0.5 * separation * u])
+        v = np.cross(w, x)
+        res = gel_bond.compute_bonds(state, table, x, v, np.array([w, w]), radius, dt,
+                                     setup=False, dim=dim)
+        assert res.broken.size == 0
+    return res
+
+
+@pytest.mark.parametrize("dim", [2, 3])
+def test_rigid_turn_of_a_gapped_pair_creates_no_force(dim):
+    """Bonded at 1.05 d, turned by 90 degrees: every stored quantity stays zero to
+    round-off (the radii as lever arms gave a shear force K_s gap pi/2)."""
+    state = gel_bond.BondState([0], [1], [1], np.array([1, 2]))
+    res = _rigid_turn(state, 1.05 * 2 * R, (0, 0, 1), 1000, dim)
+    assert np.abs(res.force_i).max() < 1e-12 * coeffs().K_n * R
+    assert res.energy < 1e-30
+
+
+@pytest.mark.parametrize("dim", [2, 3])
+def test_rigid_turn_of_a_stretched_pair_keeps_its_state(dim):
+    """A bond carrying F_n = 0.3 and a shear force in the plane (and in 3D out of it),
+    at 1.05 d, turned rigidly: F_n, |F_s|, |M| and the energy unchanged to 1e-12."""
+    state = gel_bond.BondState([0], [1], [1], np.array([1, 2]))
+    state.F_n[:] = 0.3
+    state.F_s[:] = [[0.0, 0.2, 0.1 if dim == 3 else 0.0]]
+    state.M[:] = [[0.0, -1e-4 if dim == 3 else 0.0, 2e-4]]
+    before = (state.F_n[0], np.linalg.norm(state.F_s[0]), np.linalg.norm(state.M[0]))
+    _rigid_turn(state, 1.05 * 2 * R, (0, 0, 1), 1000, dim)
+    after = (state.F_n[0], np.linalg.norm(state.F_s[0]), np.linalg.norm(state.M[0]))
+    assert after == pytest.approx(before, rel=1e-12)
+
+
+def test_3d_twist_turns_the_stored_shear_about_the_axis():
+    """A bond (along x) carrying F_s along y and M along z, turned rigidly by 90 degrees
+    about its own axis: F_s ends along z and M along -y (DESIGN.md decision 2), to the
+    accuracy of the twist integration (1e-9 at 2000 steps)."""
+    state = gel_bond.BondState([0], [1], [1], np.array([1, 2]))
+    state.F_s[:] = [[0.0, 0.2, 0.0]]
+    state.M[:] = [[0.0, 0.0, 1e-4]]
+    _rigid_turn(state, 1.05 * 2 * R, (1, 0, 0), 2000, 3)
+    assert state.F_s[0] == pytest.approx([0.0, 0.0, 0.2], abs=1e-9)
+    assert state.M[0] == pytest.approx([0.0, -1e-4, 0.0], abs=1e-12)
+
+
+@pytest.mark.parametrize("dim", [2, 3])
+def test_free_spinning_stretched_pair_conserves_angular_momentum(dim):
+    """The reference system (velocity Verlet with rotation) on a free, stretched,
+    spinning, damped pair: total angular momentum constant to round-off (1e-10 of
+    |L|) over 5000 steps, because the bond's torques balance the moment of its forces."""
+    c = coeffs(n_bond=1e9, s_bond=1e9, eta_n=1e-5, eta_s=1e-5)
+    x = [[0.0, 0.0, 0.0], [2.1 * R, 0.0, 0.0]]
+    W = 50.0
+    v = [[0.0, -W * 1.05 * R, 0.0], [0.0, W * 1.05 * R, 0.0]]
+    omega = [[0.0, 0.0, W], [0.0, 0.0, 1.3 * W]]
+    if dim == 3:
+        omega[0] = [30.0, -20.0, W]
+        v[1] = [1e-3, W * 1.05 * R, 2e-3]
+    system = ref.from_arrays(x, R, v=v, omega=omega, density=RHO, dt=2e-7, dim=dim,
+                             bonds=[[0, 1, 1]], bond_coeffs=c)
+    system.bonds.F_n[:] = 0.5                  # stretched: the bond pulls
+
+    def L():
+        inertia = system.inertia * system.mass * system.radius**2
+        return (system.mass[:, None] * np.cross(system.x, system.v)
+                + inertia[:, None] * system.omega).sum(axis=0)
+
+    L0 = L()
+    system.run(5000)
+    assert system.bonds.intact.all()
+    assert np.linalg.norm(L() - L0) < 1e-10 * np.linalg.norm(L0)
