@@ -58,7 +58,7 @@ def test_scripts_hold_only_what_their_scene_needs():
     for script in (puncture, tensile):
         assert "bond_style      gel criterion total" in script
         assert "newton          on off" in script and "comm_modify     vel yes" in script
-        assert "special_bonds   lj 1 1 1 coul 1 1 1" in script
+        assert "special_bonds   lj 0 1 1 coul 1 1 1" in script     # one spring per pair
         comments = [line for line in script.splitlines() if line.lstrip().startswith("#")]
         assert len(comments) > 15, "a rendered script explains itself"
         assert "{{" not in script and "{%" not in script

@@ -111,6 +111,27 @@ class Finding:
     def reproduced(self) -> bool:
         return self.cases > 0 and self.holds == self.cases
 
+    @property
+    def interval(self) -> tuple[float, float]:
+        """95 % interval of the fraction of cases in which the finding holds (Wilson score)."""
+        return wilson_interval(self.holds, self.cases)
+
+
+def wilson_interval(k: int, n: int, z: float = 1.959963984540054) -> tuple[float, float]:
+    """Wilson score interval of a binomial fraction ``k`` of ``n`` (95 % for the default ``z``).
+
+    Unlike the normal approximation it stays inside [0, 1] and is not empty at
+    0 of n or n of n, which are the common outcomes of a finding over 10 seeds
+    (0 of 10: 0-0.28; 10 of 10: 0.72-1).
+    """
+    if n <= 0:
+        return (0.0, 1.0)
+    p = k / n
+    denominator = 1.0 + z * z / n
+    centre = (p + z * z / (2 * n)) / denominator
+    half = z * np.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / denominator
+    return (max(0.0, centre - half), min(1.0, centre + half))
+
 
 def paper_findings(summaries) -> list[Finding]:
     """Check DESIGN.md's list of the paper's findings on run summaries (``results.json`` mappings).
@@ -145,6 +166,9 @@ PAIRED = [
     ("stronger", "tensile", _STRONGER, "peak_force", "mN", _ratio_at_least(CLEARLY_MORE)),
     ("longer_distance", "puncture", "high cross-link takes a longer distance to fracture", "fracture_distance", "mm",
      _larger),
+    # the second half of the paper's initial-fracture finding, without a detector threshold
+    ("smoother_low", "puncture", "low cross-link has smoother force-distance curves (a smaller largest fall "
+     "before its highest peak)", "largest_fall_before_peak", "of the peak force", _larger),
 ]
 
 #: (key, scene, gel, the paper's claim, what is measured, value(summary), holds(value)) of the per-run findings
