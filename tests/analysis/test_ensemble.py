@@ -5,7 +5,7 @@ import math
 import pytest
 
 from lmpgel.analysis import ensemble_table, paper_findings, sweep_tables
-from lmpgel.analysis.ensemble import NEAR_ZERO, strain_energy_remaining
+from lmpgel.analysis.ensemble import NEAR_ZERO, strain_energy_remaining, wilson_interval
 
 
 def puncture(material, seed, force, distance, stiffness, remaining=0.05, initial=None):
@@ -95,3 +95,23 @@ def test_sweep_tables_lay_the_values_side_by_side_in_the_order_swept():
     assert rows.loc[("0.1", "energy_near_zero", "puncture high"), "holds"] == 1
     assert bool(rows.loc[("0.1", "initial_fracture", "puncture high"), "reproduced"])
     assert rows.loc[("0.5", "longer_distance", "puncture"), "cases"] == 1
+
+
+def test_wilson_interval_of_a_finding():
+    """Known values of the 95 % Wilson score interval (z = 1.96)."""
+    assert wilson_interval(0, 10) == pytest.approx((0.0, 0.2775), abs=1e-4)
+    assert wilson_interval(10, 10) == pytest.approx((0.7225, 1.0), abs=1e-4)
+    assert wilson_interval(5, 10) == pytest.approx((0.2366, 0.7634), abs=1e-4)
+    assert wilson_interval(0, 0) == (0.0, 1.0)
+    runs = [puncture("high", 1, 150.0, 20.0, 8.0), puncture("low", 1, 50.0, 15.0, 4.0)]
+    stronger = by_scope(paper_findings(runs))["stronger", "puncture"]
+    assert stronger.interval == wilson_interval(1, 1)
+
+
+def test_the_low_gel_is_smoother_when_its_largest_fall_is_smaller():
+    runs = [dict(puncture("high", 1, 150.0, 20.0, 8.0), largest_fall_before_peak=0.05),
+            dict(puncture("low", 1, 50.0, 15.0, 4.0), largest_fall_before_peak=0.02),
+            dict(puncture("high", 2, 150.0, 20.0, 8.0), largest_fall_before_peak=0.01),
+            dict(puncture("low", 2, 50.0, 15.0, 4.0), largest_fall_before_peak=0.03)]
+    smoother = by_scope(paper_findings(runs))["smoother_low", "puncture"]
+    assert (smoother.holds, smoother.cases) == (1, 2)

@@ -63,3 +63,8 @@ def test_strain_energy_falls_to_near_zero_after_fracture(findings, scope):
                                         "but then the low gel has them too (docs/reports.md)")
 def test_high_puncture_shows_an_initial_fracture_before_the_final_peak(findings):
     check(findings, "initial_fracture", "puncture high")
+
+
+def test_low_puncture_is_smoother_than_high(findings):
+    """The second half of the initial-fracture finding, with no detector threshold."""
+    check(findings, "smoother_low", "puncture")
