@@ -177,3 +177,17 @@ def test_speed_against_error_refuses_runs_of_different_cases(paper_runs):
         speed_against_error([paper_runs["puncture", "high"], paper_runs["puncture", "low"]])
     with pytest.raises(ValueError, match="two runs or more"):
         speed_against_error([paper_runs["puncture", "high"]])
+
+
+def test_break_elongation_workflow_counts_initial_fractures_per_group(tmp_path, capsys):
+    main = workflow("break_elongation")["main"]
+    out = tmp_path / "group"
+    cheap = ["--set", "step_budget=4000", "--set", "stroke=30", "--set", "output_interval=0.5"]
+    assert main(["--values", "0.5", "0.25", "--seeds", "1", "--resolution", "6", "--out", str(out)] + cheap) == 0
+    assert sorted(p.name for p in out.iterdir() if p.is_dir()) == ["G0.25-s1", "G0.5-s1"]
+    record = json.loads((out / "G0.25-s1" / "parameters.json").read_text())
+    assert record["material"]["n_bond"]["value"] == pytest.approx(0.25 * 9000 * 6)
+    table = pd.read_csv(out / "break_elongation.csv")
+    assert list(table["group"]) == [0.25, 0.5] and set(table["runs"]) == {1}
+    assert ((table["interval_low"] <= table["fraction"]) & (table["fraction"] <= table["interval_high"])).all()
+    assert "| 0.25 |" in capsys.readouterr().out
