@@ -48,7 +48,8 @@ using namespace LAMMPS_NS;
 #define _noalias
 #endif
 
-static constexpr double DEG2RAD = 3.14159265358979323846 / 180.0;
+static constexpr double MY_PI_GEL = 3.14159265358979323846;
+static constexpr double DEG2RAD = MY_PI_GEL / 180.0;
 static const char ID_FIX[] = "GEL_BONDS";
 
 /* ----------------------------------------------------------------------
@@ -143,6 +144,8 @@ struct GelBlock {
   // multiple of 4 lanes (pointers into BondGel's list kept between
   // bond-list changes)
   const int *n, *t, *il, *jl;
+  // with 'scale radii': the bond's area A, A / L and L / A (L = r_i + r_j)
+  const double *ga, *gk, *igk;
   alignas(64) double dx[SIZE], dy[SIZE], dz[SIZE];         // d = x_j - x_i
   // pass 3: forces, torques, dissipated and bond energy; brk: lane bits of
   // the bonds that break per vector, with their mode and released energy
@@ -152,6 +155,8 @@ struct GelBlock {
 };
 
 typedef int (*GelBlockFn)(const GelKernelArgs &, GelBlock &, int);
+
+#include <cstring>
 
 namespace simd2 {
 constexpr int W = 2;
@@ -301,17 +306,18 @@ static inline vd mandnot(vd m, vd a)    // ~m & a
 #endif
 
 // the kernel for this CPU: lanes and the instantiation
-template <int DIM, int SETUP, int CRIT, int ONE> static GelBlockFn gel_block_fn(int &lanes)
+template <int DIM, int SETUP, int CRIT, int ONE, int SCALE>
+static GelBlockFn gel_block_fn(int &lanes)
 {
 #ifdef LMPGEL_AVX
   static const bool avx = __builtin_cpu_supports("avx");
   if (avx) {
     lanes = simd4::W;
-    return &simd4::gel_block_entry<DIM, SETUP, CRIT, ONE>;
+    return &simd4::gel_block_entry<DIM, SETUP, CRIT, ONE, SCALE>;
   }
 #endif
   lanes = simd2::W;
-  return &simd2::gel_block_entry<DIM, SETUP, CRIT, ONE>;
+  return &simd2::gel_block_entry<DIM, SETUP, CRIT, ONE, SCALE>;
 }
 
 }    // namespace
@@ -323,7 +329,8 @@ BondGel::BondGel(LAMMPS *_lmp) :
     etas(nullptr), phi(nullptr), lambda(nullptr), cn(nullptr), cs(nullptr), tanphi(nullptr),
     lam2(nullptr), half_inv_kn(nullptr), half_inv_ks(nullptr), id_fix(nullptr),
     fix(nullptr), r_estimate(nullptr), ord_n(nullptr), ord_t(nullptr), ord_i(nullptr),
-    ord_j(nullptr), blkstart(nullptr), blkcount(nullptr), maxorder(0), maxblk(0),
+    ord_j(nullptr), ord_ga(nullptr), ord_gk(nullptr), ord_igk(nullptr), blkstart(nullptr),
+    blkcount(nullptr), maxorder(0), maxblk(0),
     order_valid(0), order_ncalls(-1), order_generation(-1), order_nbondlist(-1),
     order_bondlist(nullptr)
 {
@@ -332,6 +339,7 @@ BondGel::BondGel(LAMMPS *_lmp) :
   writedata = 1;
   reinitflag = 0;
   criterion = TOTAL;
+  scale = NONE;
   r_estimate_done = 0;
 
   single_extra = 3;
@@ -355,6 +363,9 @@ BondGel::~BondGel()
   memory->destroy(ord_t);
   memory->destroy(ord_i);
   memory->destroy(ord_j);
+  memory->destroy(ord_ga);
+  memory->destroy(ord_gk);
+  memory->destroy(ord_igk);
   memory->destroy(blkstart);
   memory->destroy(blkcount);
 
@@ -435,7 +446,7 @@ void BondGel::derive(int i)
 }
 
 /* ----------------------------------------------------------------------
-   bond_style gel [criterion total|spring]
+   bond_style gel [criterion total|spring] [scale none|radii]
 ------------------------------------------------------------------------- */
 
 void BondGel::settings(int narg, char **arg)
@@ -452,8 +463,19 @@ void BondGel::settings(int narg, char **arg)
         error->all(FLERR, "Bond style gel criterion must be 'total' or 'spring', got '{}'",
                    arg[iarg + 1]);
       iarg += 2;
+    } else if (strcmp(arg[iarg], "scale") == 0) {
+      if (iarg + 2 > narg) utils::missing_cmd_args(FLERR, "bond_style gel scale", error);
+      if (strcmp(arg[iarg + 1], "none") == 0)
+        scale = NONE;
+      else if (strcmp(arg[iarg + 1], "radii") == 0)
+        scale = RADII;
+      else
+        error->all(FLERR, "Bond style gel scale must be 'none' or 'radii', got '{}'", arg[iarg + 1]);
+      iarg += 2;
     } else {
-      error->all(FLERR, "Unknown bond_style gel keyword '{}' (allowed: criterion total|spring)",
+      error->all(FLERR,
+                 "Unknown bond_style gel keyword '{}' (allowed: criterion total|spring, "
+                 "scale none|radii)",
                  arg[iarg]);
     }
   }
@@ -575,6 +597,25 @@ void BondGel::init_style()
 }
 
 /* ----------------------------------------------------------------------
+   scale radii: the bond's cross-section A and length L from the radii of
+   its two particles, as in PFC's parallel bond: a cylinder of radius
+   rbar = min(r_i, r_j) (2D: a slab of width 2 rbar per unit thickness) and
+   length L = r_i + r_j, so that K = k A / L and strength = sigma A give
+   the same modulus and fracture strain at every particle size. Radii do
+   not change during a run, so A is computed when the order is built.
+------------------------------------------------------------------------- */
+
+void BondGel::bond_geometry(int i, int j, double &area, double &area_per_length,
+                            double &length_per_area) const
+{
+  const double ri = atom->radius[i], rj = atom->radius[j];
+  const double rbar = (ri < rj) ? ri : rj;
+  area = (domain->dimension == 2) ? 2.0 * rbar : MY_PI_GEL * rbar * rbar;
+  area_per_length = area / (ri + rj);
+  length_per_area = (ri + rj) / area;
+}
+
+/* ----------------------------------------------------------------------
    pass 1 of eval, kept between bond-list changes: per block of BLOCK
    bond-list entries, the intact bonds in bond-list order as
    (n, type, i, j), i the atom with the smaller ID (the same operands on
@@ -609,6 +650,19 @@ void BondGel::build_order()
     memory->create(ord_t, maxorder, "bond:ord_t");
     memory->create(ord_i, maxorder, "bond:ord_i");
     memory->create(ord_j, maxorder, "bond:ord_j");
+    memory->destroy(ord_ga);
+    memory->destroy(ord_gk);
+    memory->destroy(ord_igk);
+    if (scale == RADII) {
+      memory->create(ord_ga, maxorder, "bond:ord_ga");
+      memory->create(ord_gk, maxorder, "bond:ord_gk");
+      memory->create(ord_igk, maxorder, "bond:ord_igk");
+    }
+  }
+  if (scale == RADII && !ord_ga) {
+    memory->create(ord_ga, maxorder, "bond:ord_ga");
+    memory->create(ord_gk, maxorder, "bond:ord_gk");
+    memory->create(ord_igk, maxorder, "bond:ord_igk");
   }
 
   int m = 0;
@@ -628,6 +682,7 @@ void BondGel::build_order()
       ord_t[m] = type;
       ord_i[m] = swap ? ib : ia;
       ord_j[m] = swap ? ia : ib;
+      if (scale == RADII) bond_geometry(ia, ib, ord_ga[m], ord_gk[m], ord_igk[m]);
       m++;
     }
     blkcount[blk] = m - m0;
@@ -638,6 +693,11 @@ void BondGel::build_order()
       ord_t[m] = ord_t[m - 1];
       ord_i[m] = ord_i[m - 1];
       ord_j[m] = ord_j[m - 1];
+      if (scale == RADII) {
+        ord_ga[m] = ord_ga[m - 1];
+        ord_gk[m] = ord_gk[m - 1];
+        ord_igk[m] = ord_igk[m - 1];
+      }
     }
   }
 
@@ -652,7 +712,8 @@ void BondGel::build_order()
    one evaluation of all bonds, docs/physics.md steps 1-8
    DIM: 2 or 3; SETUP: the set-up evaluation of a run (no increments,
    no breaking, nothing stored); CRIT: TOTAL or SPRING tension criterion;
-   ONE: a single bond type (its constants are hoisted out of the loop).
+   ONE: a single bond type (its constants are hoisted out of the loop);
+   SCALE: 'scale radii' (each bond's coefficients times its geometry).
 
    In 2D (dimension 2: z of positions and velocities, x and y of angular
    velocities, and hence z of F_s and x, y of M are all zero) the terms
@@ -670,13 +731,13 @@ void BondGel::build_order()
    a one-bond-at-a-time loop.
 ------------------------------------------------------------------------- */
 
-template <int DIM, int SETUP, int CRIT, int ONE> void BondGel::eval()
+template <int DIM, int SETUP, int CRIT, int ONE, int SCALE> void BondGel::eval()
 {
   const int nbondlist = neighbor->nbondlist;
   if (nbondlist == 0) return;
 
   int lanes;
-  const GelBlockFn kernel = gel_block_fn<DIM, SETUP, CRIT, ONE>(lanes);
+  const GelBlockFn kernel = gel_block_fn<DIM, SETUP, CRIT, ONE, SCALE>(lanes);
 
   GelKernelArgs a;
   a.x = atom->x[0];
@@ -729,6 +790,11 @@ template <int DIM, int SETUP, int CRIT, int ONE> void BondGel::eval()
     b.t = ord_t + blkstart[blk];
     b.il = ord_i + blkstart[blk];
     b.jl = ord_j + blkstart[blk];
+    if constexpr (SCALE) {
+      b.ga = ord_ga + blkstart[blk];
+      b.gk = ord_gk + blkstart[blk];
+      b.igk = ord_igk + blkstart[blk];
+    }
 
     // ---- passes 2 and 3 (steps 1-7)
     const int anybrk = kernel(a, b, nblk);
@@ -798,10 +864,11 @@ template <int DIM, int SETUP, int CRIT, int ONE> void BondGel::eval()
 
 template <int DIM, int SETUP, int CRIT> void BondGel::eval_types()
 {
-  if (atom->nbondtypes == 1)
-    eval<DIM, SETUP, CRIT, 1>();
-  else
-    eval<DIM, SETUP, CRIT, 0>();
+  if (atom->nbondtypes == 1) {
+    if (scale == RADII) eval<DIM, SETUP, CRIT, 1, 1>(); else eval<DIM, SETUP, CRIT, 1, 0>();
+  } else {
+    if (scale == RADII) eval<DIM, SETUP, CRIT, 0, 1>(); else eval<DIM, SETUP, CRIT, 0, 0>();
+  }
 }
 
 template <int DIM, int SETUP> void BondGel::eval_criterion()
@@ -910,12 +977,17 @@ void BondGel::read_restart(FILE *fp)
 void BondGel::write_restart_settings(FILE *fp)
 {
   fwrite(&criterion, sizeof(int), 1, fp);
+  fwrite(&scale, sizeof(int), 1, fp);
 }
 
 void BondGel::read_restart_settings(FILE *fp)
 {
-  if (comm->me == 0) utils::sfread(FLERR, &criterion, sizeof(int), 1, fp, nullptr, error);
+  if (comm->me == 0) {
+    utils::sfread(FLERR, &criterion, sizeof(int), 1, fp, nullptr, error);
+    utils::sfread(FLERR, &scale, sizeof(int), 1, fp, nullptr, error);
+  }
   MPI_Bcast(&criterion, 1, MPI_INT, 0, world);
+  MPI_Bcast(&scale, 1, MPI_INT, 0, world);
 }
 
 /* ----------------------------------------------------------------------
@@ -954,14 +1026,16 @@ double BondGel::single(int type, double rsq, int i, int j, double &fforce)
   const double ri = atom->radius[i];
   const double rj = atom->radius[j];
   const double rmin = (ri < rj) ? ri : rj;
-  const double kb = kn[type] * lam2[type] * rmin * rmin;
+  double area = 1.0, area_per_length = 1.0, length_per_area = 1.0;
+  if (scale == RADII) bond_geometry(i, j, area, area_per_length, length_per_area);
+  const double kb = kn[type] * area_per_length * lam2[type] * rmin * rmin;
 
   if (rsq > 0.0) fforce = -fn / sqrt(rsq);
   svector[0] = fn;
   svector[1] = sqrt(s2);
   svector[2] = sqrt(m2);
 
-  return fn * fn * half_inv_kn[type] + 0.5 * m2 / kb + s2 * half_inv_ks[type];
+  return (fn * fn * half_inv_kn[type] + s2 * half_inv_ks[type]) * length_per_area + 0.5 * m2 / kb;
 }
 
 /* ---------------------------------------------------------------------- */
@@ -970,5 +1044,7 @@ double BondGel::memory_usage()
 {
   double bytes = Bond::memory_usage();
   if (allocated) bytes += 16.0 * (atom->nbondtypes + 1) * sizeof(double);
+  bytes += (4.0 * sizeof(int) + ((scale == RADII) ? 3.0 * sizeof(double) : 0.0)) * maxorder;
+  bytes += 2.0 * sizeof(int) * maxblk;
   return bytes;
 }

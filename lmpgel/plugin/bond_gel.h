@@ -1,8 +1,12 @@
 /* -*- c++ -*- ----------------------------------------------------------
    lmpgel: bond_style gel plugin for LAMMPS.
 
-   bond_style gel [criterion total|spring]
+   bond_style gel [criterion total|spring] [scale none|radii]
    bond_coeff T K_n K_s n_bond s_bond eta_n eta_s phi_degrees lambda
+
+   With 'scale radii' each bond's K_n, K_s are the type's values times A/L
+   and its n_bond, s_bond times A, from its own radii (bond_geometry): the
+   coefficients are then moduli and strengths of the bond material.
 
    Incremental parallel bond of the hydrogel model (eqs 1-5 of the paper),
    exactly as specified in docs/physics.md; interface in docs/plugin.md.
@@ -18,6 +22,7 @@ namespace LAMMPS_NS {
 class BondGel : public Bond {
  public:
   enum { TOTAL = 0, SPRING = 1 };
+  enum { NONE = 0, RADII = 1 };
 
   BondGel(class LAMMPS *);
   ~BondGel() override;
@@ -36,6 +41,7 @@ class BondGel : public Bond {
 
  protected:
   int criterion;
+  int scale;    // NONE or RADII
 
   // per-type coefficients as given
   double *kn, *ks, *nbond, *sbond, *etan, *etas, *phi, *lambda;
@@ -53,6 +59,7 @@ class BondGel : public Bond {
   // type, i, j; i has the smaller ID) from blkstart[k], blkcount[k] of
   // them, padded to a multiple of 4 with copies of the last one
   int *ord_n, *ord_t, *ord_i, *ord_j;
+  double *ord_ga, *ord_gk, *ord_igk;    // scale radii: A, A / L, L / A of each listed bond
   int *blkstart, *blkcount;
   int maxorder, maxblk;
   int order_valid;
@@ -60,11 +67,12 @@ class BondGel : public Bond {
   int order_nbondlist;
   int **order_bondlist;
   void build_order();
+  void bond_geometry(int, int, double &, double &, double &) const;
 
   void allocate();
   void create_fix();
   void derive(int);
-  template <int DIM, int SETUP, int CRIT, int ONE> void eval();
+  template <int DIM, int SETUP, int CRIT, int ONE, int SCALE> void eval();
   template <int DIM, int SETUP, int CRIT> void eval_types();
   template <int DIM, int SETUP> void eval_criterion();
 };

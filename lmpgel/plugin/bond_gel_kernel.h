@@ -90,14 +90,13 @@ __attribute__((noinline, cold)) static void reciprocals_redo(int inrange, vd &rs
 // lanes in 'brk' that break; out of line, it is rarely needed
 __attribute__((noinline, cold)) static void break_info(int brk, int ten, const vd &fn,
                                                        const vd &m2, const vd &s2,
-                                                       const vd &kb, const int *type,
-                                                       const double *hkn, const double *hks,
-                                                       int *mode, double *energy)
+                                                       const vd &kb, const vd &hkn,
+                                                       const vd &hks, int *mode, double *energy)
 {
   for (int L = 0; L < W; L++) {
     if (!(brk & (1 << L))) continue;
     mode[L] = (ten & (1 << L)) ? FixGelBonds::TENSION : FixGelBonds::SHEAR;
-    energy[L] = fn[L] * fn[L] * hkn[type[L]] + 0.5 * m2[L] / kb[L] + s2[L] * hks[type[L]];
+    energy[L] = fn[L] * fn[L] * hkn[L] + 0.5 * m2[L] / kb[L] + s2[L] * hks[L];
   }
 }
 
@@ -147,6 +146,13 @@ static inline void turn_about_axis(vd &sx, vd &sy, vd &sz, vd &mx, vd &my, vd &m
     turn_redo(redo, sx, sy, sz, mx, my, mz, orig, nx, ny, nz, theta);
 }
 
+static inline vd vloadu(const double *p)    // any alignment
+{
+  vd a;
+  memcpy(&a, p, sizeof(vd));
+  return a;
+}
+
 // per-type constants of the W bonds at t (broadcast if ONE)
 template <int ONE> static inline vd per_type(const double *c, const int *t)
 {
@@ -161,7 +167,7 @@ template <int ONE> static inline vd per_type(const double *c, const int *t)
    multiple of W); returns nonzero if a bond of the block breaks
 ------------------------------------------------------------------------- */
 
-template <int DIM, int SETUP, int CRIT, int ONE>
+template <int DIM, int SETUP, int CRIT, int ONE, int SCALE>
 static int gel_block(const GelKernelArgs &a, GelBlock &b, int nblk)
 {
   const double *_noalias x = a.x;
@@ -249,11 +255,30 @@ static int gel_block(const GelKernelArgs &a, GelBlock &b, int nblk)
     const int *bi = &b.il[k], *bj = &b.jl[k];    // i, j
     const int *bn = &b.n[k];                     // bond-list index
 
-    const vd kn_t = per_type<ONE>(a.kn, &b.t[k]);
-    const vd ks_t = per_type<ONE>(a.ks, &b.t[k]);
+    // the bond's stiffnesses, dashpots, strengths and 1/(2K): the type's values,
+    // with 'scale radii' times the bond's geometry (area A and A / L, from the radii)
+    vd kn_t = per_type<ONE>(a.kn, &b.t[k]);
+    vd ks_t = per_type<ONE>(a.ks, &b.t[k]);
     const vd lam2_t = per_type<ONE>(a.lam2, &b.t[k]);
-    const vd cn_t = per_type<ONE>(a.cn, &b.t[k]);
-    const vd cs_t = per_type<ONE>(a.cs, &b.t[k]);
+    vd cn_t = per_type<ONE>(a.cn, &b.t[k]);
+    vd cs_t = per_type<ONE>(a.cs, &b.t[k]);
+    vd nbond_t = per_type<ONE>(a.nbond, &b.t[k]);
+    vd sbond_t = per_type<ONE>(a.sbond, &b.t[k]);
+    vd hkn_t = per_type<ONE>(a.hkn, &b.t[k]);
+    vd hks_t = per_type<ONE>(a.hks, &b.t[k]);
+    if constexpr (SCALE) {
+      const vd area_per_length = vloadu(&b.gk[k]);
+      const vd length_per_area = vloadu(&b.igk[k]);
+      const vd area = vloadu(&b.ga[k]);
+      kn_t = kn_t * area_per_length;
+      ks_t = ks_t * area_per_length;
+      cn_t = cn_t * area_per_length;
+      cs_t = cs_t * area_per_length;
+      nbond_t = nbond_t * area;
+      sbond_t = sbond_t * area;
+      hkn_t = hkn_t * length_per_area;
+      hks_t = hks_t * length_per_area;
+    }
 
     const vd dx = vload(&b.dx[k]);
     const vd dy = vload(&b.dy[k]);
@@ -349,7 +374,6 @@ static int gel_block(const GelKernelArgs &a, GelBlock &b, int nblk)
       // step 4: breaking, eq 4 (tension, tested first) then eq 5 (shear)
       const vd m2 = (DIM == 3) ? mx * mx + my * my + mz * mz : mz * mz;
       const vd s2 = (DIM == 3) ? sx * sx + sy * sy + sz * sz : sx * sx + sy * sy;
-      const vd nbond_t = per_type<ONE>(a.nbond, &b.t[k]);
       vd tension;
       if constexpr (CRIT == BondGel::TOTAL) {
         tension = le(nbond_t, fn);
@@ -359,14 +383,13 @@ static int gel_block(const GelKernelArgs &a, GelBlock &b, int nblk)
         tension = mor(le(rest, bc(0.0)), le(lam2_t * rmin2 * rest * rest, m2));
       }
       // |F_s| >= s_bond - F_n tan(phi)
-      const vd strength = per_type<ONE>(a.sbond, &b.t[k]) - fn * per_type<ONE>(a.tanphi, &b.t[k]);
+      const vd strength = sbond_t - fn * per_type<ONE>(a.tanphi, &b.t[k]);
       const vd shear = mor(le(strength, bc(0.0)), le(strength * strength, s2));
       const int brk = movemask(mor(tension, shear));
       b.brk[q] = brk;
       anybrk |= brk;
       if (__builtin_expect(brk != 0, 0))
-        break_info(brk, movemask(tension), fn, m2, s2, kb, &b.t[k], a.hkn, a.hks, &b.mode[k],
-                   &b.energy[k]);
+        break_info(brk, movemask(tension), fn, m2, s2, kb, hkn_t, hks_t, &b.mode[k], &b.energy[k]);
 
       for (int L = 0; L < W; L++) {
         double *h = bondstore + NH * (long) bn[L];
@@ -414,16 +437,15 @@ static int gel_block(const GelKernelArgs &a, GelBlock &b, int nblk)
       // 2D: the zero terms of the 3D sums leave them unchanged
       const vd m2 = (DIM == 3) ? mx * mx + my * my + mz * mz : mz * mz;
       const vd s2 = (DIM == 3) ? sx * sx + sy * sy + sz * sz : sx * sx + sy * sy;
-      vstore(&b.ebond[k], fn * fn * per_type<ONE>(a.hkn, &b.t[k]) + bc(0.5) * m2 / kb +
-                             s2 * per_type<ONE>(a.hks, &b.t[k]));
+      vstore(&b.ebond[k], fn * fn * hkn_t + bc(0.5) * m2 / kb + s2 * hks_t);
     }
   }
   return anybrk;
 }
 
 // the instantiations, for a table of function pointers
-template <int DIM, int SETUP, int CRIT, int ONE>
+template <int DIM, int SETUP, int CRIT, int ONE, int SCALE>
 int gel_block_entry(const GelKernelArgs &a, GelBlock &b, int nblk)
 {
-  return gel_block<DIM, SETUP, CRIT, ONE>(a, b, nblk);
+  return gel_block<DIM, SETUP, CRIT, ONE, SCALE>(a, b, nblk);
 }

@@ -28,6 +28,7 @@ INTACT, TENSION, SHEAR = 0, 1, 2
 MODE_NAMES = {TENSION: "tension", SHEAR: "shear"}
 
 CRITERIA = ("total", "spring")
+SCALES = ("none", "radii")
 
 
 @dataclass(frozen=True)
@@ -175,6 +176,15 @@ def rotate_into_plane(X, n):
     return X * scale
 
 
+def bond_geometry(r_i, r_j, dim: int):
+    """Cross-section A and length L of bonds between radii ``r_i``, ``r_j`` (``scale radii``):
+    a cylinder of radius min(r_i, r_j) (2D: a slab 2 min(r_i, r_j) wide, per unit thickness)
+    and length r_i + r_j, as in PFC's parallel bond."""
+    r_bar = np.minimum(r_i, r_j)
+    area = 2.0 * r_bar if dim == 2 else np.pi * r_bar * r_bar
+    return area, r_i + r_j
+
+
 def turn_about_axis(X, n, theta):
     """3D twist (physics.md item 3): ``X`` (3, B), perpendicular to ``n``, turned by
     ``theta`` about ``n``: ``X cos(theta) + (n x X) sin(theta)`` (Rodrigues for X.n = 0)."""
@@ -196,7 +206,8 @@ class BondResult:
 
 
 def compute_bonds(state: BondState, table: CoeffTable, x, v, omega, radius, dt: float,
-                  setup: bool, criterion: str = "total", dim: int = 3) -> BondResult:
+                  setup: bool, criterion: str = "total", dim: int = 3,
+                  scale: str = "none") -> BondResult:
     """One force evaluation of all intact bonds (physics.md, items 1-8).
 
     ``x``, ``v``, ``omega`` are (N, 3) per-particle arrays; ``v`` and
@@ -204,8 +215,13 @@ def compute_bonds(state: BondState, table: CoeffTable, x, v, omega, radius, dt: 
     (half-step velocities in a step, the current ones in set-up). With
     ``setup=True`` the increments (item 3), breaking (item 4) and the
     dissipation (item 8) are skipped, so the stored state does not advance.
-    The state arrays of ``state`` are updated in place.
+    The state arrays of ``state`` are updated in place. With ``scale="radii"``
+    (``bond_style gel scale radii``) the table's K_n, K_s are moduli and its
+    n_bond, s_bond strengths: each bond takes them times A / L and A of its
+    own cross-section A and length L (:func:`bond_geometry`).
     """
+    if scale not in SCALES:
+        raise ValueError(f"scale must be one of {SCALES}, got {scale!r}")
     if criterion not in CRITERIA:
         raise ValueError(f"criterion must be one of {CRITERIA}, got {criterion!r}")
     nb = len(state)
@@ -242,6 +258,11 @@ def compute_bonds(state: BondState, table: CoeffTable, x, v, omega, radius, dt: 
     else:
         w_b = w_rel - _dot(w_rel, n) * n         # bending part; no twisting stiffness
     r_min = np.minimum(r_i, r_j)                 # l_k = lambda 2 r_min
+    n_bond, s_bond = table.n_bond[t], table.s_bond[t]
+    if scale == "radii":
+        area, length = bond_geometry(r_i, r_j, dim)
+        K_n, K_s = K_n * (area / length), K_s * (area / length)
+        n_bond, s_bond = n_bond * area, s_bond * area
     lam2 = table.lam[t] * table.lam[t]
     k_b = K_n * lam2 * (r_min * r_min)           # bending stiffness K_n l_k^2 / 4 (eq 1)
 
@@ -279,15 +300,15 @@ def compute_bonds(state: BondState, table: CoeffTable, x, v, omega, radius, dt: 
     if not setup:
         # eq 4 (item 4): tension break, tested first
         if criterion == "total":
-            tension = F_n >= table.n_bond[t]
+            tension = F_n >= n_bond
         else:
             # max(F_1, F_2) = F_n/2 + |M|/l_k >= n_bond/2, i.e. (l_k/2 = lambda r_min)
             # |M| >= lambda r_min (n_bond - F_n), compared squared
-            rest = table.n_bond[t] - F_n
+            rest = n_bond - F_n
             tension = (rest <= 0.0) | (_dot(M, M) >= lam2 * (r_min * r_min) * rest * rest)
         # eq 5: Mohr-Coulomb shear break with tension positive,
         # |F_s| >= s_bond - F_n tan(phi), compared squared
-        strength = table.s_bond[t] - F_n * table.tan_phi[t]
+        strength = s_bond - F_n * table.tan_phi[t]
         shear = ~tension & ((strength <= 0.0) | (_dot(F_s, F_s) >= strength * strength))
         broken_now = tension | shear
         modes = np.where(tension, TENSION, np.where(shear, SHEAR, INTACT))

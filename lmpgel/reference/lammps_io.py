@@ -125,7 +125,7 @@ def commands(system: System, data_file: str | Path, atom_style: str | None = Non
            # bond_style gel needs newton_bond off (both ranks of a split bond compute it)
            "newton on off" if len(system.bonds) else "newton on"]
     if len(system.bonds):
-        out.append(f"bond_style gel criterion {system.criterion}")
+        out.append(f"bond_style gel criterion {system.criterion} scale {system.scale}")
     out.append(f"read_data {data_file}")
     if system.contact is not None:
         out += ["pair_style granular", f"pair_coeff * * {system.contact.model_args()}"]

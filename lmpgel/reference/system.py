@@ -103,7 +103,7 @@ class System:
     def __init__(self, x, v, omega, radius, mass, ids, dt, dim=3,
                  bonds=None, bond_coeffs=None, criterion="total",
                  contact: GranularContact | None = None,
-                 walls=(), moving=()):
+                 walls=(), moving=(), scale="none"):
         if dim not in (2, 3):
             raise ValueError(f"dim must be 2 or 3, got {dim!r}")
         self.dim = dim
@@ -129,6 +129,9 @@ class System:
             raise ValueError(f"dt must be > 0, got {dt!r}")
         self.dt = float(dt)
         self.criterion = criterion
+        if scale not in gel_bond.SCALES:
+            raise ValueError(f"scale must be one of {gel_bond.SCALES}")
+        self.scale = scale
         if criterion not in gel_bond.CRITERIA:
             raise ValueError(f"criterion must be one of {gel_bond.CRITERIA}")
 
@@ -219,7 +222,8 @@ class System:
         # gel bonds (eqs 1-5)
         if len(self.bonds):
             res = gel_bond.compute_bonds(self.bonds, self.table, self.x, self.v, self.omega,
-                                         self.radius, self.dt, setup, self.criterion, self.dim)
+                                         self.radius, self.dt, setup, self.criterion, self.dim,
+                                         self.scale)
             bi, bj = self.bonds.i, self.bonds.j
             both = self.bonds.both
             _scatter(f, both, np.concatenate((res.force_i, -res.force_i)))
@@ -352,7 +356,7 @@ def _scatter(target, index, values):
 
 def from_arrays(x, radius, *, v=None, omega=None, density=None, mass=None, ids=None,
                 dt, dim=3, bonds=None, bond_coeffs=None, criterion="total",
-                contact=None, walls=(), moving=()) -> System:
+                contact=None, walls=(), moving=(), scale="none") -> System:
     """Build a :class:`System` from plain arrays.
 
     Parameters
@@ -378,6 +382,9 @@ def from_arrays(x, radius, *, v=None, omega=None, density=None, mass=None, ids=N
         ``{type: GelBondCoeffs}`` or one :class:`GelBondCoeffs` for type 1.
     criterion
         ``"total"`` (eq 4, default) or ``"spring"``.
+    scale
+        ``"none"`` (default: the coefficients are per bond) or ``"radii"`` (moduli and
+        strengths, times each bond's geometry: ``bond_style gel scale radii``).
     contact
         :class:`GranularContact` for particle-particle contacts, or None.
     walls
@@ -404,4 +411,4 @@ def from_arrays(x, radius, *, v=None, omega=None, density=None, mass=None, ids=N
     if mass is None:
         mass = sphere_mass(radius, np.broadcast_to(np.asarray(density, dtype=float), (n,)), dim)
     return System(x, v, omega, radius, mass, ids, dt, dim, bonds, bond_coeffs, criterion,
-                  contact, walls, moving)
+                  contact, walls, moving, scale)

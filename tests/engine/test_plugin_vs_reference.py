@@ -49,13 +49,13 @@ def random_motion(n, dim, speed, spin, seed):
     return v, w
 
 
-def kernel_system(sample, coeffs, dim, v, w, dt, walls=(), moving=(), seed=5):
+def kernel_system(sample, coeffs, dim, v, w, dt, walls=(), moving=(), seed=5, scale="none"):
     """The kernel system of a sample, with shuffled atom IDs (so ID order is not index order)."""
     ids = np.random.default_rng(seed).permutation(sample.n_particles) + 1
     bonds = np.column_stack([sample.bonds, np.ones(sample.n_bonds, dtype=int)])
     return ref.from_arrays(sample.positions * D, sample.radii * D, v=v, omega=w, density=DENSITY,
                            ids=ids, dt=dt, dim=dim, bonds=bonds, bond_coeffs=coeffs,
-                           contact=contact_law(), walls=walls, moving=moving)
+                           contact=contact_law(), walls=walls, moving=moving, scale=scale)
 
 
 def stable_dt(system, fraction=0.02):
@@ -141,12 +141,13 @@ def test_3d_cluster_against_wall(tmp_path):
     assert_close(worst)
 
 
-@pytest.mark.parametrize("dim", [2, 3])
-def test_gapped_random_cluster(tmp_path, dim):
+@pytest.mark.parametrize("dim, scale", [(2, "none"), (3, "none"), (2, "radii"), (3, "radii")])
+def test_gapped_random_cluster(tmp_path, dim, scale):
     """(d) A bonded cluster whose bonds all span gaps of 3-10 % (centres 1.04 d apart
     +-0.01 d, radii 0.95-1 x d/2; random packings bond across gaps up to 5 %),
     polydisperse, random velocities and spins, contacts on, 1000 steps: the lever arms to
-    the middle of the gap must agree in both codes. (With gaps near 15 % this ad hoc time
+    the middle of the gap must agree in both codes; with ``scale radii`` also each bond's
+    coefficients from its own radii (moduli 1e3 / 1e-3 m: per-bond K_n near 1e3). (With gaps near 15 % this ad hoc time
     step, 0.02 sqrt(m/k), is no longer stable in 3D, in both codes; scenes take theirs
     from lmpgel.timestep's eigenvalue bound, which includes the lever arms.)"""
     sample = hexagonal(8, 8) if dim == 2 else face_centred_cubic(3, 3, 3)
@@ -158,9 +159,11 @@ def test_gapped_random_cluster(tmp_path, dim):
     sample.radii = sample.radii * rng.uniform(0.95, 1.0, sample.n_particles)
     sample.box = bounding_box(sample.positions, sample.radii, dim)
     v, w = random_motion(sample.n_particles, dim, speed=2e-3, spin=4.0, seed=4)
-    coeffs = ref.GelBondCoeffs(K_n=1e3, K_s=7e2, n_bond=1e9, s_bond=1e9, eta_n=1e-4, eta_s=1e-4,
-                               phi_degrees=30.0, lam=0.8)
-    system = kernel_system(sample, coeffs, dim, v, w, dt=1.0)
+    # scale radii: moduli such that a bond of d = 1e-3 m has K_n = 1e3 again (A / L = 1 in 2D, pi d / 4 in 3D)
+    factor = 1.0 if scale == "none" or dim == 2 else 4.0 / (np.pi * D)
+    coeffs = ref.GelBondCoeffs(K_n=1e3 * factor, K_s=7e2 * factor, n_bond=1e9, s_bond=1e9, eta_n=1e-4,
+                               eta_s=1e-4, phi_degrees=30.0, lam=0.8)
+    system = kernel_system(sample, coeffs, dim, v, w, dt=1.0, scale=scale)
     system.dt = stable_dt(system)
     worst, events = compare(tmp_path, system, 1000)
     assert events == []
