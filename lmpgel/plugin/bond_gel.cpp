@@ -22,6 +22,7 @@
 #include "bond_gel.h"
 
 #include "atom.h"
+#include "citeme.h"
 #include "comm.h"
 #include "domain.h"
 #include "error.h"
@@ -42,11 +43,13 @@
 
 using namespace LAMMPS_NS;
 
-#if defined(__GNUC__)
-#define _noalias __restrict__
-#else
-#define _noalias
-#endif
+static const char cite_bond_gel[] =
+    "bond_style gel (lmpgel): the hydrogel discrete element model of\n\n"
+    "@Article{hydrogel_dem,\n"
+    " title = {Simulation of fracture behaviour of hydrogel by discrete element method},\n"
+    " note = {Letter: particle model with two-sub-spring normal bond, shear bond, viscous "
+    "dashpots, tension and Mohr-Coulomb shear breaks (its eqs 1-5)}\n"
+    "}\n\n";
 
 static constexpr double MY_PI_GEL = 3.14159265358979323846;
 static constexpr double DEG2RAD = MY_PI_GEL / 180.0;
@@ -117,7 +120,7 @@ static inline double inverse_or_zero(double a)
 }
 
 /* ----------------------------------------------------------------------
-   SIMD kernel (bond_gel_kernel.h): W bonds at a time, lane-wise IEEE
+   SIMD kernel (bond_gel_kernel.inc): W bonds at a time, lane-wise IEEE
    operations without FMA, so that every instruction set gives the same
    results bit for bit. Compiled twice: SSE2 (W = 2, the x86-64 baseline,
    or GCC/Clang generic vectors elsewhere) and, on x86-64 with GCC, AVX
@@ -156,151 +159,17 @@ struct GelBlock {
 
 typedef int (*GelBlockFn)(const GelKernelArgs &, GelBlock &, int);
 
-#include <cstring>
+#include "gel_simd.h"
 
 namespace simd2 {
-constexpr int W = 2;
-typedef double vd __attribute__((vector_size(16)));
-typedef long long vm __attribute__((vector_size(16)));
-
-static inline vd bc(double a)
-{
-  return vd{a, a};
-}
-template <class I> static inline vd gather(const double *p, const I *idx)
-{
-  return vd{p[idx[0]], p[idx[1]]};
-}
-// p[S idx[L]] (array offsets from indices)
-template <long S> static inline vd gather(const double *p, const int *idx)
-{
-  return vd{p[S * idx[0]], p[S * idx[1]]};
-}
-#if defined(__SSE2__)
-static inline int movemask(vd m)
-{
-  return _mm_movemask_pd((__m128d) m);
-}
-static inline vd vsqrt(vd a)
-{
-  return (vd) _mm_sqrt_pd((__m128d) a);
-}
-static inline vd lt(vd a, vd b)
-{
-  return (vd) _mm_cmplt_pd((__m128d) a, (__m128d) b);
-}
-static inline vd le(vd a, vd b)
-{
-  return (vd) _mm_cmple_pd((__m128d) a, (__m128d) b);
-}
-static inline vd ne(vd a, vd b)
-{
-  return (vd) _mm_cmpneq_pd((__m128d) a, (__m128d) b);
-}
-static inline vd mand(vd m, vd a)
-{
-  return (vd) _mm_and_pd((__m128d) m, (__m128d) a);
-}
-static inline vd mor(vd m, vd a)
-{
-  return (vd) _mm_or_pd((__m128d) m, (__m128d) a);
-}
-static inline vd mandnot(vd m, vd a)    // ~m & a
-{
-  return (vd) _mm_andnot_pd((__m128d) m, (__m128d) a);
-}
-#else
-static inline int movemask(vd m)
-{
-  const vm b = (vm) m;
-  return (b[0] ? 1 : 0) | (b[1] ? 2 : 0);
-}
-static inline vd vsqrt(vd a)
-{
-  return vd{sqrt(a[0]), sqrt(a[1])};
-}
-static inline vd lt(vd a, vd b)
-{
-  return (vd) (vm) (a < b);
-}
-static inline vd le(vd a, vd b)
-{
-  return (vd) (vm) (a <= b);
-}
-static inline vd ne(vd a, vd b)
-{
-  return (vd) (vm) (a != b);
-}
-static inline vd mand(vd m, vd a)
-{
-  return (vd) ((vm) m & (vm) a);
-}
-static inline vd mor(vd m, vd a)
-{
-  return (vd) ((vm) m | (vm) a);
-}
-static inline vd mandnot(vd m, vd a)
-{
-  return (vd) (~(vm) m & (vm) a);
-}
-#endif
-#include "bond_gel_kernel.h"
+#include "bond_gel_kernel.inc"
 }    // namespace simd2
 
-#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && !defined(LMPGEL_NO_AVX)
-#define LMPGEL_AVX 1
+#ifdef LMPGEL_AVX
 #pragma GCC push_options
 #pragma GCC target("avx")
 namespace simd4 {
-constexpr int W = 4;
-typedef double vd __attribute__((vector_size(32)));
-
-static inline vd bc(double a)
-{
-  return vd{a, a, a, a};
-}
-template <class I> static inline vd gather(const double *p, const I *idx)
-{
-  return vd{p[idx[0]], p[idx[1]], p[idx[2]], p[idx[3]]};
-}
-// p[S idx[L]] (array offsets from indices)
-template <long S> static inline vd gather(const double *p, const int *idx)
-{
-  return vd{p[S * idx[0]], p[S * idx[1]], p[S * idx[2]], p[S * idx[3]]};
-}
-static inline int movemask(vd m)
-{
-  return _mm256_movemask_pd((__m256d) m);
-}
-static inline vd vsqrt(vd a)
-{
-  return (vd) _mm256_sqrt_pd((__m256d) a);
-}
-static inline vd lt(vd a, vd b)
-{
-  return (vd) _mm256_cmp_pd((__m256d) a, (__m256d) b, _CMP_LT_OQ);
-}
-static inline vd le(vd a, vd b)
-{
-  return (vd) _mm256_cmp_pd((__m256d) a, (__m256d) b, _CMP_LE_OQ);
-}
-static inline vd ne(vd a, vd b)
-{
-  return (vd) _mm256_cmp_pd((__m256d) a, (__m256d) b, _CMP_NEQ_UQ);
-}
-static inline vd mand(vd m, vd a)
-{
-  return (vd) _mm256_and_pd((__m256d) m, (__m256d) a);
-}
-static inline vd mor(vd m, vd a)
-{
-  return (vd) _mm256_or_pd((__m256d) m, (__m256d) a);
-}
-static inline vd mandnot(vd m, vd a)    // ~m & a
-{
-  return (vd) _mm256_andnot_pd((__m256d) m, (__m256d) a);
-}
-#include "bond_gel_kernel.h"
+#include "bond_gel_kernel.inc"
 }    // namespace simd4
 #pragma GCC pop_options
 #endif
@@ -334,6 +203,8 @@ BondGel::BondGel(LAMMPS *_lmp) :
     order_valid(0), order_ncalls(-1), order_generation(-1), order_nbondlist(-1),
     order_bondlist(nullptr)
 {
+  if (lmp->citeme) lmp->citeme->add(cite_bond_gel);
+
   // broken bonds get type 0; neighbor lists then skip them (NTopoBondPartial)
   partial_flag = 1;
   writedata = 1;
@@ -721,7 +592,7 @@ void BondGel::build_order()
    arithmetic, so both give bit-identical results on 2D states.
 
    Per block of bonds: pass 1 lists the intact bonds in atom-ID order;
-   the SIMD kernel (bond_gel_kernel.h) does pass 2, the divisions and
+   the SIMD kernel (bond_gel_kernel.inc) does pass 2, the divisions and
    sqrt (long-latency operations that everything else waits for) in a
    short loop body, so that the CPU overlaps many bonds, and pass 3, the
    rest of steps 2-7, W bonds at a time; pass 4 applies the results one

@@ -7,13 +7,9 @@
    order written (no FMA), so every vector width gives the results of a
    one-bond-at-a-time loop, bit for bit.
 
-   bond_gel.cpp includes this file once per instruction set, inside a
-   namespace that defines before it:
-     W       lanes (2: SSE2, 4: AVX)
-     vd      vector of W doubles (GCC/Clang vector extension)
-     bc(a)   broadcast, vsqrt, movemask, lt, le, ne (lane masks as vd bit
-             patterns), mand, mor, mandnot (~m & a)
-     gather(p, idx)   vd of p[idx[L]]; gather<S>(p, idx): p[S idx[L]]
+   bond_gel.cpp includes this file once per instruction set, inside the
+   namespace (simd2, simd4) whose SIMD layer gel_simd.h defines: W lanes,
+   the vector type vd and its lane-wise primitives.
 ------------------------------------------------------------------------- */
 
 // m ? a : b, lane-wise
