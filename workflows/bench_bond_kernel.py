@@ -25,6 +25,8 @@ import tempfile
 import time
 from pathlib import Path
 
+import numpy as np
+
 from lmpgel.lammps import start
 from lmpgel.samples import face_centred_cubic, hexagonal
 
@@ -80,11 +82,31 @@ def bond_seconds(log: Path) -> float:
     return float(match.group(1))
 
 
-def reference_ns_per_bond_step(sample, steps: int) -> float:
-    """The reference kernel's wall time per bond-step on the same lattice."""
-    from lmpgel.reference import bench_bond_step  # noqa: PLC0415
+def reference_ns_per_bond_step(sample, steps: int, seed: int = 0) -> float:
+    """The reference kernel's wall time per bond-step [ns] on the same lattice: small random
+    velocities and spins, bonds only (the reference kernel is numpy, written to be read)."""
+    from lmpgel.reference import GelBondCoeffs, from_arrays  # noqa: PLC0415
 
-    return bench_bond_step(sample, steps)
+    x = np.asarray(sample.positions, dtype=float)
+    dim = int(sample.dim)
+    rng = np.random.default_rng(seed)
+    v = np.zeros_like(x)
+    v[:, :dim] = rng.normal(scale=1e-3, size=(len(x), dim))
+    w = np.zeros_like(x)
+    if dim == 2:
+        w[:, 2] = rng.normal(scale=1.0, size=len(x))
+    else:
+        w[:] = rng.normal(scale=1.0, size=w.shape)
+    pairs = np.asarray(sample.bonds, dtype=np.int64).reshape(-1, 2)
+    bonds = np.column_stack((pairs, np.ones(len(pairs), dtype=np.int64)))
+    coeffs = GelBondCoeffs(9e3, 9e3, 9e3, 9e3, 0.01, 0.01, 30.0, 1.0)
+    system = from_arrays(x, np.asarray(sample.radii, dtype=float), v=v, omega=w, density=1e3,
+                         dt=1e-7, dim=dim, bonds=bonds, bond_coeffs=coeffs)
+    system.setup()
+    t0 = time.perf_counter()
+    for _ in range(steps):
+        system.advance()
+    return (time.perf_counter() - t0) / (len(pairs) * steps) * 1e9
 
 
 def main() -> None:

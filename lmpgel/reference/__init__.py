@@ -16,18 +16,17 @@ Quick start::
     records["ebond"], system.x, system.events
 
 Modules: :mod:`.gel_bond` (eqs 1-5), :mod:`.granular` (contact and wall
-law), :mod:`.neighbors`, :mod:`.system` (scene and integrator),
-:mod:`.lattice` (hexagonal lattice, ns per bond-step), :mod:`.lammps_io`
-(the same system as a LAMMPS data file / script, state exchange).
+law), :mod:`.neighbors`, :mod:`.system` (scene and integrator). Its cost
+per bond-step is measured by workflows/bench_bond_kernel.py; the same
+system as a LAMMPS data file and script, for the comparison tests, is test
+support code (tests/lammps_io.py): nothing in this package talks to LAMMPS.
 """
 
 from .gel_bond import BondState, GelBondCoeffs, compute_bonds
 from .granular import FlatWall, GranularContact, granular_forces
-from .lattice import bench_bond_step, bond_step_ns, hex_lattice_2d
 from .system import Event, MovingGroup, Records, System, from_arrays, sphere_mass
 
 __all__ = [
     "BondState", "Event", "FlatWall", "GelBondCoeffs", "GranularContact", "MovingGroup",
-    "Records", "System", "bench_bond_step", "bond_step_ns", "compute_bonds", "from_arrays", "granular_forces",
-    "hex_lattice_2d", "sphere_mass",
+    "Records", "System", "compute_bonds", "from_arrays", "granular_forces", "sphere_mass",
 ]

@@ -15,7 +15,7 @@ from pathlib import Path
 import numpy as np
 
 from lmpgel.lammps import mpiexec
-from lmpgel.reference.lammps_io import DUMP_COLUMNS
+from lammps_io import DUMP_COLUMNS  # tests/lammps_io.py
 
 BIN = Path(sys.executable).parent
 LMP = BIN / "lmp"

@@ -27,7 +27,7 @@ import pytest
 
 from lmpgel import reference as ref
 from lmpgel.lammps import start
-from lmpgel.reference import lammps_io
+import lammps_io  # tests/lammps_io.py (tests/conftest.py)
 from lmpgel.samples import bounding_box, face_centred_cubic, hexagonal
 
 RTOL = 1e-9

@@ -21,7 +21,7 @@ import pytest
 
 from lmpgel import reference as ref
 from lmpgel.lammps import start
-from lmpgel.reference import lammps_io
+import lammps_io  # tests/lammps_io.py (tests/conftest.py)
 
 RTOL = 1e-10
 R0 = 1.0e-3

@@ -1,14 +1,15 @@
-"""The same system in LAMMPS: data file, input commands, state exchange.
+"""The same reference-kernel system in LAMMPS: data file, input commands, state exchange.
 
-For comparison tests of the reference kernel against LAMMPS (the granular
-law now, ``bond_style gel`` once the plugin exists). Nothing here imports
-LAMMPS; functions that talk to a running instance take the ``lammps``
-object (``lmpgel.lammps.start()``) as an argument.
+Test support code (not part of the package: the reference kernel itself
+never talks to LAMMPS): the comparison tests of the reference kernel
+against LAMMPS's granular styles and against ``bond_style gel`` build the
+same scene in both with it. Functions that talk to a running instance take
+the ``lammps`` object (``lmpgel.lammps.start()``) as an argument.
 
-Typical use::
+Typical use (tests/conftest.py puts tests/ on the path)::
 
     from lmpgel.lammps import start
-    from lmpgel.reference import lammps_io
+    import lammps_io
 
     lammps_io.write_data(system, "in.data")
     lmp = start()
@@ -30,7 +31,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .system import System
+from lmpgel.reference.system import System
 
 #: per-atom columns of :func:`dump_command`, in order
 DUMP_COLUMNS = ("id", "x", "y", "z", "vx", "vy", "vz", "omegax", "omegay", "omegaz",
