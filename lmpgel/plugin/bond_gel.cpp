@@ -317,6 +317,24 @@ void BondGel::derive(int i)
 }
 
 /* ----------------------------------------------------------------------
+   the value of keyword arg[iarg] as its index in choices (the enum order),
+   or an error naming the allowed values
+------------------------------------------------------------------------- */
+
+int BondGel::keyword_choice(int narg, char **arg, int iarg,
+                            const std::vector<std::string> &choices) const
+{
+  const std::string keyword = fmt::format("bond_style gel {}", arg[iarg]);
+  if (iarg + 2 > narg) utils::missing_cmd_args(FLERR, keyword, error);
+  for (std::size_t k = 0; k < choices.size(); k++)
+    if (choices[k] == arg[iarg + 1]) return (int) k;
+  std::string allowed;
+  for (const auto &c : choices) allowed += (allowed.empty() ? "'" : " or '") + c + "'";
+  error->all(FLERR, "Bond style gel {} must be {}, got '{}'", arg[iarg], allowed, arg[iarg + 1]);
+  return -1;
+}
+
+/* ----------------------------------------------------------------------
    bond_style gel [criterion total|spring] [scale none|radii]
 ------------------------------------------------------------------------- */
 
@@ -325,23 +343,10 @@ void BondGel::settings(int narg, char **arg)
   int iarg = 0;
   while (iarg < narg) {
     if (strcmp(arg[iarg], "criterion") == 0) {
-      if (iarg + 2 > narg) utils::missing_cmd_args(FLERR, "bond_style gel criterion", error);
-      if (strcmp(arg[iarg + 1], "total") == 0)
-        criterion = TOTAL;
-      else if (strcmp(arg[iarg + 1], "spring") == 0)
-        criterion = SPRING;
-      else
-        error->all(FLERR, "Bond style gel criterion must be 'total' or 'spring', got '{}'",
-                   arg[iarg + 1]);
+      criterion = keyword_choice(narg, arg, iarg, {"total", "spring"});
       iarg += 2;
     } else if (strcmp(arg[iarg], "scale") == 0) {
-      if (iarg + 2 > narg) utils::missing_cmd_args(FLERR, "bond_style gel scale", error);
-      if (strcmp(arg[iarg + 1], "none") == 0)
-        scale = NONE;
-      else if (strcmp(arg[iarg + 1], "radii") == 0)
-        scale = RADII;
-      else
-        error->all(FLERR, "Bond style gel scale must be 'none' or 'radii', got '{}'", arg[iarg + 1]);
+      scale = keyword_choice(narg, arg, iarg, {"none", "radii"});
       iarg += 2;
     } else {
       error->all(FLERR,
@@ -521,14 +526,9 @@ void BondGel::build_order()
     memory->create(ord_t, maxorder, "bond:ord_t");
     memory->create(ord_i, maxorder, "bond:ord_i");
     memory->create(ord_j, maxorder, "bond:ord_j");
-    memory->destroy(ord_ga);
+    memory->destroy(ord_ga);    // re-made below if needed
     memory->destroy(ord_gk);
     memory->destroy(ord_igk);
-    if (scale == RADII) {
-      memory->create(ord_ga, maxorder, "bond:ord_ga");
-      memory->create(ord_gk, maxorder, "bond:ord_gk");
-      memory->create(ord_igk, maxorder, "bond:ord_igk");
-    }
   }
   if (scale == RADII && !ord_ga) {
     memory->create(ord_ga, maxorder, "bond:ord_ga");

@@ -17,6 +17,9 @@
 
 #include "bond.h"
 
+#include <string>
+#include <vector>
+
 namespace LAMMPS_NS {
 
 class BondGel : public Bond {
@@ -69,6 +72,7 @@ class BondGel : public Bond {
   void build_order();
   void bond_geometry(int, int, double &, double &, double &) const;
 
+  int keyword_choice(int, char **, int, const std::vector<std::string> &) const;
   void allocate();
   void create_fix();
   void derive(int);
