@@ -167,8 +167,11 @@ def _largest_eigenvalue(matrix) -> float:
     size = matrix.shape[0]
     if size <= 400:
         return float(np.linalg.eigvalsh(matrix.toarray())[-1])
+    # a fixed start vector: ARPACK's default is random, and two runs of one spec got time steps (and so
+    # mass scales and forces) differing in the 10th digit; positive entries overlap the top mode
+    start = np.random.default_rng(0).uniform(0.5, 1.5, size)
     try:
-        value = eigsh(matrix, k=1, which="LA", tol=1e-4, return_eigenvectors=False, maxiter=20 * size)[0]
+        value = eigsh(matrix, k=1, which="LA", tol=1e-4, return_eigenvectors=False, maxiter=20 * size, v0=start)[0]
         return float(value) * 1.001
     except Exception:   # no convergence: Gershgorin bound, always safe
         return float(np.abs(matrix).sum(axis=1).max())

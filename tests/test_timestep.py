@@ -49,3 +49,10 @@ def test_the_papers_gel_is_overdamped_at_millimetre_scale():
     st = stability(pair(), material("high"))
     assert st.damping_ratio() > 100
     assert st.limit() < 1e-2 * st.undamped_limit()
+
+
+def test_the_bound_is_deterministic():
+    """Issue 11 item 10: ARPACK started from a random vector, so two runs of one spec differed (10th digit)."""
+    from lmpgel.scenes import scene
+    first, second = (scene("puncture", resolution=4.0).timestep for _ in range(2))   # > 400 DOFs: eigsh
+    assert first["lambda_k"] > 0 and first == second          # bit for bit, every entry
