@@ -11,9 +11,17 @@ brackets or parentheses; lines starting with ``#`` are comments::
 
 The first column is ``displacement`` (length) or ``strain``; the second
 ``force`` or ``stress``. Units are converted to lmpgel's (mm, mN, kPa;
-strain as a fraction): length m, cm, mm, um; force N, mN, kN; stress Pa,
-kPa, MPa, N/mm^2; strain -, % . The comparison is the peak value and its
-position, measured minus simulated.
+strain as a fraction): length m, cm, mm, um (µm); force mN, N, kN, MN;
+stress Pa, kPa, MPa, GPa, N/mm^2; strain -, % . Unit symbols are
+case-sensitive, as in SI (``mN`` is a millinewton, ``MN`` a meganewton).
+
+What a spreadsheet writes is read too: a UTF-8 byte-order mark, ``;`` or
+tab as the separator (found from the header line) and then a decimal comma
+(``0,5``). Refused, with the file and the column named: a missing or
+non-numeric value (``NaN`` included), fewer than two rows, an unknown name
+or unit. The comparison is the peak value and its position, measured minus
+simulated; a report refuses a curve that matches none of its runs
+(a displacement curve needs a puncture run, a strain curve a tensile one).
 """
 
 from __future__ import annotations
@@ -27,14 +35,16 @@ import numpy as np
 KINDS = {"displacement": "length", "distance": "length", "strain": "strain", "force": "force", "load": "force",
          "stress": "stress"}
 CANONICAL = {"distance": "displacement", "load": "force"}
+#: unit symbol (case-sensitive) -> factor to lmpgel's unit of the kind
 FACTORS = {
-    "length": {"mm": 1.0, "m": 1e3, "cm": 10.0, "um": 1e-3, "µm": 1e-3},
-    "force": {"mn": 1.0, "n": 1e3, "kn": 1e6},
-    "stress": {"kpa": 1.0, "pa": 1e-3, "mpa": 1e3, "n/mm^2": 1e3, "n/mm2": 1e3, "n/m^2": 1e-3},
+    "length": {"mm": 1.0, "m": 1e3, "cm": 10.0, "um": 1e-3, "µm": 1e-3, "μm": 1e-3},
+    "force": {"mN": 1.0, "N": 1e3, "kN": 1e6, "MN": 1e9},
+    "stress": {"kPa": 1.0, "Pa": 1e-3, "MPa": 1e3, "GPa": 1e6, "N/mm^2": 1e3, "N/mm2": 1e3, "N/m^2": 1e-3},
     "strain": {"-": 1.0, "": 1.0, "1": 1.0, "%": 0.01, "mm/mm": 1.0},
 }
 BASE = {"length": "mm", "force": "mN", "stress": "kPa", "strain": "-"}
 _HEADER = re.compile(r"^\s*([A-Za-z_ ]+?)\s*(?:[\[(]\s*([^\])]*)\s*[\])])?\s*$")
+_DECIMAL_COMMA = re.compile(r"^\s*[-+]?\d*,\d+(?:[eE][-+]?\d+)?\s*$")
 
 
 class ExperimentError(ValueError):
@@ -58,6 +68,11 @@ class Experiment:
         k = int(np.argmax(self.y))
         return float(self.x[k]), float(self.y[k])
 
+    @property
+    def scene(self) -> str:
+        """The scene this curve can be compared with: ``tensile`` (strain) or ``puncture`` (displacement)."""
+        return "tensile" if self.x_kind == "strain" else "puncture"
+
     def compare(self, analysis) -> dict | None:
         """Peak value and position of this curve against a :class:`~lmpgel.analysis.FractureAnalysis`.
 
@@ -79,7 +94,7 @@ class Experiment:
 
 
 def _column(path: Path, text: str) -> tuple[str, str, float, str]:
-    match = _HEADER.match(text)
+    match = _HEADER.match(str(text))
     if not match:
         raise ExperimentError(f"{path}: column {text!r}: expected 'name [unit]'")
     name = match.group(1).strip().lower().replace(" ", "_")
@@ -88,32 +103,61 @@ def _column(path: Path, text: str) -> tuple[str, str, float, str]:
         raise ExperimentError(f"{path}: column {text!r}: name must be one of {', '.join(KINDS)}")
     kind = KINDS[name]
     factors = FACTORS[kind]
-    if unit.lower() not in factors:
+    if unit not in factors:
+        near = [u for u in factors if u.lower() == unit.lower()]
+        hint = f" (unit symbols are case-sensitive: did you mean {' or '.join(near)}?)" if near else ""
         raise ExperimentError(f"{path}: column {text!r}: unit {unit or '(none)'!r} is not a {kind} unit "
-                              f"({', '.join(u for u in factors if u)})")
-    return CANONICAL.get(name, name), kind, factors[unit.lower()], unit
+                              f"({', '.join(u for u in factors if u)}){hint}")
+    return CANONICAL.get(name, name), kind, factors[unit], unit
+
+
+def _header_line(path: Path, text: str) -> str:
+    for line in text.splitlines():
+        if line.strip() and not line.lstrip().startswith("#"):
+            return line
+    raise ExperimentError(f"{path}: no header line (only comments or empty)")
 
 
 def read_experiment(path: str | Path) -> Experiment:
-    """Read a measured curve (see the module docstring)."""
+    """Read a measured curve (see the module docstring) with pandas."""
+    import pandas as pd  # noqa: PLC0415
     path = Path(path)
-    if not path.exists():
-        raise ExperimentError(f"{path}: no such file")
-    lines = [line for line in path.read_text().splitlines() if line.strip() and not line.lstrip().startswith("#")]
-    if len(lines) < 3:
-        raise ExperimentError(f"{path}: needs a header line and at least two rows")
-    header = [h for h in re.split(r"[,;\t]", lines[0])]
-    if len(header) < 2:
-        raise ExperimentError(f"{path}: header {lines[0]!r} must name two columns")
-    (xn, xk, xf, xu), (yn, yk, yf, yu) = _column(path, header[0]), _column(path, header[1])
+    if not path.is_file():
+        raise ExperimentError(f"{path}: no such file" if not path.exists() else f"{path}: not a file")
+    try:
+        text = path.read_text(encoding="utf-8-sig")
+    except UnicodeDecodeError as exc:
+        raise ExperimentError(f"{path}: not a UTF-8 text file ({exc.reason} at byte {exc.start})") from None
+    header = _header_line(path, text)
+    sep = ";" if ";" in header else "\t" if "\t" in header else ","
+    names = header.split(sep)
+    if len([n for n in names if n.strip()]) < 2:
+        raise ExperimentError(f"{path}: header {header!r} must name two columns (separated by , ; or a tab)")
+    body = [line.split(sep) for line in text.splitlines()[text.splitlines().index(header) + 1:]
+            if line.strip() and not line.lstrip().startswith("#")]
+    decimal = "," if sep != "," and any(_DECIMAL_COMMA.match(w) for row in body for w in row[:2]) else "."
+    try:
+        table = pd.read_csv(path, sep=sep, decimal=decimal, encoding="utf-8-sig", comment="#", skipinitialspace=True,
+                            skip_blank_lines=True, dtype=str, keep_default_na=False)
+    except (pd.errors.ParserError, ValueError) as exc:
+        raise ExperimentError(f"{path}: cannot be read as a table ({str(exc).strip()})") from None
+    table.columns = [str(c).strip() for c in table.columns]
+    (xn, xk, xf, xu), (yn, yk, yf, yu) = _column(path, table.columns[0]), _column(path, table.columns[1])
     if xk not in ("length", "strain") or yk not in ("force", "stress"):
-        raise ExperimentError(f"{path}: first column must be displacement or strain, second force or stress")
-    rows = []
-    for k, line in enumerate(lines[1:], 2):
-        words = re.split(r"[,;\t]", line)
-        try:
-            rows.append((float(words[0]), float(words[1])))
-        except (ValueError, IndexError):
-            raise ExperimentError(f"{path}: data line {k} {line!r} is not two numbers") from None
-    data = np.array(rows)
-    return Experiment(path.stem, path, xn, yn, data[:, 0] * xf, data[:, 1] * yf, (xu, yu))
+        raise ExperimentError(f"{path}: first column must be displacement or strain, second force or stress "
+                              f"(found {table.columns[0]!r}, {table.columns[1]!r})")
+    if len(table) < 2:
+        raise ExperimentError(f"{path}: needs a header line and at least two rows")
+    values = []
+    for k, column in enumerate(table.columns[:2]):
+        raw = table[column].str.strip()
+        if decimal == ",":
+            raw = raw.str.replace(",", ".", regex=False)
+        numbers = pd.to_numeric(raw, errors="coerce")
+        bad = numbers.isna() | ~np.isfinite(numbers.fillna(0.0))
+        if bad.any():
+            row = int(np.flatnonzero(bad.to_numpy())[0])
+            raise ExperimentError(f"{path}: column {column!r}: value {table[column].iloc[row]!r} in data row "
+                                  f"{row + 1} is not a finite number ({int(bad.sum())} such row(s); remove them)")
+        values.append(numbers.to_numpy(dtype=float))
+    return Experiment(path.stem, path, xn, yn, values[0] * xf, values[1] * yf, (xu, yu))
