@@ -24,39 +24,66 @@ import tomllib
 from pathlib import Path
 from typing import Mapping
 
-from .parameters import Parameter, ParameterError, ParameterSet, parameter_table
+from .parameters import Parameter, ParameterError, ParameterSet, parameter_table, with_reasons
 
 P = Parameter
 #: The parameters of a material, in the order of the paper then contacts and walls.
 PARAMETERS: tuple[Parameter, ...] = (
-    P("kn", "mN/mm", 0.9e4, "normal bond stiffness K_n (eq 1)", low=0.0, low_open=True),
-    P("ks", "mN/mm", 0.9e4, "shear bond stiffness K_s (eq 2)", low=0.0, low_open=True),
-    P("n_bond", "mN", 0.9e4, "tensile bond strength n_bond, a force (eq 4)", low=0.0, low_open=True),
-    P("s_bond", "mN", 0.9e4, "shear bond strength s_bond, a force (eq 5)", low=0.0, low_open=True),
-    P("eta_n", "s", 0.01, "normal viscosity eta_n: dashpot F = eta_n K_n v_n (eq 3)", low=0.0),
-    P("eta_s", "s", 0.01, "shear viscosity eta_s: dashpot F = eta_s K_s v_s (eq 3)", low=0.0),
+    P("kn", "mN/mm", 0.9e4, "normal bond stiffness K_n (eq 1)", low=1e-2, high=1e7),
+    P("ks", "mN/mm", 0.9e4, "shear bond stiffness K_s (eq 2)", low=1e-2, high=1e7),
+    P("n_bond", "mN", 0.9e4, "tensile bond strength n_bond, a force (eq 4)", low=1e-6, high=1e12),
+    P("s_bond", "mN", 0.9e4, "shear bond strength s_bond, a force (eq 5)", low=1e-6, high=1e12),
+    P("eta_n", "s", 0.01, "normal viscosity eta_n: dashpot F = eta_n K_n v_n (eq 3)", low=0.0, high=10.0),
+    P("eta_s", "s", 0.01, "shear viscosity eta_s: dashpot F = eta_s K_s v_s (eq 3)", low=0.0, high=10.0),
     P("friction_angle", "deg", 30.0, "bond friction angle phi of the Mohr-Coulomb shear break (eq 5)",
       low=0.0, high=90.0, high_open=True),
     P("lambda", "-", 1.0, "sub-spring spacing l_k = lambda * 2 min(r_i, r_j) (eq 1)",
       low=0.0, high=1.0, low_open=True),
     P("criterion", "-", "total", "tension break: 'total' F_n >= n_bond (eq 4) or 'spring' per sub-spring",
       kind=str, choices=("total", "spring")),
-    P("density", "kg/mm^3", 1e-6, "gel density (water 1e-6 kg/mm^3 = 1000 kg/m^3)", low=0.0, low_open=True),
+    P("density", "kg/mm^3", 1e-6, "gel density (water 1e-6 kg/mm^3 = 1000 kg/m^3)", low=1e-9, high=1e-4),
     P("contact_kn_ratio", "-", 1.0, "particle contact normal stiffness k_c as a multiple of K_n",
-      low=0.0, low_open=True),
+      low=1e-9, high=1e3),
     P("contact_kt_ratio", "-", 1.0, "contact tangential stiffness as a multiple of k_c",
-      low=0.0, low_open=True),
-    P("contact_friction", "-", 0.5, "Coulomb friction coefficient between particles", low=0.0, high=1e4),
+      low=1e-6, high=10.0),
+    P("contact_friction", "-", 0.5, "Coulomb friction coefficient between particles", low=0.0, high=10.0),
     P("contact_damping_time", "s", 0.01,
-      "contact viscosity: damping coefficient = time x stiffness, normal and tangential", low=0.0),
+      "contact viscosity: damping coefficient = time x stiffness, normal and tangential", low=0.0, high=10.0),
     P("wall_kn_ratio", "-", 10.0, "punch/substrate normal stiffness as a multiple of K_n (rigid next to the gel)",
-      low=0.0, low_open=True),
+      low=1e-3, high=1e4),
     P("wall_kt_ratio", "-", 1.0, "wall tangential stiffness as a multiple of the wall normal stiffness",
-      low=0.0, low_open=True),
+      low=1e-6, high=10.0),
     P("wall_friction", "-", 0.5, "Coulomb friction coefficient between particles and punch/substrate",
-      low=0.0, high=1e4),
-    P("wall_damping_time", "s", 0.01, "wall viscosity: damping coefficient = time x wall stiffness", low=0.0),
+      low=0.0, high=10.0),
+    P("wall_damping_time", "s", 0.01, "wall viscosity: damping coefficient = time x wall stiffness", low=0.0, high=10.0),
 )
+
+#: Why each material range is what it is (docs/units.md shows these beside the ranges).
+RANGE_REASONS = {
+    "kn": "2D: E t = sqrt(3) K_n, so 0.01 N/m is a 6 Pa gel and 1e7 N/m a 6 GPa one (per 1 mm thickness): every "
+          "hydrogel (10 Pa to 100 MPa) with room for coarse 3D particles (E ~ K_n / d); beyond, the time step "
+          "and mass scale leave floating point (kn = 1e300 overflowed them)",
+    "ks": "as kn (K_s / K_n of DEM gels lies between 0.1 and 1)",
+    "n_bond": "1 nN: below it every bond of the range of kn breaks at the first step; 1e12 mN (1 MN): "
+              "'unbreakable' for any sample lmpgel can run",
+    "s_bond": "as n_bond",
+    "eta_n": "0 (no dashpot) to 10 s, 1000 x the paper's 0.01 s: gel retardation times are 1 ms to 1 s; "
+             "beyond, the dashpot time step needs mass scales that fail the quasi-static check",
+    "eta_s": "as eta_n",
+    "friction_angle": "Mohr-Coulomb: tan(phi) is infinite at 90 deg",
+    "lambda": "l_k = lambda 2 min(r_i, r_j): the sub-springs sit inside the smaller particle (eq 1)",
+    "density": "1 to 1e5 kg/m^3: gels are near 1000 kg/m^3; a wide range for density tricks (the mass_scale "
+               "parameter is the remedy that is checked)",
+    "contact_kn_ratio": "1e-9 switches contacts practically off; 1000 x K_n makes them rigid next to the bonds",
+    "contact_kt_ratio": "tangential / normal contact stiffness of DEM contacts is 0.1-1; 10 at most",
+    "contact_friction": "measured Coulomb coefficients of gels are 0.001-1; above 10 nothing slides",
+    "contact_damping_time": "as eta_n",
+    "wall_kn_ratio": "0.001 x K_n is a soft wall, 1e4 x K_n rigid: stiffer only shrinks the time step",
+    "wall_kt_ratio": "as contact_kt_ratio",
+    "wall_friction": "as contact_friction (0: frictionless walls)",
+    "wall_damping_time": "as eta_n",
+}
+PARAMETERS = with_reasons(PARAMETERS, RANGE_REASONS)
 
 #: The paper's cross-link presets (its section 3), in model units.
 PRESETS: dict[str, dict] = {
@@ -128,14 +155,23 @@ def read_material_file(path: str | Path) -> dict:
     path = Path(path)
     if not path.exists():
         raise ParameterError(f"material file {str(path)!r} does not exist (presets: {', '.join(PRESETS)})")
-    text = path.read_text()
+    if not path.is_file():
+        raise ParameterError(f"material file {str(path)!r} is not a file (a TOML or JSON file of parameters)")
     try:
+        text = path.read_text(encoding="utf-8-sig")
         if path.suffix.lower() == ".json":
             data = json.loads(text)
         else:
             data = tomllib.loads(text)
+    except UnicodeDecodeError:
+        raise ParameterError(f"material file {str(path)!r} cannot be read: not a UTF-8 text file") from None
+    except OSError as exc:
+        raise ParameterError(f"material file {str(path)!r} cannot be read: {exc.strerror}") from None
     except (json.JSONDecodeError, tomllib.TOMLDecodeError) as exc:
         raise ParameterError(f"material file {str(path)!r} cannot be read: {exc}") from None
+    if not isinstance(data, dict):
+        raise ParameterError(f"material file {str(path)!r}: must be a table of parameters (key = value), "
+                             f"not a {type(data).__name__}")
     data.setdefault("name", path.stem)
     return data
 
@@ -160,10 +196,16 @@ def material(spec: "str | Path | Mapping | Material | None" = "high", **override
     if isinstance(spec, (str, Path)) and str(spec) in PRESETS:
         result = Material(PRESETS[str(spec)], name=str(spec))
         return result.update(overrides) if overrides else result
-    data = dict(read_material_file(spec) if isinstance(spec, (str, Path)) else spec)
+    data = read_material_file(spec) if isinstance(spec, (str, Path)) else spec
+    if not isinstance(data, Mapping):
+        raise ParameterError(f"material {data!r}: expected a preset name, a file or a mapping of parameters")
+    data = dict(data)
+    where = f"material file {str(spec)!r}: " if isinstance(spec, (str, Path)) else ""
     base = data.pop("base", "high")
     units = str(data.pop("units", "model")).lower()
     name = str(data.pop("name", "custom"))
+    if not isinstance(base, str) or base not in PRESETS:
+        raise ParameterError(f"{where}material base {base!r} is not a preset; presets: {', '.join(PRESETS)}")
     if base not in PRESETS:
         raise ParameterError(f"material base {base!r} is not a preset; presets: {', '.join(PRESETS)}")
     if units not in ("model", "si"):
@@ -171,6 +213,18 @@ def material(spec: "str | Path | Mapping | Material | None" = "high", **override
     result = Material(PRESETS[base], name=name)
     result.update(data, si=(units == "si"))
     return result.update(overrides) if overrides else result
+
+
+def with_overrides(mat: Material, values: Mapping) -> Material:
+    """A copy of ``mat`` with ``values`` applied, named after them (``high+kn=5000``).
+
+    What ``--set kn=5000`` and ``lmpgel.run(..., kn=5000)`` use: the run
+    folder, legends and report then say that the gel is not the preset.
+    """
+    result = Material(mat.as_dict(), name=mat.name).update(values)
+    changed = [f"{k}={result[k]:g}" if isinstance(result[k], float) else f"{k}={result[k]}" for k in values]
+    result.name = mat.name + "+" + ("+".join(changed) if len(changed) <= 3 else f"{len(changed)}changes")
+    return result
 
 
 def bond_strain_at_break(mat: Material, diameter: float) -> float:

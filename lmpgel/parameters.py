@@ -67,6 +67,8 @@ class Parameter:
         Allowed values of a ``str`` parameter.
     auto
         Text that means "choose automatically" (e.g. ``"auto"``), stored as ``None``.
+    why
+        Why the range is what it is (for the parameter tables of the docs).
     """
 
     name: str
@@ -80,6 +82,7 @@ class Parameter:
     kind: type = float
     choices: tuple | None = None
     auto: str | None = None
+    why: str = ""
 
     # -- messages -------------------------------------------------------
     @property
@@ -233,8 +236,18 @@ class ParameterSet(Mapping):
 
 def parameter_table(parameters: Iterable[Parameter]) -> str:
     """A Markdown table of parameters (name, unit, default, range, description) for the docs."""
-    rows = ["| name | unit | default | allowed | meaning |", "|---|---|---|---|---|"]
+    parameters = list(parameters)
+    why = any(p.why for p in parameters)
+    rows = ["| name | unit | default | allowed | meaning |" + (" why this range |" if why else ""),
+            "|---|---|---|---|---|" + ("---|" if why else "")]
     for p in parameters:
         default = p.auto if (p.default is None and p.auto) else p.default
-        rows.append(f"| `{p.name}` | {p.unit_label} | {default} | {p.range_text()} | {p.description} |")
+        rows.append(f"| `{p.name}` | {p.unit_label} | {default} | {p.range_text()} | {p.description} |"
+                    + (f" {p.why} |" if why else ""))
     return "\n".join(rows)
+
+
+def with_reasons(parameters: Iterable[Parameter], reasons: Mapping[str, str]) -> tuple[Parameter, ...]:
+    """``parameters`` with the ``why`` of their ranges filled in from ``reasons`` (name -> text)."""
+    from dataclasses import replace  # noqa: PLC0415
+    return tuple(replace(p, why=reasons.get(p.name, p.why)) for p in parameters)

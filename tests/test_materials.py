@@ -55,8 +55,13 @@ def test_model_units_json_file(tmp_path):
 
 
 @pytest.mark.parametrize("key, value, words", [
-    ("kn", -1.0, ["kn", "mN/mm", "> 0"]),
-    ("n_bond", 0.0, ["n_bond", "mN", "> 0"]),
+    ("kn", -1.0, ["kn", "mN/mm", ">= 0.01 and <= 1e+07"]),
+    ("n_bond", 0.0, ["n_bond", "mN", ">= 1e-06"]),
+    # item 7 of issue 11: values that passed but could not run (mass scale 7.6e300, empty neighbour bins)
+    ("kn", 1e300, ["kn", "mN/mm", "<= 1e+07"]),
+    ("kn", 1e-300, ["kn", "mN/mm", ">= 0.01"]),
+    ("n_bond", 1e-300, ["n_bond", "mN", ">= 1e-06"]),
+    ("density", 1.0, ["density", "<= 0.0001"]),
     ("friction_angle", 90.0, ["friction_angle", "deg", "< 90"]),
     ("lambda", 1.5, ["lambda", "<= 1"]),
     ("eta_n", "fast", ["eta_n", "not a number", "s"]),

@@ -21,7 +21,7 @@ from .. import __version__
 from ..analysis.fracture import MIN_BREAKS
 from ..materials import Material, material as make_material
 from ..packings import SHAPES, coordination, packing
-from ..parameters import Parameter, ParameterError, ParameterSet
+from ..parameters import Parameter, ParameterError, ParameterSet, with_reasons
 from ..samples import Sample
 from ..timestep import Stability, stability
 
@@ -32,33 +32,67 @@ COMMON: tuple[Parameter, ...] = (
     P("packing", "-", "random", "sample packing: dense random polydisperse, or hexagonal (fcc in 3D)",
       kind=str, choices=("random", "hexagonal")),
     P("resolution", "mm", None, "mean particle diameter (auto: 2 mm in 2D, 6 mm in 3D)",
-      low=0.0, low_open=True, auto="auto"),
+      low=0.05, high=100.0, auto="auto"),
     P("radius_ratio", "-", 2.0, "largest to smallest particle radius of the random packing", low=1.0, high=2.0),
-    P("seed", "-", 1, "random seed of the packing", kind=int, low=0),
-    P("width", "mm", 60.0, "sample width (3D cylinder: diameter)", low=0.0, low_open=True),
-    P("height", "mm", 80.0, "sample height, along the loading axis y", low=0.0, low_open=True),
-    P("depth", "mm", None, "3D block depth (auto: = width)", low=0.0, low_open=True, auto="auto"),
+    P("seed", "-", 1, "random seed of the packing", kind=int, low=0, high=2**31 - 1),
+    P("width", "mm", 60.0, "sample width (3D cylinder: diameter)", low=0.1, high=1e4),
+    P("height", "mm", 80.0, "sample height, along the loading axis y", low=0.1, high=1e4),
+    P("depth", "mm", None, "3D block depth (auto: = width)", low=0.1, high=1e4, auto="auto"),
     P("shape", "-", None, "3D sample shape: cylinder or block (auto: the scene's)", kind=str,
       choices=("cylinder", "block"), auto="auto"),
     P("thickness", "mm", 1.0, "2D: thickness the discs stand for (mass and stress per this thickness)",
-      low=0.0, low_open=True),
-    P("speed", "mm/s", 2.0, "loading speed (punch speed; tensile: clamp separation speed)", low=0.0, low_open=True),
-    P("stroke", "mm", None, "largest loading displacement (auto: the scene's)", low=0.0, low_open=True, auto="auto"),
-    P("output_interval", "mm", 0.05, "displacement between two rows of the time series", low=0.0, low_open=True),
-    P("dump_interval", "mm", 2.0, "displacement between two particle dumps", low=0.0, low_open=True),
-    P("restart_interval", "mm", 4.0, "displacement between two restart files (0: none)", low=0.0),
+      low=1e-3, high=1e4),
+    P("speed", "mm/s", 2.0, "loading speed (punch speed; tensile: clamp separation speed)", low=1e-4, high=1e5),
+    P("stroke", "mm", None, "largest loading displacement (auto: the scene's)", low=0.0, high=1e4, low_open=True, auto="auto"),
+    P("output_interval", "mm", 0.05, "displacement between two rows of the time series", low=0.0, high=1e4, low_open=True),
+    P("dump_interval", "mm", 2.0, "displacement between two particle dumps", low=0.0, high=1e4, low_open=True),
+    P("restart_interval", "mm", 4.0, "displacement between two restart files (0: none)", low=0.0, high=1e4),
     P("stop_fraction", "-", 0.2, "stop after fracture: force below this fraction of its peak ...",
       low=0.0, high=1.0, low_open=True, high_open=True),
-    P("stop_displacement", "mm", 2.0, "... over this further displacement", low=0.0, low_open=True),
-    P("timestep", "s", None, "time step (auto: safety x stability limit)", low=0.0, low_open=True, auto="auto"),
+    P("stop_displacement", "mm", 2.0, "... over this further displacement", low=0.0, high=1e4, low_open=True),
+    P("timestep", "s", None, "time step (auto: safety x stability limit)", low=0.0, high=1.0, low_open=True, auto="auto"),
     P("safety", "-", 0.5, "automatic time step as a fraction of the stability limit", low=0.0, high=1.0,
       low_open=True),
     P("mass_scale", "-", None, "density scaling factor (auto: smallest that fits the stroke in step_budget)",
-      low=1.0, auto="auto"),
-    P("step_budget", "-", 150000, "steps the whole stroke may take when mass_scale is auto", kind=int, low=100),
+      low=1.0, high=1e30, auto="auto"),
+    P("step_budget", "-", 150000, "steps the whole stroke may take when mass_scale is auto", kind=int, low=100, high=10**9),
     P("quasi_static_limit", "-", 0.05, "largest kinetic / strain energy before the peak for a quasi-static run",
-      low=0.0, low_open=True),
+      low=0.0, high=10.0, low_open=True),
 )
+
+#: Why each scene range is what it is (docs/scenes.md shows these beside the ranges).
+RANGE_REASONS = {
+    "resolution": "50 um to 100 mm; the real limit is the particle count, at most 2,000,000 (the default 2D sample has 1.9 "
+                  "million at 0.05 mm); runs above 20,000 particles are announced with a cost estimate",
+    "radius_ratio": "the random packing's polydispersity: 1 (monodisperse) to 2",
+    "seed": "a 32-bit signed seed, as LAMMPS and numpy take it",
+    "width": "0.1 mm to 10 m: from a micro-indentation to a slab; the particle count limits what runs",
+    "height": "as width",
+    "depth": "as width",
+    "thickness": "1 um to 10 m: it scales masses and stresses only",
+    "speed": "0.1 um/s (a creep test) to 100 m/s (an impact): slower or faster are not quasi-static tests of a gel "
+             "(and a very slow one needs mass scales beyond floating point)",
+    "stroke": "at most 10 m (the sample limits it further: puncture < height)",
+    "output_interval": "any displacement up to 10 m (one row per output interval)",
+    "dump_interval": "as output_interval",
+    "restart_interval": "0 (no restart files: the run cannot be resumed) to 10 m",
+    "stop_fraction": "a fraction of the peak force",
+    "stop_displacement": "less than the stroke (checked)",
+    "timestep": "at most 1 s, and never above the stability limit (checked, with the limit in the message)",
+    "safety": "a fraction of the stability limit",
+    "mass_scale": "1 (none) to 1e30; a scaled run reports its quasi-static check",
+    "step_budget": "100 steps at least for a curve; 1e9 at most (days of wall time)",
+    "quasi_static_limit": "a ratio of energies; above 10 the check means nothing",
+    "punch_width": "narrower than the sample and wider than a particle (checked)",
+    "punch_height": "any body height up to 10 m",
+    "clamp_length": "shorter than half the sample (checked)",
+}
+
+#: Largest particle count a scene may have (estimated from its geometry before the packing is built).
+MAX_PARTICLES = 2_000_000
+#: Particles per (volume of the sample / volume of a particle of the mean diameter), measured on the packings.
+FILL = {("random", 2): 0.78, ("hexagonal", 2): 0.89, ("random", 3): 0.52, ("hexagonal", 3): 0.60}
+COMMON = with_reasons(COMMON, RANGE_REASONS)
 
 #: Particle-wall and bond gap tolerance used by the random packing.
 BOND_GAP = 0.05
@@ -81,7 +115,7 @@ class Scene:
     def all_parameters(cls) -> tuple[Parameter, ...]:
         """:data:`COMMON` (with this scene's own defaults, :attr:`defaults`) and the scene's parameters."""
         common = tuple(replace(p, default=cls.defaults[p.name]) if p.name in cls.defaults else p for p in COMMON)
-        return common + cls.PARAMETERS
+        return common + with_reasons(cls.PARAMETERS, RANGE_REASONS)
 
     @property
     def dim(self) -> int:
@@ -120,9 +154,24 @@ class Scene:
         if 2 * largest > min(sizes):
             raise ParameterError(f"resolution = {self.resolution:g} mm: particles up to {largest:g} mm do not fit "
                                  f"twice across the sample (smallest size {min(sizes):g} mm)")
+        estimate = self.estimated_particles()
+        if estimate > MAX_PARTICLES:
+            raise ParameterError(f"resolution = {self.resolution:g} mm: about {estimate:,} particles in this sample, "
+                                 f"more than lmpgel's limit of {MAX_PARTICLES:,}; use a coarser resolution or a "
+                                 f"smaller sample")
         if p.stop_displacement >= self.stroke:
             raise ParameterError(f"stop_displacement = {p.stop_displacement:g} mm must be less than the stroke "
                                  f"{self.stroke:g} mm")
+
+    def estimated_particles(self) -> int:
+        """The particle count of the packing, estimated from the geometry alone (within ~10 %; instant)."""
+        p, d = self.params, self.resolution
+        if self.dim == 2:
+            volume, particle = p.width * p.height, math.pi * d * d / 4
+        else:
+            section = math.pi * p.width**2 / 4 if self.shape == "cylinder" else p.width * self.depth
+            volume, particle = section * p.height, math.pi * d**3 / 6
+        return int(round(FILL[p.packing, self.dim] * volume / particle))
 
     def parameters(self) -> dict:
         """Every resolved parameter with its unit (for the run folder)."""
@@ -172,6 +221,10 @@ class Scene:
             scale = st.mass_scale_for(target / p.safety)
             remedy = "density scaling (auto: stroke within step_budget)" if scale > 1 else "none"
         limit = st.limit(scale)
+        if not (math.isfinite(scale) and math.isfinite(limit) and limit > 0 and scale <= 1e30):
+            raise ParameterError(f"mass_scale = {scale:g}: no usable time step for this scene (stability limit "
+                                 f"{limit:g} s); check kn, ks, density, speed and step_budget against their ranges "
+                                 f"('lmpgel parameters')")
         if p.timestep is not None:
             if p.timestep > limit:
                 raise ParameterError(

@@ -24,8 +24,9 @@ class Puncture(Scene):
     default_shape = "cylinder"
     PARAMETERS = (
         Parameter("punch_width", "mm", 10.0, "punch width (3D: diameter) of the flat-faced punch",
-                  low=0.0, low_open=True),
-        Parameter("punch_height", "mm", 10.0, "height of the punch body above its face", low=0.0, low_open=True),
+                  low=0.0, high=1e4, low_open=True),
+        Parameter("punch_height", "mm", 10.0, "height of the punch body above its face", low=0.0, high=1e4,
+                  low_open=True),
     )
 
     def default_stroke(self) -> float:

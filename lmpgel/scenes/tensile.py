@@ -29,7 +29,7 @@ class Tensile(Scene):
     defaults = {"packing": "hexagonal"}
     PARAMETERS = (
         Parameter("clamp_length", "mm", None, "length of each clamped end zone (auto: the larger of 5 mm "
-                  "and two particle diameters)", low=0.0, low_open=True, auto="auto"),
+                  "and two particle diameters)", low=0.0, high=1e4, low_open=True, auto="auto"),
     )
 
     @property
