@@ -26,9 +26,11 @@ the rendered script behaves the same under ``lmp -in in.lammps``.
 
 from __future__ import annotations
 
+import fnmatch
 import hashlib
 import json
 import os
+import re
 import shutil
 import subprocess
 import sys
@@ -40,6 +42,7 @@ from importlib import metadata
 from pathlib import Path
 
 from . import __version__
+from .files import atomic_write, make_staging_folder
 
 SCRIPT = "in.lammps"
 PROGRESS_TAG = "@@lmpgel-progress"
@@ -50,23 +53,6 @@ class RunError(RuntimeError):
 
 
 # -- files ----------------------------------------------------------------
-def atomic_write(path: str | Path, text: str) -> Path:
-    """Write ``text`` to ``path`` so that readers see the old file or the new one, never half of it."""
-    path = Path(path)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "w") as handle:
-            handle.write(text)
-            handle.flush()
-            os.fsync(handle.fileno())
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
-    return path
-
-
 def write_json(path, data) -> Path:
     return atomic_write(path, json.dumps(data, indent=2, default=_jsonable) + "\n")
 
@@ -98,6 +84,16 @@ def read_series_rows(folder: Path) -> tuple[list[str], list[list[str]]]:
             break
         rows.append(words)
     return header, rows
+
+
+def write_units(folder: Path, columns: list[str]) -> Path:
+    """``timeseries.units.csv``: the columns of ``timeseries.csv`` and one row of their units.
+
+    ``pd.read_csv("timeseries.units.csv").iloc[0]`` maps each column to its unit.
+    """
+    from .analysis.readers import COLUMN_UNITS  # noqa: PLC0415
+    return atomic_write(Path(folder) / "timeseries.units.csv",
+                        ",".join(columns) + "\n" + ",".join(COLUMN_UNITS.get(c, "") for c in columns) + "\n")
 
 
 def write_csv(folder: Path) -> int:
@@ -134,11 +130,43 @@ def versions() -> dict:
 
 
 # -- folders -----------------------------------------------------------------
-def default_folder(scene) -> Path:
-    """``runs/<scene>-<material>-<dim>d-<hash of every parameter>``."""
-    spec = json.dumps(spec_of(scene), sort_keys=True, default=_jsonable)
-    digest = hashlib.sha1(spec.encode()).hexdigest()[:8]
-    return Path("runs") / f"{scene.name}-{scene.material.name}-{scene.dim}d-{digest}"
+class RunFolderError(RunError):
+    """A run folder that cannot be made or used (``--out``, ``--force``, ``resume DIR``): refused before
+    anything runs (the CLI's exit code 2)."""
+
+
+FAILED = "failed.json"
+#: What lmpgel writes at the top of a run folder: ``--force`` replaces a folder that holds nothing else.
+RUN_FOLDER_ENTRIES = ("in.lammps", "in.resume.*.lammps", "sample.data", "parameters.json", "log.lammps", "log.cite",
+                      "series.txt", "timeseries.csv", "timeseries.units.csv", "breaks.txt", "results.json",
+                      "results.partial.json", "runtime.json", FAILED, "dumps", "restart", "report.html", "figures",
+                      "results.csv", "comparison.json", "findings.json", "ensemble.csv", ".*.tmp")
+
+
+def safe_name(text: str) -> str:
+    """``text`` as one file-name component: no ``/``, no leading dots, nothing a shell must quote."""
+    name = re.sub(r"[^A-Za-z0-9._+=-]+", "_", str(text)).strip("._")
+    return name or "custom"
+
+
+def templates_digest(templates) -> str | None:
+    """SHA-256 (16 hex digits) of a template folder's content: every file's relative path and bytes."""
+    if templates is None:
+        return None
+    root = Path(templates)
+    digest = hashlib.sha256()
+    for path in sorted(p for p in root.rglob("*") if p.is_file()):
+        digest.update(path.relative_to(root).as_posix().encode() + b"\0" + path.read_bytes() + b"\0")
+    return digest.hexdigest()[:16]
+
+
+def default_folder(scene, templates=None) -> Path:
+    """``runs/<scene>-<material>-<dim>d-<hash of every parameter and of the template folder's content>``."""
+    spec = spec_of(scene)
+    if templates is not None:
+        spec["templates"] = templates_digest(templates)
+    digest = hashlib.sha1(json.dumps(spec, sort_keys=True, default=_jsonable).encode()).hexdigest()[:8]
+    return Path("runs") / f"{scene.name}-{safe_name(scene.material.name)}-{scene.dim}d-{digest}"
 
 
 def spec_of(scene) -> dict:
@@ -155,18 +183,98 @@ def scene_from_spec(spec: dict):
     return scene(spec["scene"], material=Material(values, name=name), **spec["params"])
 
 
+def is_run_folder(folder: Path) -> bool:
+    """Whether ``folder`` was made by lmpgel: its ``parameters.json`` carries lmpgel's spec and version."""
+    try:
+        record = json.loads((Path(folder) / "parameters.json").read_text())
+    except (OSError, ValueError):
+        return False
+    return isinstance(record, dict) and isinstance(record.get("spec"), dict) and \
+        isinstance(record.get("versions"), dict) and "lmpgel" in record["versions"]
+
+
+def foreign_entries(folder: Path) -> list[str]:
+    """Entries at the top of ``folder`` that lmpgel does not write (a user's own files)."""
+    return sorted(p.name + ("/" if p.is_dir() else "") for p in Path(folder).iterdir()
+                  if not any(fnmatch.fnmatchcase(p.name, pattern) for pattern in RUN_FOLDER_ENTRIES))
+
+
+def failed_before_restart(folder: Path) -> bool:
+    """A run folder marked failed that has no restart file to resume from (a rerun may replace it)."""
+    return (Path(folder) / FAILED).exists() and is_run_folder(folder) and not restart_points(folder) \
+        and not foreign_entries(folder)
+
+
+def _listing(folder: Path, limit: int = 5) -> str:
+    names = sorted(p.name + ("/" if p.is_dir() else "") for p in folder.iterdir())
+    return ", ".join(names[:limit]) + (f" and {len(names) - limit} more" if len(names) > limit else "")
+
+
+def check_out(folder: Path, force: bool = False) -> None:
+    """Refuse a run folder that cannot be made, or whose replacement could lose a user's files.
+
+    Called before anything is rendered or computed. ``force`` replaces only a
+    folder that lmpgel made (:func:`is_run_folder`) and that holds nothing but
+    what lmpgel writes (:data:`RUN_FOLDER_ENTRIES`); never the current
+    directory, a parent of it, the home directory or ``/``.
+
+    Raises
+    ------
+    FileExistsError
+        the folder exists and is not empty, and ``force`` is not given.
+    RunFolderError
+        anything else (a file, under a file, not writable, not lmpgel's).
+    """
+    where = f"run folder {str(folder)!r}"
+    resolved = folder.expanduser().resolve()
+    cwd = Path.cwd().resolve()
+    if resolved == cwd or cwd.is_relative_to(resolved) or resolved == Path.home().resolve():
+        what = ("the current directory" if resolved == cwd else
+                "the home directory" if resolved == Path.home().resolve() else "a parent of the current directory")
+        raise RunFolderError(f"{where} is {what}; lmpgel never makes or replaces a run folder there "
+                             f"(give a new folder, e.g. --out runs/mine)")
+    if folder.exists() or folder.is_symlink():
+        if not folder.is_dir():
+            raise RunFolderError(f"{where} exists and is not a folder; give a new folder with --out")
+        if any(folder.iterdir()) and not failed_before_restart(folder):
+            if not force:
+                hint = (f", or 'lmpgel resume {folder}' to continue it" if is_run_folder(folder)
+                        and not RunResult.load(folder).reason else "")
+                raise FileExistsError(f"{where} exists; use --force (force=True) to replace it{hint}")
+            if not is_run_folder(folder):
+                raise RunFolderError(f"--force: {where} was not made by lmpgel (no lmpgel parameters.json); it holds "
+                                     f"{_listing(folder)}; lmpgel replaces only its own run folders")
+            foreign = foreign_entries(folder)
+            if foreign:
+                raise RunFolderError(f"--force: {where} holds files lmpgel did not write ({', '.join(foreign[:5])}"
+                                     f"{' ...' if len(foreign) > 5 else ''}); move them away first")
+    ancestor = resolved.parent
+    while not ancestor.exists():
+        ancestor = ancestor.parent
+    if not ancestor.is_dir():
+        raise RunFolderError(f"{where}: {str(ancestor)!r} is a file; a folder cannot be made under it")
+    try:                                   # as root os.access says yes to /proc and /sys: try it
+        os.rmdir(tempfile.mkdtemp(dir=ancestor, prefix=".lmpgel-probe."))
+    except OSError as exc:
+        raise RunFolderError(f"{where}: cannot create a folder in {str(ancestor)!r} ({exc.strerror})") from None
+
+
 def prepare(scene, out: str | Path | None = None, force: bool = False, templates=None) -> Path:
     """Render the scene and create its run folder (nothing is created if anything fails).
+
+    An existing folder is replaced with ``force`` only if lmpgel made it and
+    it holds nothing else (:func:`check_out`); a folder of a run that failed
+    before its first restart file (``failed.json``) is replaced without it.
 
     Raises
     ------
     FileExistsError
         if ``out`` exists and is not empty, unless ``force``.
+    RunFolderError
+        if ``out`` cannot be made or must not be replaced.
     """
-    folder = Path(out) if out is not None else default_folder(scene)
-    if folder.exists() and any(folder.iterdir()) and not force:
-        raise FileExistsError(f"run folder {str(folder)!r} exists; use --force (force=True) to overwrite it, "
-                              f"or 'lmpgel resume {folder}' to continue it")
+    folder = Path(out) if out is not None else default_folder(scene, templates)
+    check_out(folder, force)
     script = scene.render(user_templates=templates, versions=versions())   # validation, rendering: may fail
     sample = scene.sample
     record = {
@@ -175,24 +283,38 @@ def prepare(scene, out: str | Path | None = None, force: bool = False, templates
         "timestep": scene.timestep, "steps": scene.steps(),
         "sample": {"particles": sample.n_particles, "bonds": sample.n_bonds,
                    "description": scene.sample_description()},
-        "templates": str(templates) if templates else None, "versions": versions(),
+        "templates": ({"path": str(Path(templates).resolve()), "sha256": templates_digest(templates)}
+                      if templates else None),
+        "versions": versions(),
         "units": {"length": "mm", "mass": "kg", "time": "s", "force": "mN", "energy": "uJ", "stress": "kPa"},
     }
-    folder.parent.mkdir(parents=True, exist_ok=True)
-    staging = Path(tempfile.mkdtemp(dir=folder.parent, prefix=f".{folder.name}."))
+    try:
+        folder.parent.mkdir(parents=True, exist_ok=True)
+        staging = make_staging_folder(folder.parent, folder.name)
+    except OSError as exc:
+        raise RunFolderError(f"run folder {str(folder)!r}: {exc.strerror or exc}") from None
     try:
         (staging / "dumps").mkdir()
         (staging / "restart").mkdir()
         sample.write_lammps_data(staging / "sample.data", density=scene.material.density)
         atomic_write(staging / SCRIPT, script)
         write_json(staging / "parameters.json", record)
+        write_units(staging, scene.columns())
         if folder.exists():
+            if any(folder.iterdir()):
+                check_out(folder, force)            # again, just before: nothing of a user's is lost
             shutil.rmtree(folder)
         os.replace(staging, folder)
     except BaseException:
         shutil.rmtree(staging, ignore_errors=True)
         raise
     return folder
+
+
+def template_folder(record: dict):
+    """The template folder a run was rendered with (``parameters.json``; older folders kept a plain path)."""
+    entry = record.get("templates")
+    return entry.get("path") if isinstance(entry, dict) else entry
 
 
 # -- results -----------------------------------------------------------------
@@ -219,9 +341,13 @@ class RunResult:
 
     @property
     def series(self):
-        """The time series as a pandas DataFrame (units in ``parameters.json`` / docs/scenes.md)."""
+        """The time series as a pandas DataFrame; ``.attrs["units"]`` maps each column to its unit
+        (also in ``timeseries.units.csv``; docs/scenes.md)."""
         import pandas as pd  # noqa: PLC0415
-        return pd.read_csv(self.folder / "timeseries.csv")
+        from .analysis.readers import COLUMN_UNITS  # noqa: PLC0415
+        table = pd.read_csv(self.folder / "timeseries.csv")
+        table.attrs["units"] = {c: COLUMN_UNITS.get(c, "") for c in table.columns}
+        return table
 
     @property
     def parameters(self) -> dict:
@@ -238,11 +364,20 @@ class RunResult:
 
 
 def summarise(folder: Path, reason: str, wall_time: float, nprocs: int, lammps_version: str | None,
-              resumed_from: list | None = None) -> dict:
+              resumed_from: list | None = None, segments: list | None = None) -> dict:
+    """The runner's ``results.json`` (its presence, with a ``reason``, is what "finished" means).
+
+    ``wall_time`` [s] is the whole run's: with ``segments`` (the runner's
+    ``runtime.json``: one entry per start or resume) their sum.
+    """
     record = json.loads((folder / "parameters.json").read_text())
     header, rows = read_series_rows(folder)
     table = {name: [float(r[k]) for r in rows] for k, name in enumerate(header)}
+    if segments:
+        wall_time = sum(s["wall_time"] for s in segments)
+        resumed_from = [s["from_step"] for s in segments[1:]]
     summary = {"reason": reason, "wall_time": wall_time, "nprocs": nprocs, "rows": len(rows),
+               "resumed": bool(resumed_from), "wall_time_segments": segments or [],
                "particles": record["sample"]["particles"], "bonds": record["sample"]["bonds"],
                "lammps_version": lammps_version, "resumed_from_steps": resumed_from or [],
                "timestep": record["timestep"]["dt"], "mass_scale": record["timestep"]["mass_scale"],
@@ -354,17 +489,34 @@ def _last_error(folder: Path) -> str:
 
 
 class _Progress:
-    """tqdm bar over steps, with displacement and force."""
+    """Progress of a run: a tqdm bar on a terminal; elsewhere (a batch log, CI) a line every few percent."""
 
-    def __init__(self, enabled: bool, label: str):
+    def __init__(self, enabled: bool, label: str, stream=None, every: float = 5.0):
         self.bar, self.enabled, self.label = None, enabled, label
+        self.stream = stream
+        self.every, self.next_percent = every, every
+
+    def _tty(self, stream) -> bool:
+        try:
+            return stream.isatty()
+        except (AttributeError, ValueError):
+            return False
 
     def __call__(self, step, max_steps, displacement, force):
         if not self.enabled:
             return
+        stream = self.stream or sys.stderr
+        if not self._tty(stream):
+            percent = 100.0 * step / max(max_steps, 1)
+            if percent + 1e-9 >= self.next_percent or step >= max_steps:
+                print(f"{self.label}: {percent:3.0f} % (step {step} of {max_steps}) u={displacement:.3f} mm "
+                      f"F={force:.4g} mN", file=stream, flush=True)
+                while self.next_percent <= percent + 1e-9:
+                    self.next_percent += self.every
+            return
         if self.bar is None:
             from tqdm import tqdm  # noqa: PLC0415
-            self.bar = tqdm(total=max_steps, unit="step", desc=self.label, dynamic_ncols=True)
+            self.bar = tqdm(total=max_steps, unit="step", desc=self.label, dynamic_ncols=True, file=stream)
         self.bar.update(step - self.bar.n)
         self.bar.set_postfix_str(f"u={displacement:.3f} mm F={force:.4g} mN", refresh=False)
 
@@ -373,16 +525,54 @@ class _Progress:
             self.bar.close()
 
 
-def execute(folder: str | Path, script: str = SCRIPT, nprocs: int = 1, progress: bool = True) -> dict:
+class _Clock:
+    """Wall time of a run folder over all its starts and resumes (``runtime.json``, saved every few seconds).
+
+    A killed run keeps the wall time it had spent (to within ``every`` seconds),
+    so that a resumed run's ``results.json`` counts the whole run.
+    """
+
+    def __init__(self, folder: Path, from_step: int, nprocs: int, every: float = 2.0):
+        self.path, self.every = Path(folder) / "runtime.json", every
+        try:
+            self.segments = list(json.loads(self.path.read_text())["segments"])
+        except (OSError, ValueError, KeyError, TypeError):
+            self.segments = []
+        self.segment = {"from_step": from_step, "to_step": from_step, "wall_time": 0.0, "nprocs": nprocs}
+        self.segments.append(self.segment)
+        self.started, self.saved = time.perf_counter(), 0.0
+        self.save()
+
+    def tick(self, step: int) -> None:
+        self.segment["to_step"] = int(step)
+        self.segment["wall_time"] = time.perf_counter() - self.started
+        if self.segment["wall_time"] - self.saved >= self.every:
+            self.save()
+
+    def save(self) -> None:
+        self.segment["wall_time"] = time.perf_counter() - self.started
+        self.saved = self.segment["wall_time"]
+        atomic_write(self.path, json.dumps({"segments": self.segments}, indent=2) + "\n", fsync=False)
+
+
+def execute(folder: str | Path, script: str = SCRIPT, nprocs: int = 1, progress: bool = True,
+            clock: _Clock | None = None) -> dict:
     """Run a prepared folder's script, serially in this process or under ``mpiexec -n nprocs``."""
     folder = Path(folder)
     bar = _Progress(progress, folder.name)
+
+    def report(step, max_steps, displacement, force):
+        if clock is not None:
+            clock.tick(step)
+        bar(step, max_steps, displacement, force)
     try:
         if nprocs <= 1:
-            return run_script(folder, script, bar)
-        return _run_mpi(folder, script, nprocs, bar)
+            return run_script(folder, script, report)
+        return _run_mpi(folder, script, nprocs, report)
     finally:
         bar.close()
+        if clock is not None:
+            clock.save()
 
 
 def _run_mpi(folder: Path, script: str, nprocs: int, report) -> dict:
@@ -417,6 +607,102 @@ def _child(argv: list[str]) -> int:
 
 
 # -- the API ---------------------------------------------------------------------
+class Interrupted(KeyboardInterrupt):
+    """Ctrl-C (or SIGINT) during a run; ``folder`` is the run folder to resume (``None``: none was made)."""
+
+    def __init__(self, folder: Path | None):
+        super().__init__(str(folder) if folder else "")
+        self.folder = folder
+
+
+#: A run whose packing is estimated above this many particles is announced, with a cost estimate.
+LARGE_RUN = 20000
+#: Wall time per particle-step on one core [s], measured with the default scenes (2D puncture, 3D puncture).
+SECONDS_PER_PARTICLE_STEP = {2: 3.0e-7, 3: 6.0e-7}
+
+
+def cores() -> int:
+    """Cores this process may run on."""
+    try:
+        return len(os.sched_getaffinity(0))
+    except (AttributeError, OSError):
+        return os.cpu_count() or 1
+
+
+def check_nprocs(nprocs) -> int:
+    """``nprocs`` as an int >= 1 (else :class:`~lmpgel.parameters.ParameterError`); a warning above the cores."""
+    from .parameters import ParameterError  # noqa: PLC0415
+    if isinstance(nprocs, bool) or not isinstance(nprocs, int) or nprocs < 1:
+        raise ParameterError(f"--np = {nprocs!r}: the number of MPI ranks must be an integer >= 1 "
+                             f"(1: in this process)")
+    available = cores()
+    if nprocs > available:
+        print(f"lmpgel: warning: --np {nprocs} is more than the {available} core(s) this process may use: the ranks "
+              f"will share cores and the run will be slower than with --np {available}", file=sys.stderr)
+    return nprocs
+
+
+def _duration(seconds: float) -> str:
+    if seconds < 90:
+        return f"{seconds:.0f} s"
+    if seconds < 5400:
+        return f"{seconds / 60:.0f} min"
+    return f"{seconds / 3600:.1f} h"
+
+
+def _announce_size(built) -> bool:
+    """Before a large packing is built (which takes a while): say how large it is. True if announced."""
+    estimate = built.estimated_particles()
+    if estimate < LARGE_RUN:
+        return False
+    print(f"lmpgel: a large run: about {estimate:,} particles at resolution {built.resolution:g} mm; building "
+          f"the packing and its time step first ...", file=sys.stderr, flush=True)
+    return True
+
+
+def _announce_cost(folder: Path, nprocs: int) -> None:
+    record = json.loads((folder / "parameters.json").read_text())
+    n, steps = record["sample"]["particles"], record["steps"]["max_steps"]
+    dim = record["spec"]["params"].get("dim", 2)
+    seconds = SECONDS_PER_PARTICLE_STEP.get(dim, 6e-7) * n * steps / max(1, min(nprocs, cores()))
+    print(f"lmpgel: {n:,} particles, {record['sample']['bonds']:,} bonds, up to {steps:,} steps: about "
+          f"{_duration(seconds)} on {nprocs} core(s) (estimate; the run stops earlier after fracture)",
+          file=sys.stderr, flush=True)
+
+
+def _build(scene, material, params):
+    """A Scene from a name, material and keywords: material keywords (``kn=...``) go to the material."""
+    from .materials import PARAMETERS as MATERIAL  # noqa: PLC0415
+    from .materials import material as make_material, with_overrides  # noqa: PLC0415
+    from .scenes import Scene, scene as make_scene  # noqa: PLC0415
+    if isinstance(scene, Scene):
+        if params:
+            raise TypeError(f"run(): a built Scene takes no further parameters (got {', '.join(params)})")
+        return scene
+    material_keys = {p.name for p in MATERIAL}
+    overrides = {k: v for k, v in params.items() if k in material_keys}
+    scene_values = {k: v for k, v in params.items() if k not in material_keys}
+    mat = make_material(material)
+    if overrides:
+        mat = with_overrides(mat, overrides)
+    return make_scene(scene, mat, **scene_values)
+
+
+def _mark_failed(folder: Path, error: str) -> None:
+    write_json(folder / FAILED, {"error": error, "restart_points": restart_points(folder),
+                                 "note": "the run failed; with no restart point a rerun replaces this folder"})
+
+
+def _failed(folder: Path, exc: RunError) -> RunError:
+    _mark_failed(folder, str(exc))
+    if restart_points(folder):
+        what = f"the run folder is kept and marked failed ({FAILED}); 'lmpgel resume {folder}' continues it"
+    else:
+        what = (f"the run folder is kept for its log and marked failed ({FAILED}); nothing was computed worth "
+                f"keeping, so a rerun replaces it without --force")
+    return RunError(f"{exc}\n{what}")
+
+
 def run(scene: str = "puncture", material="high", *, out=None, nprocs: int = 1, force: bool = False,
         templates=None, progress: bool = True, report: bool = True, **params) -> RunResult:
     """Build, render and run a scene; return its :class:`RunResult`.
@@ -432,40 +718,63 @@ def run(scene: str = "puncture", material="high", *, out=None, nprocs: int = 1, 
     nprocs
         MPI ranks (1: in this process).
     force
-        Overwrite an existing run folder.
+        Replace an existing run folder (only one that lmpgel made and that holds nothing else).
     templates
         A folder of templates that take precedence over the packaged ones.
+    progress
+        A progress bar (a line every 5 % when stderr is not a terminal).
+    report
+        Write report.html and its figures (the fracture properties go to results.json either way).
     params
-        Scene parameters (``dim``, ``resolution``, ``speed``, ...; see docs/scenes.md).
+        Scene parameters (``dim``, ``resolution``, ``speed``, ...; see docs/scenes.md) and material
+        parameters (``kn``, ``n_bond``, ...: as ``--set``; the material is then named e.g. ``high+kn=5000``).
 
     Example
     -------
     >>> result = lmpgel.run("tensile", "low", resolution=4.0)     # doctest: +SKIP
     >>> result.summary["strain_at_peak"]                          # doctest: +SKIP
     """
-    from .scenes import Scene, scene as make_scene  # noqa: PLC0415
-    built = scene if isinstance(scene, Scene) else make_scene(scene, material, **params)
-    folder = prepare(built, out, force=force, templates=templates)
-    started = time.perf_counter()
-    outcome = execute(folder, SCRIPT, nprocs, progress)
-    summary = summarise(folder, outcome["reason"], time.perf_counter() - started, nprocs, outcome["lammps_version"])
+    nprocs = check_nprocs(nprocs)
+    built = _build(scene, material, params)
+    # before the packing and the time step are computed (minutes for a large run)
+    check_out(Path(out) if out is not None else default_folder(built, templates), force)
+    large = _announce_size(built)
+    folder = None
+    try:
+        folder = prepare(built, out, force=force, templates=templates)
+        if large:
+            _announce_cost(folder, nprocs)
+        clock = _Clock(folder, 0, nprocs)
+        try:
+            outcome = execute(folder, SCRIPT, nprocs, progress, clock)
+        except RunError as exc:
+            raise _failed(folder, exc) from None
+    except KeyboardInterrupt:
+        raise Interrupted(folder) from None
+    summary = summarise(folder, outcome["reason"], clock.segment["wall_time"], nprocs, outcome["lammps_version"],
+                        segments=clock.segments)
     return finished(folder, summary, report)
 
 
 def finished(folder: Path, summary: dict, report: bool) -> RunResult:
-    """The result of a finished run; with ``report``, its report.html and figures are written too.
+    """The result of a finished run: ``results.json`` with the fracture properties merged in.
 
-    A report that fails does not fail the run: everything the run computed is
-    on disk already, and ``lmpgel report DIR`` can be run again.
+    With ``report``, its report.html and figures are written too. A report that
+    fails does not fail the run: everything the run computed is on disk
+    already, and ``lmpgel report DIR`` can be run again. The returned
+    summary is the mapping of ``results.json`` on disk.
     """
-    if report:
-        from .report import report as write_report  # noqa: PLC0415
-        try:
+    try:
+        if report:
+            from .report import report as write_report  # noqa: PLC0415
             write_report(folder)
-        except Exception as exc:  # noqa: BLE001 - the run itself succeeded
-            print(f"lmpgel: the run finished but its report failed ({exc}); "
-                  f"retry with: lmpgel report {folder}", file=sys.stderr)
-    return RunResult(folder, summary)
+        else:
+            from .report.build import merge_fracture_properties  # noqa: PLC0415
+            merge_fracture_properties(folder)
+    except Exception as exc:  # noqa: BLE001 - the run itself succeeded
+        print(f"lmpgel: the run finished but its {'report' if report else 'analysis'} failed ({exc}); "
+              f"retry with: lmpgel report {folder}", file=sys.stderr)
+    return RunResult.load(folder)
 
 
 def restart_points(folder: Path) -> list[int]:
@@ -499,16 +808,29 @@ def loop_state(folder: Path, step: int, fraction: float) -> dict:
 
 def resume(folder: str | Path, nprocs: int = 1, progress: bool = True, templates=None,
            report: bool = True) -> RunResult:
-    """Continue an interrupted run from its last restart file (``lmpgel resume DIR``)."""
+    """Continue an interrupted run from its last restart file (``lmpgel resume DIR``).
+
+    A run is finished when its ``results.json`` has the runner's ``reason``;
+    a report of a partial run never writes that file (it writes
+    ``results.partial.json``), so looking at a killed run does not stop it
+    from being resumed.
+    """
+    nprocs = check_nprocs(nprocs)
     folder = Path(folder)
-    if not (folder / "parameters.json").exists():
-        raise RunError(f"{str(folder)!r} is not an lmpgel run folder (no parameters.json)")
+    if not folder.is_dir():
+        raise RunFolderError(f"{str(folder)!r} is not a folder; 'lmpgel resume' takes a run folder")
+    if not is_run_folder(folder):
+        raise RunFolderError(f"{str(folder)!r} is not an lmpgel run folder (no lmpgel parameters.json)")
     done = RunResult.load(folder)
-    if done.summary:
-        raise RunError(f"run {str(folder)!r} is finished ({done.reason}); nothing to resume")
+    if done.reason:
+        raise RunFolderError(f"run {str(folder)!r} is finished ({done.reason}); nothing to resume")
     points = restart_points(folder)
+    if (folder / FAILED).exists() and not points:
+        raise RunFolderError(f"run {str(folder)!r} failed before its first restart file ({FAILED}): nothing to "
+                             f"resume; fix the cause and run it again ('lmpgel run' replaces this folder)")
     record = json.loads((folder / "parameters.json").read_text())
     scene = scene_from_spec(record["spec"])
+    (folder / "results.partial.json").unlink(missing_ok=True)
     if not points:                                   # killed before the first restart: start again
         script = SCRIPT
         (folder / "series.txt").unlink(missing_ok=True)
@@ -521,12 +843,19 @@ def resume(folder: str | Path, nprocs: int = 1, progress: bool = True, templates
         atomic_write(folder / "series.txt", "\n".join(" ".join(r) for r in [header] + kept) + "\n")
         script = f"in.resume.{step}.lammps"
         resume_info = {"restart_file": f"restart/restart.{step}.bin", "state": state, "step": step}
-        atomic_write(folder / script, scene.render(user_templates=templates or record.get("templates"),
+        atomic_write(folder / script, scene.render(user_templates=templates or template_folder(record),
                                                    resume=resume_info, versions=versions()))
-    started = time.perf_counter()
-    outcome = execute(folder, script, nprocs, progress)
-    summary = summarise(folder, outcome["reason"], time.perf_counter() - started, nprocs,
-                        outcome["lammps_version"], resumed_from=[step])
+    try:
+        clock = _Clock(folder, step, nprocs)
+        try:
+            outcome = execute(folder, script, nprocs, progress, clock)
+        except RunError as exc:
+            raise _failed(folder, exc) from None
+    except KeyboardInterrupt:
+        raise Interrupted(folder) from None
+    (folder / FAILED).unlink(missing_ok=True)
+    summary = summarise(folder, outcome["reason"], clock.segment["wall_time"], nprocs, outcome["lammps_version"],
+                        segments=clock.segments)
     return finished(folder, summary, report)
 
 

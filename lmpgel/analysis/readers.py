@@ -41,7 +41,7 @@ class RunReadError(RuntimeError):
 
 
 def read_timeseries(folder: str | Path) -> tuple[pd.DataFrame, dict]:
-    """The complete rows of a run's time series and how they were read.
+    """The complete rows of a run's time series and how they were read (``table.attrs["units"]``: their units).
 
     ``timeseries.csv`` is used when present (the runner writes it atomically);
     otherwise, or when it holds fewer rows, ``series.txt`` (space separated,
@@ -75,6 +75,7 @@ def read_timeseries(folder: str | Path) -> tuple[pd.DataFrame, dict]:
                            f"(found {', '.join(table.columns)})")
     if table.empty:
         raise RunReadError(f"{info['file']}: no complete row (the run stopped before its first output)")
+    table.attrs["units"] = {c: COLUMN_UNITS.get(c, "") for c in table.columns}
     return table, info
 
 
@@ -313,8 +314,12 @@ class RunFolder:
     def universe(self):
         """An MDAnalysis Universe over ``sample.data`` (topology, bonds) and the dumps (trajectory).
 
-        Extra per-atom dump columns (``radius``, ``c_nbond``, ``v_ux`` ...)
-        are kept in ``u.trajectory.ts.data``. Note that MDAnalysis shifts dump
+        ``u.atoms.radii`` are the particle radii [mm] and ``u.atoms.masses``
+        the masses [kg] LAMMPS integrated (with the run's ``mass_scale``;
+        divide by ``record["timestep"]["mass_scale"]`` for the gel's own; 2D
+        discs stand for the sample ``thickness``). Extra per-atom dump columns
+        (``radius``, ``c_nbond``, ``v_ux`` ...) are kept in
+        ``u.trajectory.ts.data``. Note that MDAnalysis shifts dump
         coordinates so that the box starts at the origin; :meth:`frame`
         keeps LAMMPS's own coordinates.
         """
@@ -324,9 +329,28 @@ class RunFolder:
             raise RunReadError(f"{self.folder / 'dumps'}: no particle dumps")
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
-            return mda.Universe(str(self.folder / "sample.data"), files if len(files) > 1 else files[0],
-                                format="LAMMPSDUMP", atom_style="id resid type radius mass x y z",
-                                additional_columns=True, lammps_coordinate_convention="unscaled")
+            # sample.data is atom_style bpm/sphere: id molecule type diameter density x y z
+            u = mda.Universe(str(self.folder / "sample.data"), files if len(files) > 1 else files[0],
+                             format="LAMMPSDUMP", atom_style="id resid type diameter density x y z",
+                             additional_columns=True, lammps_coordinate_convention="unscaled")
+        radii = self.sample["radius"]
+        u.add_TopologyAttr("radii", radii)
+        masses = self.masses()
+        if hasattr(u.atoms, "masses"):
+            u.atoms.masses = masses
+        else:
+            u.add_TopologyAttr("masses", masses)
+        return u
+
+    def masses(self) -> np.ndarray:
+        """Mass [kg] of every particle (id order) as LAMMPS integrated it: gel density x area x thickness
+        (2D discs) or x volume (3D spheres), times the run's mass scale."""
+        r = self.sample["radius"]
+        density = self.record["material"]["density"]["value"]
+        scale = self.record["timestep"]["mass_scale"]
+        if self.dim == 2:
+            return density * float(self.parameter("thickness", 1.0)) * np.pi * r**2 * scale
+        return density * 4.0 / 3.0 * np.pi * r**3 * scale
 
     # -- derived quantities ---------------------------------------------------
     def displacement_at_step(self, step: int) -> float:

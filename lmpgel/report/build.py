@@ -10,16 +10,18 @@ Layout of the output folder (``out``; default: the run folder for one run,
     findings.json          the paper's findings checked on the runs of the presets (where they apply)
     figures/<name>.png     every figure, also as .svg
 
-Each run folder's ``results.json`` (the runner's summary) is updated in
-place, atomically, with the flat keys of :data:`lmpgel.analysis.SUMMARY_UNITS`
-and ``units``; the runner's own keys are kept.
+Each finished run folder's ``results.json`` (the runner's summary) is
+updated in place, atomically, with the flat keys of
+:data:`lmpgel.analysis.SUMMARY_UNITS` and ``units``; the runner's own keys
+are kept. A run that has not finished (killed, or still running) has no
+``results.json``, and a report never makes one there (it would read as
+"finished" to ``lmpgel resume``): its flat properties go to
+``results.partial.json`` instead.
 """
 
 from __future__ import annotations
 
 import json
-import os
-import tempfile
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -27,20 +29,13 @@ import pandas as pd
 
 from ..analysis import (BrokenBonds, EnergyBudget, FractureAnalysis, Morphology, RunFolder, SUMMARY_UNITS,
                         ensemble_table, paper_findings)
+from ..files import atomic_write
 from . import figures
-from .experiment import Experiment, read_experiment
+from .experiment import Experiment, ExperimentError, read_experiment
 
 
 def _atomic_write(path: Path, text: str) -> None:
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "w") as handle:
-            handle.write(text)
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
+    atomic_write(path, text, fsync=False)
 
 
 def _json(data) -> str:
@@ -94,17 +89,34 @@ def analyse(folder) -> RunReport:
         notes.append(f"the load fell by {100 * fp.drop:.0f} % after its peak, but only {fp.breaks} bond(s) had "
                      f"broken by then: the sample slid, tipped over or buckled away (no fracture; see the "
                      f"morphology; frictionless walls, wall_friction = 0, let a sample slip out from under the punch).")
+    return RunReport(run, fa, bb, eb, morph, _flat(fa, eb), warnings=notes)
+
+
+def _flat(fa: FractureAnalysis, eb: EnergyBudget | None) -> dict:
     summary = fa.summary()
     summary["energy_closure_error"] = eb.results.closure_error if eb is not None else None
     summary["units"] = {k: SUMMARY_UNITS.get(k, "-") for k in summary}
-    return RunReport(run, fa, bb, eb, morph, summary, warnings=notes)
+    return summary
+
+
+def _results_name(folder: Path) -> str:
+    """``results.json``, except in an lmpgel run folder that has not finished: ``results.partial.json``."""
+    folder = Path(folder)
+    if (folder / "parameters.json").exists() and not RunFolder(folder).finished:
+        return "results.partial.json"
+    return "results.json"
 
 
 def write_results(item: RunReport) -> Path:
-    """Merge the flat fracture properties into the run folder's ``results.json`` (atomically)."""
-    path = item.run.folder / "results.json"
+    """Merge the flat fracture properties into the run folder's ``results.json`` (atomically).
+
+    A run that has not finished gets ``results.partial.json`` instead: only the
+    runner writes ``results.json``, the mark of a finished run.
+    """
+    name = _results_name(item.run.folder)
+    path = item.run.folder / name
     current = {}
-    if path.exists():
+    if name == "results.json" and path.exists():
         try:
             current = json.loads(path.read_text())
         except json.JSONDecodeError:
@@ -112,6 +124,17 @@ def write_results(item: RunReport) -> Path:
     current.update(item.summary)
     _atomic_write(path, _json(current))
     return path
+
+
+def merge_fracture_properties(folder) -> Path:
+    """The flat fracture properties of a run (no figures) merged into its ``results.json``."""
+    run = RunFolder(folder)
+    fa = FractureAnalysis(run).run()
+    try:
+        eb = EnergyBudget(run).run()
+    except KeyError:
+        eb = None
+    return write_results(RunReport(run, fa, BrokenBonds(run), eb, None, _flat(fa, eb)))
 
 
 def _fig(item_figs: dict, key: str, fig, folder: Path, name: str, caption: str) -> None:
@@ -139,10 +162,13 @@ def report(folders, out=None, experiment: str | Path | Experiment | None = None,
         raise ValueError("no run folders given")
     items = [analyse(f) for f in folders]
     out = Path(out) if out is not None else (items[0].run.folder if len(items) == 1 else Path("report"))
-    out.mkdir(parents=True, exist_ok=True)
     figs = out / "figures"
     measured = read_experiment(experiment) if isinstance(experiment, (str, Path)) else experiment
+    if measured is not None and not any(i.run.scene == measured.scene for i in items):
+        raise ExperimentError(f"{measured.path}: a {measured.x_kind} curve compares with {measured.scene} runs, and "
+                              f"none of the runs is one (scenes: {', '.join(sorted({i.run.scene for i in items}))})")
 
+    out.mkdir(parents=True, exist_ok=True)
     names = _unique_names(items)
     shared = {}
     for scene in ("puncture", "tensile"):
@@ -204,7 +230,7 @@ def report(folders, out=None, experiment: str | Path | Experiment | None = None,
         flat = [dict(i.summary, folder=str(i.run.folder)) for i in items]
     same = len(items) == 1 and out.resolve() == items[0].run.folder.resolve()
     if not (same and write_run_results):        # else the run's merged results.json is the one
-        _atomic_write(out / "results.json", _json(flat))
+        _atomic_write(out / _results_name(out), _json(flat))
     if comparisons:
         _atomic_write(out / "comparison.json", _json(comparisons))
     summaries = [i.summary for i in items]

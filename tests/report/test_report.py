@@ -118,7 +118,10 @@ def test_partial_run_is_reported_to_its_last_complete_record(paper_runs, tmp_pat
     html = report(folder, out=tmp_path / "out")
     assert_links_exist(html)
     assert "partial run" in html.read_text()
-    summary = json.loads((folder / "results.json").read_text())
+    # only the runner writes results.json, the mark of a finished run: a report of a partial run must not
+    # make it look finished to 'lmpgel resume' (issue 11, item 2)
+    assert not (folder / "results.json").exists()
+    summary = json.loads((folder / "results.partial.json").read_text())
     assert summary["partial"] is True and summary["rows"] == len(kept) - 1
 
 
