@@ -3,10 +3,15 @@
 ::
 
     lmpgel run [puncture|tensile] [--material high|low|FILE] [--dim 2|3] [--resolution MM]
-               [--np N] [--out DIR] [--set key=value ...] [--templates DIR] [--force] [--quiet]
-    lmpgel resume DIR [--np N] [--quiet]
+               [--np N] [--out DIR] [--set key=value ...] [--templates DIR] [--force] [--quiet] [--no-report]
+    lmpgel resume DIR [--np N] [--quiet] [--no-report]
     lmpgel parameters [puncture|tensile]      every key --set accepts, with unit, default and range
     lmpgel report RUN_DIR [RUN_DIR ...] [--experiment FILE.csv] [--out DIR]
+    lmpgel --version
+
+Exit codes: 0 done; 2 an input refused before anything ran (one line on
+stderr naming the parameter, file or folder); 1 LAMMPS stopped with an
+error (the run folder is kept, marked failed); 130 interrupted (resumable).
 """
 
 from __future__ import annotations
@@ -14,12 +19,14 @@ from __future__ import annotations
 import argparse
 import sys
 
+from . import __version__
 from .parameters import ParameterError
 from .report import cli as report_cli
 
 
 def _parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="lmpgel", description="Hydrogel fracture tests (bonded DEM on LAMMPS).")
+    parser.add_argument("--version", action="version", version=f"lmpgel {__version__}")
     commands = parser.add_subparsers(dest="command", required=True)
     run = commands.add_parser("run", help="render and run a scene in a new run folder")
     run.add_argument("scene", nargs="?", default="puncture", choices=("puncture", "tensile"))
@@ -31,12 +38,16 @@ def _parser() -> argparse.ArgumentParser:
     run.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
                      help="any scene or material parameter (see 'lmpgel parameters'); repeatable")
     run.add_argument("--templates", help="a folder of templates that take precedence over the packaged ones")
-    run.add_argument("--force", action="store_true", help="overwrite an existing run folder")
+    run.add_argument("--force", action="store_true",
+                     help="replace an existing run folder (only one lmpgel made, holding nothing else)")
     run.add_argument("--quiet", action="store_true", help="no progress bar")
+    run.add_argument("--no-report", action="store_true",
+                     help="no report.html and figures (results.json still gets the fracture properties)")
     resume = commands.add_parser("resume", help="continue an interrupted run from its last restart file")
     resume.add_argument("folder")
     resume.add_argument("--np", type=int, default=1, dest="nprocs")
     resume.add_argument("--quiet", action="store_true")
+    resume.add_argument("--no-report", action="store_true")
     params = commands.add_parser("parameters", help="list the parameters of a scene and of materials")
     params.add_argument("scene", nargs="?", default="puncture", choices=("puncture", "tensile"))
     report_cli.add_parser(commands)
@@ -55,6 +66,8 @@ def split_settings(scene_name: str, settings: list[str]) -> tuple[dict, dict]:
         key = key.strip()
         if not sep or not key:
             raise ParameterError(f"--set {item!r}: expected key=value")
+        if key in scene_values or key in material_values:
+            raise ParameterError(f"--set {key}: given twice; give each parameter once")
         if key in scene_keys:
             scene_values[key] = value.strip()
         elif key in material_keys:
@@ -70,43 +83,60 @@ def _run(args) -> int:
     from . import runner  # noqa: PLC0415
     from .materials import material  # noqa: PLC0415
     from .scenes import scene  # noqa: PLC0415
+    from .materials import with_overrides  # noqa: PLC0415
     scene_values, material_values = split_settings(args.scene, args.set)
-    if args.dim is not None:
-        scene_values["dim"] = args.dim
-    if args.resolution is not None:
-        scene_values["resolution"] = args.resolution
+    for key in ("dim", "resolution"):
+        option = getattr(args, key)
+        if option is not None:
+            if key in scene_values:
+                raise ParameterError(f"{key} given twice (--{key} {option} and --set {key}={scene_values[key]}); "
+                                     f"give it once")
+            scene_values[key] = option
+    runner.check_nprocs(args.nprocs)
     mat = material(args.material)
     if material_values:
-        mat.update(material_values)
+        mat = with_overrides(mat, material_values)
     built = scene(args.scene, material=mat, **scene_values)
     result = runner.run(built, out=args.out, nprocs=args.nprocs, force=args.force, templates=args.templates,
-                        progress=not args.quiet)
+                        progress=not args.quiet, report=not args.no_report)
     _summary(result)
     return 0
 
 
+def _g(value, spec: str = ".3g") -> str:
+    """A number for the summary lines, or 'n/a' where there is none (no loaded row, nothing broke ...)."""
+    try:
+        return format(float(value), spec)
+    except (TypeError, ValueError):
+        return "n/a"
+
+
 def _summary(result) -> None:
     s = result.summary
-    print(f"lmpgel: {result.folder}: stopped ({s['reason']}) after {s.get('steps', 0)} steps, "
-          f"{s['wall_time']:.1f} s; {s['particles']} particles, {s['bonds']} bonds")
+    resumed = f" (resumed from step {', '.join(map(str, s['resumed_from_steps']))})" if s.get("resumed") else ""
+    print(f"lmpgel: {result.folder}: stopped ({s.get('reason')}) after {s.get('steps', 0)} steps, "
+          f"{_g(s.get('wall_time'), '.1f')} s{resumed}; {s.get('particles')} particles, {s.get('bonds')} bonds")
     if "peak_force" in s:
         qs = s["quasi_static"]
-        print(f"  peak force {s['peak_force']:.6g} mN at {s['displacement_at_peak']:.4g} mm; "
+        print(f"  peak force {_g(s['peak_force'], '.6g')} mN at {_g(s['displacement_at_peak'], '.4g')} mm; "
               f"bonds intact {s['bonds_intact']} (broken: {s['broken_tension']} tension, {s['broken_shear']} shear)")
-        print(f"  time step {s['timestep']:.4g} s, remedy: {s['remedy']} (mass x {s['mass_scale']:.4g}); "
-              f"quasi-static check: kinetic/strain energy <= {qs['max_kinetic_over_strain_energy_before_peak']:.3g} "
-              f"before the peak ({'ok' if qs['ok'] else 'NOT quasi-static'}, limit {qs['limit']:g})")
+        ratio = qs.get("max_kinetic_over_strain_energy_before_peak")
+        verdict = ("ok" if qs["ok"] else "NOT quasi-static") if ratio is not None else \
+            "no row with strain energy to judge"
+        print(f"  time step {_g(s['timestep'], '.4g')} s, remedy: {s['remedy']} (mass x {_g(s['mass_scale'], '.4g')}); "
+              f"quasi-static check: kinetic/strain energy <= {_g(ratio)} "
+              f"before the peak ({verdict}, limit {_g(qs['limit'], 'g')})")
         if s["reason"] == "unloaded":
             print("  the force fell with next to no bond broken: the sample slid, tipped over or buckled away "
                   "from the punch; no fracture (report.html shows the morphology)")
         if qs.get("max_kinetic_over_strain_energy_after_peak") is not None:
-            print(f"  after the peak: kinetic/strain energy <= {qs['max_kinetic_over_strain_energy_after_peak']:.3g} "
+            print(f"  after the peak: kinetic/strain energy <= {_g(qs['max_kinetic_over_strain_energy_after_peak'])} "
                   "(reported, not judged: docs/scenes.md)")
 
 
 def _resume(args) -> int:
     from . import runner  # noqa: PLC0415
-    _summary(runner.resume(args.folder, nprocs=args.nprocs, progress=not args.quiet))
+    _summary(runner.resume(args.folder, nprocs=args.nprocs, progress=not args.quiet, report=not args.no_report))
     return 0
 
 
@@ -121,19 +151,29 @@ def _parameters(args) -> int:
 
 def main(argv: list[str] | None = None) -> int:
     args = _parser().parse_args(argv)
-    from .runner import RunError  # noqa: PLC0415
     from .render import TemplateError  # noqa: PLC0415
+    from .runner import Interrupted, RunError, RunFolderError  # noqa: PLC0415
     try:
         commands = {"run": _run, "resume": _resume, "parameters": _parameters, "report": report_cli.main}
         return commands[args.command](args)
-    except (ParameterError, FileExistsError, TemplateError) as exc:
+    except (ParameterError, FileExistsError, TemplateError, RunFolderError) as exc:
         print(f"lmpgel: error: {exc}", file=sys.stderr)
+        return 2
+    except OSError as exc:                     # a file or folder that cannot be read or written
+        where = f" {exc.filename}" if exc.filename else ""
+        print(f"lmpgel: error:{where} {exc.strerror or exc}", file=sys.stderr)
         return 2
     except RunError as exc:
         print(f"lmpgel: run failed: {exc}", file=sys.stderr)
         return 1
+    except Interrupted as exc:
+        if exc.folder is not None:
+            print(f"lmpgel: interrupted; continue with 'lmpgel resume {exc.folder}'", file=sys.stderr)
+        else:
+            print("lmpgel: interrupted before the run folder was made; nothing to resume", file=sys.stderr)
+        return 130
     except KeyboardInterrupt:
-        print("lmpgel: interrupted; continue with 'lmpgel resume <run folder>'", file=sys.stderr)
+        print("lmpgel: interrupted", file=sys.stderr)
         return 130
 
 

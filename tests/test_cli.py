@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 import subprocess
 import sys
+from pathlib import Path
 
 import pytest
 
@@ -22,7 +23,7 @@ def test_run_writes_a_finished_folder_and_reports(tmp_path, capsys):
     printed = capsys.readouterr().out
     assert "stopped" in printed and "particles" in printed and "quasi-static check" in printed
     record = json.loads((out / "parameters.json").read_text())
-    assert record["material"]["kn"]["value"] == 5000.0 and record["material"]["name"] == "low"
+    assert record["material"]["kn"]["value"] == 5000.0 and record["material"]["name"] == "low+kn=5000"   # not the preset any more
     assert record["parameters"]["speed"]["value"] == 3.0
     assert json.loads((out / "results.json").read_text())["reason"] in ("fracture", "stroke")
     # the same folder again: refused, untouched; --force overwrites
@@ -72,3 +73,102 @@ def test_parameters_lists_every_key_with_units(capsys):
 def test_console_entry_runs_as_a_module():
     done = subprocess.run([sys.executable, "-m", "lmpgel.cli", "--help"], capture_output=True, text=True)
     assert done.returncode == 0 and "resume" in done.stdout
+
+
+# -- issue 11: one clear line and exit code 2 for every bad input; nothing computed is lost -------------------
+@pytest.mark.parametrize("make, message", [
+    (lambda d: d / "folder.toml", "not a file"),
+    (lambda d: d / "binary.toml", "cannot be read"),
+    (lambda d: d / "list.json", "must be a table of parameters"),
+    (lambda d: d / "base.json", "material base"),
+])
+def test_unusable_material_files_are_refused_in_one_line(tmp_path, capsys, make, message):
+    """Item 5: a folder, a binary file and a JSON list as --material ended in tracebacks."""
+    (tmp_path / "folder.toml").mkdir()
+    (tmp_path / "binary.toml").write_bytes(b"\x00\xff\xfe\x81" * 50)
+    (tmp_path / "list.json").write_text("[1, 2, 3]")
+    (tmp_path / "base.json").write_text('{"base": ["high"]}')
+    path = make(tmp_path)
+    assert main(["run", "--material", str(path), "--out", str(tmp_path / "run"), "--quiet"]) == 2
+    err = capsys.readouterr().err
+    assert message in err and str(path) in err and "Traceback" not in err and len(err.strip().splitlines()) == 1
+    assert not (tmp_path / "run").exists()
+
+
+@pytest.mark.parametrize("out, message", [
+    ("{tmp}/a_file", "not a folder"), ("{tmp}/a_file/run", "is a file"), ("/dev/null", "not a folder"),
+    ("/proc/lmpgel-run", "cannot create"), ("/sys/lmpgel-run", "cannot create"), ("{tmp}", "current directory"),
+])
+def test_unusable_out_is_refused_in_one_line(tmp_path, capsys, monkeypatch, out, message):
+    """Item 5: these ended in tracebacks (and '.' was emptied with --force)."""
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "a_file").write_text("x")
+    assert main(["run", "--out", out.format(tmp=tmp_path), "--quiet", "--force", *TINY]) == 2
+    err = capsys.readouterr().err
+    assert message in err and "Traceback" not in err and len(err.strip().splitlines()) == 1
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["a_file"]
+
+
+def test_force_on_a_users_folder_is_refused(tmp_path, capsys):
+    """Item 1: '--out mydata --force' wiped the user's folder."""
+    mine = tmp_path / "mydata"
+    mine.mkdir()
+    (mine / "data.csv").write_text("1,2\n")
+    assert main(["run", "--out", str(mine), "--force", "--quiet", *TINY]) == 2
+    assert "not made by lmpgel" in capsys.readouterr().err and (mine / "data.csv").read_text() == "1,2\n"
+
+
+@pytest.mark.parametrize("arguments, message", [
+    (["--np", "0"], "--np = 0"), (["--np", "-1"], "--np = -1"),
+    (["--set", "resolution=-3", "--resolution", "6"], "resolution given twice"),
+    (["--set", "kn=5000", "--set", "kn=6000"], "kn: given twice"),
+    (["--set", "kn=1e300"], "kn = '1e300' mN/mm (= N/m): out of range; allowed: >= 0.01 and <= 1e+07"),
+    (["--set", "kn=1e-300"], "kn = '1e-300'"),
+    (["--set", "n_bond=1e-300"], "n_bond = '1e-300'"),
+    (["--set", "speed=1e-300"], "speed"),
+    (["--resolution", "0.01"], "resolution = '0.01' mm: out of range"),
+])
+def test_more_bad_input_is_refused_and_leaves_no_folder(tmp_path, capsys, arguments, message):
+    """Items 6, 7 and 9: these ran (serially as np 0, or into a LAMMPS error), or silently dropped a value."""
+    out = tmp_path / "run"
+    assert main(["run", "puncture", "--out", str(out), "--quiet", *arguments]) == 2
+    err = capsys.readouterr().err
+    assert message in err and len(err.strip().splitlines()) == 1
+    assert not out.exists()
+
+
+def test_summary_prints_when_there_is_no_quasi_static_ratio(capsys):
+    """Item 5: the CLI crashed after a successful run (n_bond = 1e-300: every bond broke at once) formatting
+    a None ratio."""
+    from lmpgel.cli import _summary
+    from lmpgel.runner import RunResult
+    summary = {"reason": "fracture", "steps": 10, "wall_time": 1.0, "particles": 5, "bonds": 4, "peak_force": 0.0,
+               "displacement_at_peak": 0.0, "bonds_intact": 0, "broken_tension": 4, "broken_shear": 0,
+               "timestep": 1e-5, "remedy": "none", "mass_scale": 1.0,
+               "quasi_static": {"max_kinetic_over_strain_energy_before_peak": None, "limit": 0.05, "ok": False,
+                                "max_kinetic_over_strain_energy_after_peak": None}}
+    _summary(RunResult(Path("r"), summary))
+    assert "n/a" in capsys.readouterr().out
+
+
+def test_interrupt_names_the_folder_to_resume(tmp_path, capsys, monkeypatch):
+    """Item 9: the message printed the literal '<run folder>'."""
+    from lmpgel import runner
+
+    def interrupted(*args, **kwargs):
+        raise KeyboardInterrupt
+    monkeypatch.setattr(runner, "execute", interrupted)
+    out = tmp_path / "run"
+    assert main(["run", "tensile", "--out", str(out), "--quiet", *TINY]) == 130
+    assert f"lmpgel resume {out}" in capsys.readouterr().err
+
+
+def test_version_and_no_report(tmp_path, capsys):
+    """Item 9: no --version; the report added ~9 s even to a 1 s run."""
+    with pytest.raises(SystemExit) as done:
+        main(["--version"])
+    assert done.value.code == 0 and capsys.readouterr().out.startswith("lmpgel 0.")
+    out = tmp_path / "run"
+    assert main(["run", "tensile", "--out", str(out), "--quiet", "--no-report", *TINY]) == 0
+    assert not (out / "report.html").exists() and not (out / "figures").exists()
+    assert "fracture_distance" in json.loads((out / "results.json").read_text())
