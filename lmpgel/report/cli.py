@@ -45,6 +45,10 @@ def main(args) -> int:
     except (RunReadError, ExperimentError) as exc:
         print(f"lmpgel report: error: {exc}", file=sys.stderr)
         return 2
+    except OSError as exc:                 # --out under a file, not writable ...
+        where = f" {exc.filename}" if exc.filename else ""
+        print(f"lmpgel report: error:{where} {exc.strerror or exc}", file=sys.stderr)
+        return 2
     print(f"lmpgel report: {path}")
     return 0
 

@@ -16,7 +16,54 @@ def _env() -> Environment:
     env = Environment(loader=PackageLoader("lmpgel.report", "templates"), autoescape=select_autoescape(["html", "j2"]),
                       undefined=StrictUndefined, trim_blocks=True, lstrip_blocks=True)
     env.filters["num"] = _num
+    env.filters["qty"] = human
+    env.filters["scaled"] = lambda unit: unit in SCALES
     return env
+
+
+#: Model units (results.json keeps them) and the human-scale ones a report shows, each as (unit, factor):
+#: value_shown = value_model * factor.
+SCALES = {
+    "mN": [("mN", 1.0), ("N", 1e-3), ("kN", 1e-6), ("MN", 1e-9)],
+    "kPa": [("Pa", 1e3), ("kPa", 1.0), ("MPa", 1e-3), ("GPa", 1e-6)],
+    "uJ": [("µJ", 1.0), ("mJ", 1e-3), ("J", 1e-6), ("kJ", 1e-9)],
+    "mN/mm": [("N/m", 1.0), ("kN/m", 1e-3), ("MN/m", 1e-6)],
+}
+
+
+def human(value, unit: str | None, digits: int = 4) -> str:
+    """``value`` in model ``unit`` shown with a human-scale unit and ``digits`` significant digits.
+
+    >>> human(1.538e5, "mN"), human(1.538e4, "kPa"), human(0.5, "mN")
+    ('153.8 N', '15.38 MPa', '0.5 mN')
+    """
+    if unit not in SCALES or isinstance(value, (bool, list, tuple)) or value is None:
+        return _num(value, digits)
+    try:
+        number = float(value)
+    except (TypeError, ValueError):
+        return _num(value, digits)
+    if number != number or number in (float("inf"), float("-inf")):
+        return _num(value, digits)
+    shown, factor = _scale_of(number, unit)
+    return f"{_num(number * factor, digits)} {shown}"
+
+
+def _scale_of(number: float, unit: str) -> tuple[str, float]:
+    """The human-scale unit for ``number`` [model ``unit``] and its factor (the unit itself if not scalable)."""
+    if unit not in SCALES:
+        return unit, 1.0
+    choices = SCALES[unit]
+    shown, factor = next(((u, f) for u, f in choices if u == {"uJ": "µJ", "mN/mm": "N/m"}.get(unit, unit)))
+    try:
+        number = float(number)
+    except (TypeError, ValueError):
+        return shown, factor
+    if number == number and number != 0.0:
+        for u, f in choices:            # the largest unit in which the value is still >= 1
+            if abs(number * f) >= 1.0 - 1e-12:
+                shown, factor = u, f
+    return shown, factor
 
 
 def _num(value, digits: int = 4) -> str:
@@ -63,9 +110,13 @@ def _ensemble_rows(table) -> list[dict]:
         return []
     rows = []
     for _, g in table[table["runs"] > 1].iterrows():
-        cells = [(text, unit, f"{_num(g[f'{k}_mean'])} ± {_num(g[f'{k}_sd'], 2)} "
-                              f"({_num(g[f'{k}_min'])} – {_num(g[f'{k}_max'])})")
-                 for k, text, unit in ENSEMBLE_COLUMNS if pd.notna(g.get(f"{k}_mean"))]
+        cells = []
+        for k, text, unit in ENSEMBLE_COLUMNS:
+            if not pd.notna(g.get(f"{k}_mean")):
+                continue
+            shown, f = _scale_of(g[f"{k}_mean"], unit)      # one unit for the mean, sd and range
+            cells.append((text, shown, f"{_num(g[f'{k}_mean'] * f)} ± {_num(g[f'{k}_sd'] * f, 2)} "
+                                       f"({_num(g[f'{k}_min'] * f)} – {_num(g[f'{k}_max'] * f)})"))
         rows.append({"name": f"{g['scene']} {g['material']} {g['dim']}d, {g['packing']} {_num(g['resolution'])} mm",
                      "runs": int(g["runs"]), "seeds": g["seeds"], "initial": int(g["initial_fractures"]),
                      "cells": cells})
@@ -94,10 +145,11 @@ def render_html(items, names, shared, out: Path, comparisons, measured, units, e
                               for k, v in material.items() if isinstance(v, dict)],
             "parameter_rows": [(k, v.get("value"), v.get("unit"))
                                for k, v in record.get("parameters", {}).items() if isinstance(v, dict)],
-            "files": [f for f in ("parameters.json", "timeseries.csv", "results.json", "breaks.txt", "in.lammps",
+            "files": [f for f in ("parameters.json", "timeseries.csv", "timeseries.units.csv", "results.json",
+                                  "results.partial.json", "breaks.txt", "in.lammps",
                                   "log.lammps") if (item.run.folder / f).exists()],
         })
-    files = [f for f in ("results.csv", "results.json", "ensemble.csv", "findings.json", "comparison.json")
+    files = [f for f in ("results.csv", "results.json", "results.partial.json", "ensemble.csv", "findings.json", "comparison.json")
              if (out / f).exists()]
     return _env().get_template("report.html.j2").render(
         runs=runs, shared=figs(shared), rows=ROWS, units=units, comparisons=comparisons,
