@@ -617,8 +617,9 @@ class Interrupted(KeyboardInterrupt):
 
 #: A run whose packing is estimated above this many particles is announced, with a cost estimate.
 LARGE_RUN = 20000
-#: Wall time per particle-step on one core [s], measured with the default scenes (2D puncture, 3D puncture).
-SECONDS_PER_PARTICLE_STEP = {2: 3.0e-7, 3: 6.0e-7}
+#: Wall time per particle-step on one core [s]: 2D measured on the default job (1193 particles, 98,512 steps,
+#: 47 s in LAMMPS, docs/scenes.md); 3D estimated at three times that (three times the bonds per particle).
+SECONDS_PER_PARTICLE_STEP = {2: 4.0e-7, 3: 1.2e-6}
 
 
 def cores() -> int:

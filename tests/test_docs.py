@@ -1,0 +1,23 @@
+"""The parameter tables of the docs are the code's (one source of truth, with the reason for every range:
+issue 11, item 7)."""
+
+from pathlib import Path
+
+from lmpgel.materials import PARAMETERS as MATERIAL
+from lmpgel.parameters import parameter_table
+from lmpgel.scenes import scene_class
+
+DOCS = Path(__file__).resolve().parents[1] / "docs"
+
+
+def test_parameter_tables_match_the_code_and_give_reasons():
+    scenes = (DOCS / "scenes.md").read_text()
+    puncture, tensile = (scene_class(name).all_parameters() for name in ("puncture", "tensile"))
+    common = [p for p in puncture if p.name not in ("punch_width", "punch_height")]
+    for parameters, text in ((common, scenes), (puncture[-2:], scenes), (tensile[-1:], scenes),
+                             (MATERIAL, (DOCS / "units.md").read_text())):
+        table = parameter_table(parameters)
+        assert table in text, f"regenerate the table of {parameters[0].name} ... from the code"
+        for p in parameters:
+            if p.kind in (int, float) and not p.choices:
+                assert p.high is not None and p.why, f"{p.name}: no upper bound or no reason for its range"
