@@ -182,3 +182,26 @@ def test_seed_ensemble_report(paper_runs, second_seed_runs, tmp_path):
     assert findings["energy_near_zero", "puncture low"]["cases"] == 2
     text = html.read_text()
     assert "Ensembles" in text and "puncture-high-2d-s2" in text and "findings, checked on these runs" in text
+
+
+def test_a_measured_curve_that_matches_no_run_is_refused(paper_runs, tmp_path, capsys):
+    """Issue 11, item 8: a displacement/force curve given with tensile runs was dropped silently, exit 0."""
+    measured = tmp_path / "punch.csv"
+    measured.write_text("displacement [mm], force [N]\n0, 0\n1, 5\n2, 3\n")
+    out = tmp_path / "report"
+    assert standalone([str(paper_runs["tensile", "low"]), "--out", str(out), "--experiment", str(measured)]) == 2
+    err = capsys.readouterr().err
+    assert "punch.csv" in err and "puncture runs" in err and "tensile" in err
+    assert not out.exists(), "refused before anything is written"
+
+
+def test_report_tables_show_human_scale_units(paper_runs, tmp_path):
+    """Issue 11, item 9: the tables printed 1.538e+05 mN and 1.538e+04 kPa; results.json keeps model units."""
+    from lmpgel.report.html import human
+    folder = paper_runs["puncture", "high"]
+    html = report(folder, out=tmp_path / "out").read_text()
+    summary = json.loads((tmp_path / "out" / "results.json").read_text())
+    shown = human(summary["peak_force"], "mN")
+    assert summary["peak_force"] > 1e4 and shown.endswith(" N") and len(shown.split()[0].replace(".", "")) <= 4
+    assert f">{shown}<" in html and f">{human(summary['peak_stress'], 'kPa')}<" in html
+    assert "e+0" not in re.sub(r"<svg.*?</svg>", "", html, flags=re.S).split("Fracture properties")[1].split("</table>")[0]
