@@ -92,7 +92,6 @@ def _run(args) -> int:
                 raise ParameterError(f"{key} given twice (--{key} {option} and --set {key}={scene_values[key]}); "
                                      f"give it once")
             scene_values[key] = option
-    runner.check_nprocs(args.nprocs)
     mat = material(args.material)
     if material_values:
         mat = with_overrides(mat, material_values)

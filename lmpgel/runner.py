@@ -273,7 +273,7 @@ def prepare(scene, out: str | Path | None = None, force: bool = False, templates
     RunFolderError
         if ``out`` cannot be made or must not be replaced.
     """
-    folder = Path(out) if out is not None else default_folder(scene, templates)
+    folder = Path(out).expanduser() if out is not None else default_folder(scene, templates)
     check_out(folder, force)
     script = scene.render(user_templates=templates, versions=versions())   # validation, rendering: may fail
     sample = scene.sample
@@ -738,7 +738,7 @@ def run(scene: str = "puncture", material="high", *, out=None, nprocs: int = 1, 
     nprocs = check_nprocs(nprocs)
     built = _build(scene, material, params)
     # before the packing and the time step are computed (minutes for a large run)
-    check_out(Path(out) if out is not None else default_folder(built, templates), force)
+    check_out(Path(out).expanduser() if out is not None else default_folder(built, templates), force)
     large = _announce_size(built)
     folder = None
     try:
