@@ -158,6 +158,18 @@ def commands(system: System, data_file: str | Path, atom_style: str | None = Non
     return "\n".join(out) + "\n"
 
 
+def energy_command(system: System, fix_id: str = "contact_energy") -> str:
+    """``fix gel/contact/energy`` for ``system``'s contact law and walls (after the walls)."""
+    if system.contact is None:
+        raise ValueError("fix gel/contact/energy needs pair_style granular (a contact law)")
+    words = [f"fix {fix_id} all gel/contact/energy pair {system.contact.model_args()}"]
+    for k, w in enumerate(system.walls):
+        lo = "NULL" if w.lo is None else _f(w.lo)
+        hi = "NULL" if w.hi is None else _f(w.hi)
+        words.append(f"wall wall{k} {w.law.model_args()} {w.axis}plane {lo} {hi}")
+    return " &\n    ".join(words) + "\n"
+
+
 def _order(lmp):
     ids = lmp.numpy.extract_atom("id")
     nlocal = lmp.extract_global("nlocal")

@@ -1,10 +1,12 @@
 /* ----------------------------------------------------------------------
    lmpgel: bond_style gel plugin for LAMMPS.
 
-   Registration with LAMMPS: one DSO, two styles. "bond gel" is the user
+   Registration with LAMMPS: one DSO, three styles. "bond gel" is the user
    style; "fix GEL_BONDS" is the internal history keeper that bond_style
    gel creates (like BPM's BOND_HISTORY); it is registered so that LAMMPS
-   can re-create it from a restart file.
+   can re-create it from a restart file. "fix gel/contact/energy" reports
+   the elastic energy and the dissipation of the granular contacts and
+   walls (docs/plugin.md).
 ------------------------------------------------------------------------- */
 
 #include "lammpsplugin.h"
@@ -12,6 +14,7 @@
 
 #include "bond_gel.h"
 #include "fix_gel_bonds.h"
+#include "fix_gel_contact_energy.h"
 
 using namespace LAMMPS_NS;
 
@@ -32,6 +35,11 @@ static Fix *fix_gel_bonds_creator(LAMMPS *lmp, int narg, char **arg)
   return new FixGelBonds(lmp, narg, arg);
 }
 
+static Fix *fix_gel_contact_energy_creator(LAMMPS *lmp, int narg, char **arg)
+{
+  return new FixGelContactEnergy(lmp, narg, arg);
+}
+
 extern "C" void lammpsplugin_init(void *lmp, void *handle, void *regfunc)
 {
   auto register_plugin = (lammpsplugin_regfunc) regfunc;
@@ -50,5 +58,10 @@ extern "C" void lammpsplugin_init(void *lmp, void *handle, void *regfunc)
   plugin.name = "GEL_BONDS";
   plugin.info = "lmpgel fix GEL_BONDS (internal history of bond style gel)";
   plugin.creator.v2 = (lammpsplugin_factory2 *) &fix_gel_bonds_creator;
+  (*register_plugin)(&plugin, lmp);
+
+  plugin.name = "gel/contact/energy";
+  plugin.info = "lmpgel fix gel/contact/energy (elastic energy and dissipation of granular contacts)";
+  plugin.creator.v2 = (lammpsplugin_factory2 *) &fix_gel_contact_energy_creator;
   (*register_plugin)(&plugin, lmp);
 }

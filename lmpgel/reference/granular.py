@@ -28,6 +28,8 @@ import numpy as np
 
 #: EPSILON of gran_sub_mod_tangential.cpp (frame update threshold)
 EPSILON = 1e-10
+#: per-contact energy terms of :func:`granular_forces` (``info``)
+ENERGY_TERMS = ("elastic_n", "elastic_t", "damped", "slid", "arm")
 
 
 @dataclass(frozen=True)
@@ -146,7 +148,15 @@ def granular_forces(law: GranularContact, dx, radsum, radi, radj_torque, vi, vj,
     history
         (C, 3) tangential history, updated in place when ``history_update``.
     info
-        If a dict, receives ``"sliding"``: (C,) bool, contacts at the Coulomb cap.
+        If a dict, receives ``"sliding"``: (C,) bool, contacts at the Coulomb cap,
+        and the energy terms of each contact (docs/contact.md, "Energy"):
+        ``"elastic_n"`` k_n delta^2/2 and ``"elastic_t"`` k_t |h|^2/2 after this
+        evaluation; with ``history_update`` also the work dissipated in this
+        step, ``"damped"`` (normal and tangential dashpots) and ``"slid"``
+        (Coulomb sliding: k_t h_new . (h' - h_new)), and ``"arm"``, the work of
+        the forces and torques on the particles beyond the contact's own
+        balance (the torque arms r - delta/2 against the radii of v_tr); all zero
+        in the set-up evaluation.
 
     Returns
     -------
@@ -179,6 +189,7 @@ def granular_forces(law: GranularContact, dx, radsum, radi, radj_torque, vi, vj,
     k = law.k_t
     damp = law.x_gammat * damp_prefactor
     Fscrit = Fncrit * law.mu
+    history_in = history.copy() if info is not None else None
     if history_update:
         rsht = _dot(history, nx)
         frame_update = (np.abs(rsht) * k) > (EPSILON * Fscrit)
@@ -188,8 +199,10 @@ def granular_forces(law: GranularContact, dx, radsum, radi, radj_torque, vi, vj,
     fs = -k * history
     fdamp = -damp * vtr
     fs = fs + fdamp
+    e_before = 0.5 * k * _dot(history_in, history_in) if info is not None else None
     magfs = _len(fs)
     over = magfs > Fscrit
+    cap = np.zeros_like(over)
     if np.any(over):
         shrmag = _len(history)
         cap = over & (shrmag != 0.0)
@@ -198,15 +211,42 @@ def granular_forces(law: GranularContact, dx, radsum, radi, radj_torque, vi, vj,
             history[cap] = (-1.0 / k) * (fs[cap] - fdamp[cap])
         fs[over & ~cap] = 0.0
 
-    if info is not None:
-        info["sliding"] = over
     forces = Fntot[:, None] * nx + fs
     torq = -_cross(nx, fs)
     if pair:
         torquesi = (radi - 0.5 * delta)[:, None] * torq
         torquesj = (radj_torque - 0.5 * delta)[:, None] * torq
-        return forces, torquesi, torquesj
-    return forces, radi[:, None] * torq, None
+    else:
+        torquesi, torquesj = radi[:, None] * torq, None
+    if info is not None:
+        info["sliding"] = over
+        info.update(_energy_terms(law, delta, Fnormal, Fntot, vnnr, vtr, damp, history, e_before,
+                                  over, over & ~cap, forces, vr, torquesi, torquesj, wi, wj, fs,
+                                  dt, history_update))
+    return forces, torquesi, torquesj
+
+
+def _energy_terms(law, delta, Fne, Fntot, vnnr, vtr, damp, h, e_before, over, undamped, forces, vr,
+                  ti, tj, wi, wj, fs, dt, history_update):
+    """Elastic energy and this step's dissipation of each contact (docs/contact.md, "Energy").
+
+    At the Coulomb cap, ``slid`` is the work on the tangential element that its
+    spring does not store and its dashpot does not take (in the set-up
+    evaluation, which moves nothing, the spring energy the cap's reset removes).
+    """
+    elastic_t = 0.5 * law.k_t * _dot(h, h)
+    out = {"elastic_n": 0.5 * law.k_n * delta * delta, "elastic_t": elastic_t}
+    zero = np.zeros_like(delta)
+    if not history_update:
+        out.update(damped=zero, slid=np.where(over, e_before - elastic_t, 0.0), arm=zero)
+        return out
+    damped_t = np.where(undamped, 0.0, damp * _dot(vtr, vtr) * dt)
+    damped = -(Fntot - Fne) * vnnr * dt + damped_t
+    slid = np.where(over, -_dot(fs, vtr) * dt - damped_t - (elastic_t - e_before), 0.0)
+    power = _dot(forces, vr) + _dot(ti, wi) + (_dot(tj, wj) if tj is not None else 0.0)
+    element = Fntot * vnnr + _dot(fs, vtr)
+    out.update(damped=damped, slid=slid, arm=(power - element) * dt)
+    return out
 
 
 class ContactBook:
@@ -220,6 +260,7 @@ class ContactBook:
     def __init__(self):
         self.keys = np.zeros(0, dtype=np.int64)
         self.history = np.zeros((0, 3))
+        self.energy = np.zeros(0)    # elastic energy of each contact at its last evaluation
 
     def lookup(self, keys: np.ndarray) -> np.ndarray:
         """Histories for ``keys`` (zeros for new contacts)."""
@@ -231,10 +272,16 @@ class ContactBook:
             hist[found] = self.history[pos[found]]
         return hist
 
-    def store(self, keys: np.ndarray, history: np.ndarray):
+    def store(self, keys: np.ndarray, history: np.ndarray, energy: np.ndarray | None = None) -> float:
+        """Keep the touching pairs' histories (and energies); return the energy the
+        pairs that no longer touch held at their last evaluation (dropped with them)."""
+        energy = np.zeros(len(keys)) if energy is None else np.asarray(energy, dtype=float)
+        opened = float(self.energy[~np.isin(self.keys, keys)].sum()) if len(self.keys) else 0.0
         order = np.argsort(keys, kind="stable")
         self.keys = keys[order]
         self.history = history[order]
+        self.energy = energy[order]
+        return opened
 
 
 @dataclass
@@ -297,6 +344,12 @@ class FlatWall:
         rsq = _dot(dx, dx)
         touch = mask & (rsq < radius * radius)
         history[~touch] = 0.0
+        last = getattr(self, "_last_energy", None)
+        if last is None or len(last) != len(x):
+            last = np.zeros(len(x))
+        self.opened = float(last[~touch].sum())
+        last[~touch] = 0.0
+        self._last_energy = last
         self.n_touching = int(np.count_nonzero(touch))
         self.n_sliding = 0
         F = np.zeros_like(x)
@@ -314,4 +367,8 @@ class FlatWall:
             history[idx] = h
             F[idx] = f
             T[idx] = t
+            self.energy = {k: float(np.sum(info[k])) for k in ENERGY_TERMS}
+            last[idx] = info["elastic_n"] + info["elastic_t"]
+        else:
+            self.energy = dict.fromkeys(ENERGY_TERMS, 0.0)
         return F, T

@@ -183,6 +183,13 @@ class System:
         self.group_force = {g.name: np.zeros(3) for g in self.moving}
         self.n_contacts = 0      # touching pairs at the last evaluation
         self.n_sliding = 0       # of which at the Coulomb cap
+        # contact and wall energies (docs/contact.md, "Energy"): elastic at the last
+        # evaluation; dissipated and arm work cumulative over the steps
+        self.contact_elastic = self.contact_elastic_normal = self.wall_elastic = 0.0
+        self.contact_dissipated = self.wall_dissipated = 0.0
+        self.contact_slid = self.wall_slid = 0.0
+        self.contact_opened = self.wall_opened = 0.0
+        self.arm_work = 0.0
         self._is_setup = False
 
     # ------------------------------------------------------------------ forces
@@ -207,6 +214,7 @@ class System:
                 i, j, keys = i[free], j[free], keys[free]
             hist = self.contacts.lookup(keys)
             self.n_contacts, self.n_sliding = len(keys), 0
+            self.contact_elastic = self.contact_elastic_normal = 0.0
             if len(i):
                 ri, rj = self.radius[i], self.radius[j]
                 info = {}
@@ -215,9 +223,17 @@ class System:
                     self.v[i], self.v[j], self.omega[i], self.omega[j], ri, rj,
                     hist, self.dt, history_update, pair=True, info=info)
                 self.n_sliding = int(np.count_nonzero(info["sliding"]))
+                pair_energy = info["elastic_n"] + info["elastic_t"]
+                self.contact_elastic_normal = float(np.sum(info["elastic_n"]))
+                self.contact_elastic = self.contact_elastic_normal + float(np.sum(info["elastic_t"]))
+                self.contact_dissipated += float(np.sum(info["damped"]) + np.sum(info["slid"]))
+                self.contact_slid += float(np.sum(info["slid"]))
+                self.arm_work += float(np.sum(info["arm"]))
                 _scatter(f, np.concatenate((i, j)), np.concatenate((fc, -fc)))
                 _scatter(t, np.concatenate((i, j)), np.concatenate((ti, tj)))
-            self.contacts.store(keys, hist)
+            opened = self.contacts.store(keys, hist, pair_energy if len(i) else None)
+            self.contact_opened += opened
+            self.contact_dissipated += opened
 
         # gel bonds (eqs 1-5)
         if len(self.bonds):
@@ -241,12 +257,20 @@ class System:
 
         # flat walls (fix wall/gran, post_force)
         everyone = np.ones(n, dtype=bool)
+        self.wall_elastic = 0.0
         for w, h in zip(self.walls, self.wall_history):
             fw, tw = w.compute(self.x, self.v, self.omega, self.radius, h, everyone,
                                self.dt, history_update)
             f += fw
             t += tw
             self.wall_force[w.name] = -fw.sum(axis=0)
+            e = w.energy
+            self.wall_elastic += e["elastic_n"] + e["elastic_t"]
+            self.wall_dissipated += e["damped"] + e["slid"]
+            self.wall_slid += e["slid"]
+            self.arm_work += e["arm"]
+            self.wall_opened += w.opened
+            self.wall_dissipated += w.opened
 
         self.f, self.torque = f, t
         for g in self.moving:
@@ -319,7 +343,19 @@ class System:
 
     # --------------------------------------------------------------- outputs
     def thermo(self) -> dict:
-        """The recorded quantities of the current step."""
+        """The recorded quantities of the current step.
+
+        Energies: ``ebond`` (bonds), ``ke`` and ``erotate`` (rotational kinetic
+        energy with the integrator's inertia: ``1/2 I w^2``, I = 2/5 m r^2 for
+        spheres, 1/2 m r^2 for the discs of 2D, so a spinning disc reports
+        ``1/4 m r^2 w^2``), ``dissipated`` (dashpots), ``released`` (broken
+        bonds), ``contact_elastic`` (particle contacts, ``contact_elastic_normal``
+        its k_n delta^2/2 part), ``wall_elastic``, ``contact_dissipated``,
+        ``wall_dissipated`` (``contact_slid``, ``wall_slid`` their Coulomb
+        parts, ``contact_opened``, ``wall_opened`` the energy contacts held when
+        they opened, dropped with their history) and ``arm_work`` (cumulative work of the contact laws on the
+        particles beyond their own balance); docs/contact.md, "Energy".
+        """
         m = self.mass
         ke = 0.5 * float(np.sum(m * np.einsum("ij,ij->i", self.v, self.v)))
         I = self.inertia * m * self.radius * self.radius
@@ -332,6 +368,16 @@ class System:
             "erotate": erot,
             "dissipated": self.dissipated,
             "released": self.released,
+            "contact_elastic": self.contact_elastic,
+            "contact_elastic_normal": self.contact_elastic_normal,
+            "wall_elastic": self.wall_elastic,
+            "contact_dissipated": self.contact_dissipated,
+            "wall_dissipated": self.wall_dissipated,
+            "contact_slid": self.contact_slid,
+            "wall_slid": self.wall_slid,
+            "arm_work": self.arm_work,
+            "contact_opened": self.contact_opened,
+            "wall_opened": self.wall_opened,
             "broken": len(self.events),
             "intact": int(np.count_nonzero(self.bonds.btype > 0)),
         }

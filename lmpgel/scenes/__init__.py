@@ -257,9 +257,15 @@ class Scene:
         raise NotImplementedError
 
     def columns(self) -> list[str]:
-        return ["step", "time", "displacement", "force", "stress", "strain_energy", "kinetic_energy",
-                "dissipated_dashpots", "contact_work", "released_broken", "work", "bonds_intact",
-                "broken_tension", "broken_shear"]
+        """The time-series columns (units: ``lmpgel.analysis.COLUMN_UNITS``; docs/scenes.md)."""
+        return ["step", "time", "displacement", "force", "stress", "strain_energy", "bond_energy",
+                "contact_energy", "wall_energy", "kinetic_energy", "dissipated_dashpots",
+                "dissipated_contacts", "dissipated_walls", "released_broken", "arm_work", "work",
+                "bonds_intact", "broken_tension", "broken_shear"]
+
+    #: the scene's granular walls as ``fix gel/contact/energy`` names them: (wall fix ID,
+    #: geometry), the same as the scene template's fix wall/gran[/region] commands
+    contact_walls: tuple = ()
 
     def context(self, resume: dict | None = None, versions: dict | None = None) -> dict:
         """Everything the template needs."""
@@ -278,7 +284,7 @@ class Scene:
             "sample": sample, "data_file": "sample.data", "material": mat, "thickness": p.thickness,
             "mass_scale": self.timestep["mass_scale"], "dt": self.timestep["dt"], "timestep": self.timestep,
             "integrate_group": "all", "speed": p.speed, "geometry": self.geometry(),
-            "loader": "punch", "columns": self.columns(),
+            "loader": "punch", "columns": self.columns(), "contact_walls": list(self.contact_walls),
             "stop": {"fraction": p.stop_fraction, "displacement": p.stop_displacement, "min_breaks": MIN_BREAKS},
             "state": (resume or {}).get("state", {"peak": 0.0, "since": -1.0, "work": 0.0}),
             "resume": resume, **self.steps(),

@@ -22,6 +22,8 @@ class Puncture(Scene):
 
     name = "puncture"
     default_shape = "cylinder"
+    # templates/puncture.lammps.j2: fix substrate ... yplane 0.0 NULL, fix punch ... region punch
+    contact_walls = (("substrate", "yplane 0.0 NULL"), ("punch", "region punch"))
     PARAMETERS = (
         Parameter("punch_width", "mm", 10.0, "punch width (3D: diameter) of the flat-faced punch",
                   low=0.0, high=1e4, low_open=True),
