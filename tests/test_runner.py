@@ -37,8 +37,9 @@ def test_short_run_leaves_a_complete_folder(tmp_path, name, dim):
         assert (folder / file).exists(), file
     assert list((folder / "dumps").glob("particles.*.lammpstrj")) and (folder / "restart" / "final.bin").exists()
     series = result.series
-    expected = ["step", "time", "displacement", "force", "stress", "strain_energy", "kinetic_energy",
-                "dissipated_dashpots", "contact_work", "released_broken", "work", "bonds_intact",
+    expected = ["step", "time", "displacement", "force", "stress", "strain_energy", "bond_energy",
+                "contact_energy", "wall_energy", "kinetic_energy", "dissipated_dashpots", "dissipated_contacts",
+                "dissipated_walls", "released_broken", "arm_work", "work", "bonds_intact",
                 "broken_tension", "broken_shear"]
     if name == "tensile":
         expected.insert(5, "strain")

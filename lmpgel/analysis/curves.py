@@ -20,6 +20,8 @@ SUMMARY_UNITS = {
     "peak_force": "mN", "peak_stress": "kPa", "fracture_distance": "mm", "fracture_strain": "-", "modulus": "kPa",
     "initial_fracture_force": "mN", "initial_fracture_distance": "mm", "largest_fall_before_peak": "-",
     "strain_energy_at_fracture": "uJ", "strain_energy_after_fracture": "uJ", "strain_energy_final": "uJ",
+    "bond_energy_at_fracture": "uJ", "bond_energy_after_fracture": "uJ", "bond_energy_final": "uJ",
+    "energy_closure_at_fracture": "-",
     "broken_tension": "-", "broken_shear": "-", "fractured": "-", "unloaded": "-",
     "stiffness": "mN/mm", "modulus_fit_strain": "-", "stiffness_fit_displacement": "mm", "tensile_strength": "kPa",
     "energy_closure_error": "-", "partial": "-", "rows": "-", "last_displacement": "mm",
@@ -54,7 +56,11 @@ class FractureAnalysis(Analysis):
         (fall over the peak force, displacement where it starts) of
         :func:`~lmpgel.analysis.fracture.largest_fall_before_peak`.
     strain_energy_at_fracture, strain_energy_after_fracture, strain_energy_final
-        [uJ]: at the peak, the lowest after it, at the last row.
+        [uJ]: the sample's elastic energy (bonds plus particle contacts) at the peak, the
+        lowest after it, at the last row.
+    bond_energy_at_fracture, bond_energy_after_fracture, bond_energy_final
+        [uJ]: the same for the bonds alone (``ebond``; ``None`` for runs made before the
+        contact energies were measured, whose ``strain_energy`` is the bonds alone).
     fit
         :class:`~lmpgel.analysis.fracture.LinearFit`: stress-strain (tensile, slope = modulus [kPa])
         or force-displacement (puncture, slope = stiffness [mN/mm]).
@@ -73,6 +79,8 @@ class FractureAnalysis(Analysis):
         r, run = self._results, self.run_folder
         table = run.series
         curve = pd.DataFrame({c: table[c] for c in ("step", "displacement", "force", "stress", "strain_energy")})
+        if "bond_energy" in table:
+            curve["bond_energy"] = table["bond_energy"]
         if "strain" in table:
             curve["strain"] = table["strain"]
         curve["broken"] = table["broken_tension"] + table["broken_shear"]
@@ -90,6 +98,13 @@ class FractureAnalysis(Analysis):
         r.strain_energy_after_fracture = float(energy[fp.index:].min())
         r.strain_energy_final = float(energy[-1])
         r.strain_energy_peak = float(energy.max())
+        if "bond_energy" in curve:
+            bonds = curve["bond_energy"].to_numpy()
+            r.bond_energy_at_fracture = float(bonds[fp.index])
+            r.bond_energy_after_fracture = float(bonds[fp.index:].min())
+            r.bond_energy_final = float(bonds[-1])
+        else:
+            r.bond_energy_at_fracture = r.bond_energy_after_fracture = r.bond_energy_final = None
         if self.tensile:
             r.fit = linear_fit(curve["strain"], curve["stress"], stop=fp.index, tolerance=self.tolerance)
             r.fracture_strain = float(curve["strain"].iloc[fp.index])
@@ -121,6 +136,9 @@ class FractureAnalysis(Analysis):
             "strain_energy_at_fracture": r.strain_energy_at_fracture,
             "strain_energy_after_fracture": r.strain_energy_after_fracture,
             "strain_energy_final": r.strain_energy_final,
+            "bond_energy_at_fracture": r.bond_energy_at_fracture,
+            "bond_energy_after_fracture": r.bond_energy_after_fracture,
+            "bond_energy_final": r.bond_energy_final,
             "broken_tension": r.broken_tension, "broken_shear": r.broken_shear,
             "fractured": fp.fractured, "unloaded": fp.unloaded,
             "stiffness": None if self.tensile else fit.slope,
@@ -134,7 +152,7 @@ class FractureAnalysis(Analysis):
 
     def plot(self, ax=None, quantity: str = "stress", label: str | None = None, color=None, arrows: bool = True,
              notes: bool = True):
-        """Draw stress (or ``force``, ``strain_energy``) against displacement (strain in tension).
+        """Draw stress (or ``force``, ``strain_energy``, ``bond_energy``) against displacement (strain in tension).
 
         The fracture point is marked by an arrow (and the initial fracture, if any, by a hollow one),
         written next to it; with ``notes`` false (many curves in one plot) by a triangle over the point.
@@ -161,7 +179,8 @@ class FractureAnalysis(Analysis):
             ax.margins(y=0.12)
         ax.set_xlabel("engineering strain [-]" if self.tensile else "punch displacement [mm]")
         units = {"stress": "normal stress [kPa]" if not self.tensile else "engineering stress [kPa]",
-                 "force": "force [mN]", "strain_energy": "strain energy [uJ]"}
+                 "force": "force [mN]", "strain_energy": "strain energy (bonds + contacts) [uJ]",
+                 "bond_energy": "bond energy [uJ]"}
         ax.set_ylabel(units.get(quantity, quantity))
         return ax
 
@@ -197,54 +216,77 @@ class BrokenBonds(Analysis):
 
 
 class EnergyBudget(Analysis):
-    """Energy budget over time: work of the punch/clamps against where it went.
+    """Energy budget over time: the work of the punch/clamps against where it went.
 
-    Terms [uJ]: ``strain_energy`` (elastic, in intact bonds), ``kinetic_energy``,
-    ``dissipated_dashpots`` (eq 3), ``released_broken`` (elastic energy of
-    bonds when they broke), ``contact_work`` (stored in and dissipated by
-    frictional contacts; the runner computes it as the balance of the loader
-    work, so it is not measured independently). ``work`` is the loader work the
-    runner integrates from the power every step; the closure check uses an
-    independent quadrature, the trapezoidal integral of force over
-    displacement of the series rows:
+    Every term is measured on its own in the run (docs/reports.md, "Energy budget"), none is
+    the remainder of the balance [uJ]:
 
-    ``closure = trapz(F, u) - (strain + kinetic + dashpots + released + contacts)``
+    - stored: ``bond_energy`` (intact bonds, ``ebond``), ``contact_energy`` (particle
+      contact overlaps: k_n delta^2/2 plus the tangential springs), ``wall_energy``
+      (particle-wall overlaps), ``kinetic_energy`` (translational and rotational, with the
+      integrator's inertia);
+    - dissipated (cumulative): ``dissipated_dashpots`` (eq 3), ``dissipated_contacts`` and
+      ``dissipated_walls`` (normal and tangential damping, Coulomb sliding and the energy a
+      contact holds when it opens), ``released_broken`` (elastic energy of bonds when they
+      broke);
+    - supplied besides the loader: ``arm_work``, the work the granular law does on the
+      particles beyond its own balance (its torques act at r - delta/2, its tangential
+      velocity uses r).
 
-    ``closure_error`` is its largest magnitude over the largest work. It is
-    the quadrature error of the sampled series plus anything missing from the
-    terms; it cannot reveal errors inside ``contact_work``.
+    ``closure = work - (stored + dissipated - arm_work)``, with ``work`` the loader work the
+    run sums from the power every step. ``closure_error`` is the largest magnitude of the
+    closure over the largest work; ``closure_at_fracture`` the closure at the fracture point
+    over the work there. A missing or wrong term shows in it; what remains is the time
+    discretisation of velocity Verlet (first order in the step for the damped terms; see
+    docs/verification.md). ``work_trapz``, the trapezoidal integral of force over
+    displacement of the series rows, checks the run's work integral (``work_quadrature``:
+    their largest difference over the largest work).
     """
 
-    TERMS = ("strain_energy", "kinetic_energy", "dissipated_dashpots", "released_broken", "contact_work")
+    STORED = ("bond_energy", "contact_energy", "wall_energy", "kinetic_energy")
+    DISSIPATED = ("dissipated_dashpots", "dissipated_contacts", "dissipated_walls", "released_broken")
+    SUPPLIED = ("arm_work",)
+    TERMS = STORED + DISSIPATED
 
     def _conclude(self) -> None:
         r = self._results
         table = self.run_folder.series
-        missing = [c for c in self.TERMS + ("work",) if c not in table]
+        missing = [c for c in self.TERMS + self.SUPPLIED + ("work",) if c not in table]
         if missing:
-            raise KeyError(f"{self.run_folder.series_info['file']}: no energy column(s) {', '.join(missing)}")
+            raise KeyError(f"{self.run_folder.series_info['file']}: no energy column(s) {', '.join(missing)} "
+                           f"(a run made before the contact energies were measured)")
         u = np.concatenate([[0.0], table["displacement"].to_numpy()])
         f = np.concatenate([[0.0], table["force"].to_numpy()])
         integral = np.concatenate([[0.0], np.cumsum(0.5 * (f[1:] + f[:-1]) * np.diff(u))])[1:]
         budget = pd.DataFrame({"displacement": table["displacement"], "work": table["work"],
                                "work_trapz": integral})
-        for term in self.TERMS:
+        for term in self.TERMS + self.SUPPLIED:
             budget[term] = table[term]
-        budget["sum"] = budget[list(self.TERMS)].sum(axis=1)
-        budget["closure"] = budget["work_trapz"] - budget["sum"]
+        budget["sum"] = budget[list(self.TERMS)].sum(axis=1) - budget["arm_work"]
+        budget["closure"] = budget["work"] - budget["sum"]
         r.table = budget
-        scale = max(float(budget["work_trapz"].abs().max()), 1e-300)
+        scale = max(float(budget["work"].abs().max()), 1e-300)
         r.closure_error = float(budget["closure"].abs().max() / scale)
-        r.final = {k: float(budget[k].iloc[-1]) for k in ("work", "work_trapz", *self.TERMS, "closure")}
+        r.work_quadrature = float((budget["work"] - budget["work_trapz"]).abs().max() / scale)
+        force = table["force"].to_numpy()
+        k = int(np.argmax(force)) if len(force) else 0
+        r.fracture_index = k
+        r.closure_at_fracture = float(budget["closure"].iloc[k] / max(abs(float(budget["work"].iloc[k])), 1e-300))
+        r.at_fracture = {t: float(budget[t].iloc[k]) for t in ("work", *self.TERMS, *self.SUPPLIED, "closure")}
+        r.final = {t: float(budget[t].iloc[-1]) for t in ("work", "work_trapz", *self.TERMS, *self.SUPPLIED, "closure")}
 
     def plot(self, ax=None):
         ax = self._axes(ax)
         b = self.results.table
-        names = {"strain_energy": "elastic (bonds)", "kinetic_energy": "kinetic", "dissipated_dashpots": "dashpots",
-                 "released_broken": "released by breaking", "contact_work": "contacts (balance)"}
+        names = {"bond_energy": "elastic: bonds", "contact_energy": "elastic: contacts",
+                 "wall_energy": "elastic: walls", "kinetic_energy": "kinetic",
+                 "dissipated_dashpots": "dissipated: dashpots", "dissipated_contacts": "dissipated: contacts",
+                 "dissipated_walls": "dissipated: walls", "released_broken": "released by breaking"}
         ax.stackplot(b["displacement"], *[b[t].clip(lower=0) for t in self.TERMS], labels=list(names.values()),
                      alpha=0.8)
-        ax.plot(b["displacement"], b["work_trapz"], color="k", lw=1.5, label=r"work $\int F\,du$")
+        ax.plot(b["displacement"], b["work"] + b["arm_work"], color="k", lw=1.5,
+                label="work of the loader + arm work")
+        ax.plot(b["displacement"], b["closure"], color="crimson", lw=1.0, ls="--", label="closure error")
         ax.set_xlabel("displacement [mm]")
         ax.set_ylabel("energy [uJ]")
         ax.set_title(f"closure error {100 * self.results.closure_error:.2g} % of the work", fontsize=9)

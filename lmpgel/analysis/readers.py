@@ -27,8 +27,26 @@ import pandas as pd
 #: Units of the time-series columns (docs/units.md: mm, kg, s, mN; stress kPa; energy uJ).
 COLUMN_UNITS = {
     "step": "-", "time": "s", "displacement": "mm", "force": "mN", "stress": "kPa", "strain": "-",
-    "strain_energy": "uJ", "kinetic_energy": "uJ", "dissipated_dashpots": "uJ", "contact_work": "uJ",
-    "released_broken": "uJ", "work": "uJ", "bonds_intact": "-", "broken_tension": "-", "broken_shear": "-",
+    "strain_energy": "uJ", "bond_energy": "uJ", "contact_energy": "uJ", "wall_energy": "uJ",
+    "kinetic_energy": "uJ", "dissipated_dashpots": "uJ", "dissipated_contacts": "uJ", "dissipated_walls": "uJ",
+    "released_broken": "uJ", "arm_work": "uJ", "work": "uJ",
+    "bonds_intact": "-", "broken_tension": "-", "broken_shear": "-",
+}
+#: What each energy column is (docs/reports.md, "Energy budget"). ``strain_energy`` is the sample's
+#: elastic energy, bonds plus particle contacts; runs made before the contact energies were
+#: measured have ``strain_energy`` = bonds only and a ``contact_work`` balance column instead.
+ENERGY_COLUMNS = {
+    "strain_energy": "elastic energy of the sample: bond_energy + contact_energy",
+    "bond_energy": "elastic energy of the intact bonds (ebond)",
+    "contact_energy": "elastic energy of the particle-particle contact overlaps",
+    "wall_energy": "elastic energy of the particle-wall overlaps (substrate, punch)",
+    "kinetic_energy": "translational + rotational kinetic energy of the integrated particles",
+    "dissipated_dashpots": "dissipated by the bond dashpots (eq 3), cumulative",
+    "dissipated_contacts": "dissipated by particle contacts (damping, sliding, energy of opened contacts), cumulative",
+    "dissipated_walls": "dissipated by wall contacts (the same), cumulative",
+    "released_broken": "elastic energy of bonds when they broke, cumulative",
+    "arm_work": "work the contact laws do on the particles beyond their own balance (torque arms), cumulative",
+    "work": "work of the punch or clamps, summed from the power every step",
 }
 REQUIRED = ("step", "displacement", "force", "stress", "strain_energy", "bonds_intact",
             "broken_tension", "broken_shear")

@@ -95,6 +95,7 @@ def analyse(folder) -> RunReport:
 def _flat(fa: FractureAnalysis, eb: EnergyBudget | None) -> dict:
     summary = fa.summary()
     summary["energy_closure_error"] = eb.results.closure_error if eb is not None else None
+    summary["energy_closure_at_fracture"] = eb.results.closure_at_fracture if eb is not None else None
     summary["units"] = {k: SUMMARY_UNITS.get(k, "-") for k in summary}
     return summary
 
@@ -203,9 +204,11 @@ def report(folders, out=None, experiment: str | Path | Experiment | None = None,
                  "Fig 3 style: the initial state, particles and their bonds, with the punch and substrate or clamps.")
         if item.budget is not None:
             _fig(item.figures, "energy", figures.energy_budget(item.budget, label), figs, f"{name}_energy",
-                 "Energy budget: the work of the punch/clamps (black, trapezoidal integral of force over "
-                 "displacement) against the stacked terms; contact energy is the runner's balance of its own "
-                 "work integral, so the closure error measures the difference of the two integrals.")
+                 "Energy budget: the work of the punch/clamps (black, summed from the power every step, plus "
+                 "the arm work of the contact law) against the stacked terms, each measured on its own: "
+                 "elastic energy of bonds, contacts and walls, kinetic energy, dissipation by dashpots, "
+                 "contacts and walls, energy released by breaking. The dashed line is the closure error "
+                 "(work minus all terms; docs/reports.md).")
 
     comparisons = []
     if measured is not None:

@@ -88,10 +88,13 @@ ROWS = [
     ("stiffness", "initial stiffness (force/displacement)"), ("stiffness_fit_displacement", "stiffness fit range"),
     ("initial_fracture_force", "initial fracture force"), ("initial_fracture_distance", "initial fracture distance"),
     ("largest_fall_before_peak", "largest fall of the force before the peak (within 0.5 mm, over the peak)"),
-    ("strain_energy_at_fracture", "strain energy at fracture"),
+    ("strain_energy_at_fracture", "strain energy at fracture (bonds + contacts)"),
     ("strain_energy_after_fracture", "lowest strain energy after fracture"), ("strain_energy_final", "final strain energy"),
+    ("bond_energy_at_fracture", "bond energy at fracture (bonds alone)"),
+    ("bond_energy_after_fracture", "lowest bond energy after fracture"),
     ("broken_tension", "bonds broken in tension"), ("broken_shear", "bonds broken in shear"),
-    ("fractured", "fractured (force fell by 30 % after the peak, bonds broken)"), ("energy_closure_error", "energy closure error"),
+    ("fractured", "fractured (force fell by 30 % after the peak, bonds broken)"), ("energy_closure_error", "energy closure error (largest, over the work)"),
+    ("energy_closure_at_fracture", "energy closure error at fracture"),
     ("last_displacement", "last displacement"), ("partial", "partial run"),
 ]
 

@@ -140,9 +140,11 @@ def test_bond_energy_map_accounts_for_all_of_the_strain_energy(paper_runs, tmp_p
     table = tool["bond_table"](folder, "restart/final.bin")
     last = pd.read_csv(folder / "timeseries.csv").iloc[-1]
     assert table["step"] == last["step"]
-    # the bonds' energies add up to ebond, and to the series' last row (printed with 12 digits)
+    # the bonds' energies add up to ebond, and to the series' last row (printed with 12 digits);
+    # the series' strain energy is bonds plus contacts, its bond part is bond_energy
     assert table["energy"].sum() == pytest.approx(table["ebond"], rel=1e-12)
-    assert table["energy"].sum() == pytest.approx(last["strain_energy"], rel=1e-10)
+    assert table["energy"].sum() == pytest.approx(last["bond_energy"], rel=1e-10)
+    assert last["strain_energy"] == pytest.approx(last["bond_energy"] + last["contact_energy"], rel=1e-10)
     assert len(table["energy"]) == last["bonds_intact"]
     out = tmp_path / "map.png"
     assert tool["main"]([str(folder), "--out", str(out), "--top", "3"]) == 0
