@@ -39,7 +39,7 @@ def test_short_run_leaves_a_complete_folder(tmp_path, name, dim):
     series = result.series
     expected = ["step", "time", "displacement", "force", "stress", "strain_energy", "bond_energy",
                 "contact_energy", "wall_energy", "kinetic_energy", "dissipated_dashpots", "dissipated_contacts",
-                "dissipated_walls", "released_broken", "arm_work", "work", "bonds_intact",
+                "dissipated_walls", "released_broken", "arm_work", "contact_onset", "work", "bonds_intact",
                 "broken_tension", "broken_shear"]
     if name == "tensile":
         expected.insert(5, "strain")

@@ -231,9 +231,10 @@ class EnergyBudget(Analysis):
       broke);
     - supplied besides the loader: ``arm_work``, the work the granular law does on the
       particles beyond its own balance (its torques act at r - delta/2, its tangential
-      velocity uses r).
+      velocity uses r), and ``contact_onset``, the elastic energy contacts hold when they
+      start (a bond that breaks under compression hands its pair an overlapping contact).
 
-    ``closure = work - (stored + dissipated - arm_work)``, with ``work`` the loader work the
+    ``closure = work - (stored + dissipated - arm_work - contact_onset)``, with ``work`` the loader work the
     run sums from the power every step. ``closure_error`` is the largest magnitude of the
     closure over the largest work; ``closure_at_fracture`` the closure at the fracture point
     over the work there. A missing or wrong term shows in it; what remains is the time
@@ -245,7 +246,7 @@ class EnergyBudget(Analysis):
 
     STORED = ("bond_energy", "contact_energy", "wall_energy", "kinetic_energy")
     DISSIPATED = ("dissipated_dashpots", "dissipated_contacts", "dissipated_walls", "released_broken")
-    SUPPLIED = ("arm_work",)
+    SUPPLIED = ("arm_work", "contact_onset")
     TERMS = STORED + DISSIPATED
 
     def _conclude(self) -> None:
@@ -262,7 +263,7 @@ class EnergyBudget(Analysis):
                                "work_trapz": integral})
         for term in self.TERMS + self.SUPPLIED:
             budget[term] = table[term]
-        budget["sum"] = budget[list(self.TERMS)].sum(axis=1) - budget["arm_work"]
+        budget["sum"] = budget[list(self.TERMS)].sum(axis=1) - budget[list(self.SUPPLIED)].sum(axis=1)
         budget["closure"] = budget["work"] - budget["sum"]
         r.table = budget
         scale = max(float(budget["work"].abs().max()), 1e-300)
@@ -284,8 +285,8 @@ class EnergyBudget(Analysis):
                  "dissipated_walls": "dissipated: walls", "released_broken": "released by breaking"}
         ax.stackplot(b["displacement"], *[b[t].clip(lower=0) for t in self.TERMS], labels=list(names.values()),
                      alpha=0.8)
-        ax.plot(b["displacement"], b["work"] + b["arm_work"], color="k", lw=1.5,
-                label="work of the loader + arm work")
+        ax.plot(b["displacement"], b["work"] + b["arm_work"] + b["contact_onset"], color="k", lw=1.5,
+                label="work of the loader + arm work + contact onset")
         ax.plot(b["displacement"], b["closure"], color="crimson", lw=1.0, ls="--", label="closure error")
         ax.set_xlabel("displacement [mm]")
         ax.set_ylabel("energy [uJ]")

@@ -29,7 +29,7 @@ COLUMN_UNITS = {
     "step": "-", "time": "s", "displacement": "mm", "force": "mN", "stress": "kPa", "strain": "-",
     "strain_energy": "uJ", "bond_energy": "uJ", "contact_energy": "uJ", "wall_energy": "uJ",
     "kinetic_energy": "uJ", "dissipated_dashpots": "uJ", "dissipated_contacts": "uJ", "dissipated_walls": "uJ",
-    "released_broken": "uJ", "arm_work": "uJ", "work": "uJ",
+    "released_broken": "uJ", "arm_work": "uJ", "contact_onset": "uJ", "work": "uJ",
     "bonds_intact": "-", "broken_tension": "-", "broken_shear": "-",
 }
 #: What each energy column is (docs/reports.md, "Energy budget"). ``strain_energy`` is the sample's
@@ -46,6 +46,7 @@ ENERGY_COLUMNS = {
     "dissipated_walls": "dissipated by wall contacts (the same), cumulative",
     "released_broken": "elastic energy of bonds when they broke, cumulative",
     "arm_work": "work the contact laws do on the particles beyond their own balance (torque arms), cumulative",
+    "contact_onset": "elastic energy contacts hold when they start (a bond broken under compression), cumulative",
     "work": "work of the punch or clamps, summed from the power every step",
 }
 REQUIRED = ("step", "displacement", "force", "stress", "strain_energy", "bonds_intact",

@@ -155,7 +155,7 @@ FixGelContactEnergy::FixGelContactEnergy(LAMMPS *lmp, int narg, char **arg) :
   commflag = COUNT;
   e_pair_n = e_pair_t = e_wall = 0.0;
   d_pair = d_wall = d_pair_slide = d_wall_slide = w_arm = 0.0;
-  d_pair_open = d_wall_open = 0.0;
+  d_pair_open = d_wall_open = w_onset = 0.0;
   n_touch = n_slide = n_wall_touch = 0.0;
   max_wall_dev = 0.0;
 
@@ -353,6 +353,7 @@ void FixGelContactEnergy::evaluate(const Law &law, const double *dx, double r, d
   const double k = law.kt;
   const double damp = law.xgammat * law.etan;
   const double e_t_before = 0.5 * k * dot3(h, h);
+  c.elastic_t_before = e_t_before;
   if (update_history) {
     const double rsht = dot3(h, nx);
     if ((std::fabs(rsht) * k) > (EPSILON * Fscrit)) {
@@ -466,6 +467,7 @@ void FixGelContactEnergy::pair_contacts(int update_history)
         h[0] = h[1] = h[2] = h[3] = 0.0;
         continue;
       }
+      const int new_contact = !ltouch[off + jj];
       ltouch[off + jj] = 1;
       const double r = std::sqrt(rsq);
       const double delta = radsum - r;
@@ -473,6 +475,10 @@ void FixGelContactEnergy::pair_contacts(int update_history)
                radi - 0.5 * delta, radj - 0.5 * delta, 1, h, update_history, dt, c);
 
       h[3] = c.elastic_n + c.elastic_t;
+      // a contact that starts with an overlap (a pair whose bond broke under
+      // compression) brings its normal elastic energy with it (the tangential
+      // spring starts from the history it has, zero for a new pair)
+      if (new_contact) w_onset += weight * (c.elastic_n + c.elastic_t_before);
       e_pair_n += weight * c.elastic_n;
       e_pair_t += weight * c.elastic_t;
       d_pair += weight * (c.damped + c.slid);
@@ -540,9 +546,11 @@ void FixGelContactEnergy::wall_contacts(Wall &w, int update_history)
         h[0] = h[1] = h[2] = h[3] = 0.0;
         continue;
       }
+      const int new_contact = (h[3] == 0.0);
       evaluate(w.law, dx, std::sqrt(rsq), radi, v[i], zero, omega[i], zero, radi, 0.0, radi, 0.0,
                0, h, update_history, dt, c);
       h[3] = c.elastic_n + c.elastic_t;
+      if (new_contact) w_onset += c.elastic_n + c.elastic_t_before;
       account(i, 1);
     }
     return;
@@ -607,9 +615,11 @@ void FixGelContactEnergy::wall_contacts(Wall &w, int update_history)
       double dx[3] = {region->contact[ic].delx, region->contact[ic].dely,
                       region->contact[ic].delz};
       if (dynamic) region->velocity_contact(vwall, x[i], ic);
+      const int new_contact = (h[3] == 0.0);
       evaluate(w.law, dx, r, radi, v[i], vwall, omega[i], zero, radi, region->contact[ic].radius,
                radi, 0.0, 0, h, update_history, dt, c);
       h[3] = c.elastic_n + c.elastic_t;
+      if (new_contact) w_onset += c.elastic_n + c.elastic_t_before;
       account(i, nc == 1);
     }
   }
@@ -843,6 +853,7 @@ double FixGelContactEnergy::compute_vector(int n)
     case 7: one = w_arm; break;
     case 12: one = d_pair_open; break;
     case 13: one = d_wall_open; break;
+    case 14: one = w_onset; break;
     case 8: one = n_touch; break;
     case 9: one = n_slide; break;
     case 10: one = n_wall_touch; break;
@@ -866,15 +877,16 @@ double FixGelContactEnergy::compute_vector(int n)
 void FixGelContactEnergy::write_restart(FILE *fp)
 {
   list_to_atoms();
-  double mine[7] = {d_pair, d_wall, d_pair_slide, d_wall_slide, w_arm, d_pair_open, d_wall_open};
-  double tot[7];
-  MPI_Allreduce(mine, tot, 7, MPI_DOUBLE, MPI_SUM, world);
+  double mine[8] = {d_pair, d_wall, d_pair_slide, d_wall_slide, w_arm, d_pair_open, d_wall_open,
+                    w_onset};
+  double tot[8];
+  MPI_Allreduce(mine, tot, 8, MPI_DOUBLE, MPI_SUM, world);
   if (comm->me == 0) {
-    double list[9] = {RESTART_TAG, (double) walls.size()};
-    for (int k = 0; k < 7; k++) list[2 + k] = tot[k];
-    int size = 9 * sizeof(double);
+    double list[10] = {RESTART_TAG, (double) walls.size()};
+    for (int k = 0; k < 8; k++) list[2 + k] = tot[k];
+    int size = 10 * sizeof(double);
     fwrite(&size, sizeof(int), 1, fp);
-    fwrite(list, sizeof(double), 9, fp);
+    fwrite(list, sizeof(double), 10, fp);
   }
 }
 
@@ -886,7 +898,7 @@ void FixGelContactEnergy::restart(char *buf)
   if ((int) list[1] != (int) walls.size())
     error->all(FLERR, "Fix gel/contact/energy: the restart file has {} walls, this command {}",
                (int) list[1], (int) walls.size());
-  d_pair = d_wall = d_pair_slide = d_wall_slide = w_arm = d_pair_open = d_wall_open = 0.0;
+  d_pair = d_wall = d_pair_slide = d_wall_slide = w_arm = d_pair_open = d_wall_open = w_onset = 0.0;
   if (comm->me == 0) {
     d_pair = list[2];
     d_wall = list[3];
@@ -895,6 +907,7 @@ void FixGelContactEnergy::restart(char *buf)
     w_arm = list[6];
     d_pair_open = list[7];
     d_wall_open = list[8];
+    w_onset = list[9];
   }
 }
 

@@ -41,6 +41,10 @@
      [12] largest relative difference between this fix's wall forces and the wall fixes' own
      [13] part of [3]: energy particle contacts held when they opened (the history is dropped)
      [14] part of [4]: the same for wall contacts (also when a particle's centre enters a region wall)
+     [15] energy contacts bring when they start (cumulative): k_n delta^2/2 at their first
+          evaluation plus the energy of the tangential history they start from (a pair whose
+          bond breaks under compression starts its contact with an overlap; a particle whose
+          centre leaves a region wall again finds the history the wall fix kept)
 ------------------------------------------------------------------------- */
 
 #ifndef LMPGEL_FIX_GEL_CONTACT_ENERGY_H
@@ -87,7 +91,7 @@ class FixGelContactEnergy : public Fix {
 
   double memory_usage() override;
 
-  static constexpr int NVECTOR = 14;
+  static constexpr int NVECTOR = 15;
 
  protected:
   struct Law {
@@ -97,6 +101,7 @@ class FixGelContactEnergy : public Fix {
   // what one contact evaluation gives
   struct Contact {
     double elastic_n, elastic_t;    // k_n delta^2/2, k_t |h|^2/2 after this step
+    double elastic_t_before;        // k_t |h|^2/2 before it
     double damped, slid;            // dissipated in this step (damping, Coulomb sliding)
     double arm;                     // work on the particles beyond the element's balance
     double force[3];                // force on i
@@ -139,6 +144,7 @@ class FixGelContactEnergy : public Fix {
   double e_pair_n, e_pair_t, e_wall;
   double d_pair, d_wall, d_pair_slide, d_wall_slide, w_arm;
   double d_pair_open, d_wall_open;    // energy of contacts that ended, at their last evaluation
+  double w_onset;                     // energy of contacts at their first evaluation
   double n_touch, n_slide, n_wall_touch;
   double max_wall_dev;
 

@@ -235,7 +235,7 @@ def _energy_terms(law, delta, Fne, Fntot, vnnr, vtr, damp, h, e_before, over, un
     evaluation, which moves nothing, the spring energy the cap's reset removes).
     """
     elastic_t = 0.5 * law.k_t * _dot(h, h)
-    out = {"elastic_n": 0.5 * law.k_n * delta * delta, "elastic_t": elastic_t}
+    out = {"elastic_n": 0.5 * law.k_n * delta * delta, "elastic_t": elastic_t, "elastic_t_before": e_before}
     zero = np.zeros_like(delta)
     if not history_update:
         out.update(damped=zero, slid=np.where(over, e_before - elastic_t, 0.0), arm=zero)
@@ -272,11 +272,16 @@ class ContactBook:
             hist[found] = self.history[pos[found]]
         return hist
 
-    def store(self, keys: np.ndarray, history: np.ndarray, energy: np.ndarray | None = None) -> float:
+    def store(self, keys: np.ndarray, history: np.ndarray, energy: np.ndarray | None = None,
+              onset: np.ndarray | None = None) -> float:
         """Keep the touching pairs' histories (and energies); return the energy the
-        pairs that no longer touch held at their last evaluation (dropped with them)."""
+        pairs that no longer touch held at their last evaluation (dropped with them).
+        ``onset`` is then the sum of ``onset`` (default ``energy``) over the pairs that touch
+        for the first time."""
         energy = np.zeros(len(keys)) if energy is None else np.asarray(energy, dtype=float)
         opened = float(self.energy[~np.isin(self.keys, keys)].sum()) if len(self.keys) else 0.0
+        onset = energy if onset is None else np.asarray(onset, dtype=float)
+        self.onset = float(onset[~np.isin(keys, self.keys)].sum()) if len(keys) else 0.0
         order = np.argsort(keys, kind="stable")
         self.keys = keys[order]
         self.history = history[order]
@@ -368,7 +373,10 @@ class FlatWall:
             F[idx] = f
             T[idx] = t
             self.energy = {k: float(np.sum(info[k])) for k in ENERGY_TERMS}
-            last[idx] = info["elastic_n"] + info["elastic_t"]
+            now = info["elastic_n"] + info["elastic_t"]
+            self.onset = float((info["elastic_n"] + info["elastic_t_before"])[last[idx] == 0.0].sum())
+            last[idx] = now
         else:
             self.energy = dict.fromkeys(ENERGY_TERMS, 0.0)
+            self.onset = 0.0
         return F, T

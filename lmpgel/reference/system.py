@@ -189,6 +189,7 @@ class System:
         self.contact_dissipated = self.wall_dissipated = 0.0
         self.contact_slid = self.wall_slid = 0.0
         self.contact_opened = self.wall_opened = 0.0
+        self.contact_onset = 0.0
         self.arm_work = 0.0
         self._is_setup = False
 
@@ -224,6 +225,7 @@ class System:
                     hist, self.dt, history_update, pair=True, info=info)
                 self.n_sliding = int(np.count_nonzero(info["sliding"]))
                 pair_energy = info["elastic_n"] + info["elastic_t"]
+                pair_onset = info["elastic_n"] + info["elastic_t_before"]
                 self.contact_elastic_normal = float(np.sum(info["elastic_n"]))
                 self.contact_elastic = self.contact_elastic_normal + float(np.sum(info["elastic_t"]))
                 self.contact_dissipated += float(np.sum(info["damped"]) + np.sum(info["slid"]))
@@ -231,9 +233,11 @@ class System:
                 self.arm_work += float(np.sum(info["arm"]))
                 _scatter(f, np.concatenate((i, j)), np.concatenate((fc, -fc)))
                 _scatter(t, np.concatenate((i, j)), np.concatenate((ti, tj)))
-            opened = self.contacts.store(keys, hist, pair_energy if len(i) else None)
+            opened = self.contacts.store(keys, hist, pair_energy if len(i) else None,
+                                         pair_onset if len(i) else None)
             self.contact_opened += opened
             self.contact_dissipated += opened
+            self.contact_onset += self.contacts.onset
 
         # gel bonds (eqs 1-5)
         if len(self.bonds):
@@ -271,6 +275,7 @@ class System:
             self.arm_work += e["arm"]
             self.wall_opened += w.opened
             self.wall_dissipated += w.opened
+            self.contact_onset += w.onset
 
         self.f, self.torque = f, t
         for g in self.moving:
@@ -353,7 +358,8 @@ class System:
         its k_n delta^2/2 part), ``wall_elastic``, ``contact_dissipated``,
         ``wall_dissipated`` (``contact_slid``, ``wall_slid`` their Coulomb
         parts, ``contact_opened``, ``wall_opened`` the energy contacts held when
-        they opened, dropped with their history) and ``arm_work`` (cumulative work of the contact laws on the
+        they opened, dropped with their history), ``contact_onset`` (elastic energy
+        contacts and wall contacts hold at their first evaluation) and ``arm_work`` (cumulative work of the contact laws on the
         particles beyond their own balance); docs/contact.md, "Energy".
         """
         m = self.mass
@@ -378,6 +384,7 @@ class System:
             "arm_work": self.arm_work,
             "contact_opened": self.contact_opened,
             "wall_opened": self.wall_opened,
+            "contact_onset": self.contact_onset,
             "broken": len(self.events),
             "intact": int(np.count_nonzero(self.bonds.btype > 0)),
         }

@@ -260,7 +260,7 @@ class Scene:
         """The time-series columns (units: ``lmpgel.analysis.COLUMN_UNITS``; docs/scenes.md)."""
         return ["step", "time", "displacement", "force", "stress", "strain_energy", "bond_energy",
                 "contact_energy", "wall_energy", "kinetic_energy", "dissipated_dashpots",
-                "dissipated_contacts", "dissipated_walls", "released_broken", "arm_work", "work",
+                "dissipated_contacts", "dissipated_walls", "released_broken", "arm_work", "contact_onset", "work",
                 "bonds_intact", "broken_tension", "broken_shear"]
 
     #: the scene's granular walls as ``fix gel/contact/energy`` names them: (wall fix ID,
