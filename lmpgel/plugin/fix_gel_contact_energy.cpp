@@ -152,6 +152,7 @@ FixGelContactEnergy::FixGelContactEnergy(LAMMPS *lmp, int narg, char **arg) :
   maxpartner = 0;
   nmax_atom = 0;
   store_valid = 0;
+  atoms_current = 1;
   commflag = COUNT;
   e_pair_n = e_pair_t = e_wall = 0.0;
   d_pair = d_wall = d_pair_slide = d_wall_slide = w_arm = 0.0;
@@ -310,6 +311,7 @@ void FixGelContactEnergy::post_run()
 void FixGelContactEnergy::post_force(int /*vflag*/)
 {
   const int update_history = update->setupflag ? 0 : 1;
+  atoms_current = 0;
   e_pair_n = e_pair_t = e_wall = 0.0;
   n_touch = n_slide = n_wall_touch = 0.0;
   max_wall_dev = 0.0;
@@ -393,6 +395,10 @@ void FixGelContactEnergy::evaluate(const Law &law, const double *dx, double r, d
   c.elastic_t = 0.5 * k * dot3(h, h);
   c.scale = std::fabs(Fne) + std::fabs(Fdamp) + k * hmag + damp * std::sqrt(dot3(vtr, vtr));
   c.damped = c.slid = c.arm = 0.0;
+  // if this is the contact's first evaluation: the energy it brings. Velocity Verlet gives
+  // the particles half of this step's work of a force that was zero the step before
+  // (trapezoid), the element's balance counts all of it: the other half is no new energy.
+  c.onset = c.elastic_n + e_t_before + (update_history ? 0.5 * Fne * vnnr * dt : 0.0);
   if (!update_history) {
     // the set-up evaluation moves nothing, but its cap may reset the spring
     if (c.sliding) c.slid = e_t_before - c.elastic_t;
@@ -478,7 +484,7 @@ void FixGelContactEnergy::pair_contacts(int update_history)
       // a contact that starts with an overlap (a pair whose bond broke under
       // compression) brings its normal elastic energy with it (the tangential
       // spring starts from the history it has, zero for a new pair)
-      if (new_contact) w_onset += weight * (c.elastic_n + c.elastic_t_before);
+      if (new_contact) w_onset += weight * c.onset;
       e_pair_n += weight * c.elastic_n;
       e_pair_t += weight * c.elastic_t;
       d_pair += weight * (c.damped + c.slid);
@@ -550,7 +556,7 @@ void FixGelContactEnergy::wall_contacts(Wall &w, int update_history)
       evaluate(w.law, dx, std::sqrt(rsq), radi, v[i], zero, omega[i], zero, radi, 0.0, radi, 0.0,
                0, h, update_history, dt, c);
       h[3] = c.elastic_n + c.elastic_t;
-      if (new_contact) w_onset += c.elastic_n + c.elastic_t_before;
+      if (new_contact) w_onset += c.onset;
       account(i, 1);
     }
     return;
@@ -619,7 +625,7 @@ void FixGelContactEnergy::wall_contacts(Wall &w, int update_history)
       evaluate(w.law, dx, r, radi, v[i], vwall, omega[i], zero, radi, region->contact[ic].radius,
                radi, 0.0, 0, h, update_history, dt, c);
       h[3] = c.elastic_n + c.elastic_t;
-      if (new_contact) w_onset += c.elastic_n + c.elastic_t_before;
+      if (new_contact) w_onset += c.onset;
       account(i, nc == 1);
     }
   }
@@ -777,6 +783,7 @@ void FixGelContactEnergy::list_to_atoms()
     commflag = ENTRIES;
     comm->reverse_comm_variable(this);
   }
+  atoms_current = 1;
 }
 
 void FixGelContactEnergy::add_partner(int i, tagint jtag, double h0, double h1, double h2,
@@ -876,7 +883,9 @@ double FixGelContactEnergy::compute_vector(int n)
 
 void FixGelContactEnergy::write_restart(FILE *fp)
 {
-  list_to_atoms();
+  // during a run (restart N) the atoms are behind the list; between runs post_run brought
+  // them up to date, and write_restart may have moved atoms since: the list is stale then
+  if (!atoms_current) list_to_atoms();
   double mine[8] = {d_pair, d_wall, d_pair_slide, d_wall_slide, w_arm, d_pair_open, d_wall_open,
                     w_onset};
   double tot[8];

@@ -42,7 +42,8 @@
      [13] part of [3]: energy particle contacts held when they opened (the history is dropped)
      [14] part of [4]: the same for wall contacts (also when a particle's centre enters a region wall)
      [15] energy contacts bring when they start (cumulative): k_n delta^2/2 at their first
-          evaluation plus the energy of the tangential history they start from (a pair whose
+          evaluation less half of that step's normal elastic work (velocity Verlet's trapezoid),
+          plus the energy of the tangential history they start from (a pair whose
           bond breaks under compression starts its contact with an overlap; a particle whose
           centre leaves a region wall again finds the history the wall fix kept)
 ------------------------------------------------------------------------- */
@@ -102,6 +103,7 @@ class FixGelContactEnergy : public Fix {
   struct Contact {
     double elastic_n, elastic_t;    // k_n delta^2/2, k_t |h|^2/2 after this step
     double elastic_t_before;        // k_t |h|^2/2 before it
+    double onset;                   // the energy it brings if this is its first evaluation
     double damped, slid;            // dissipated in this step (damping, Coulomb sliding)
     double arm;                     // work on the particles beyond the element's balance
     double force[3];                // force on i
@@ -138,6 +140,7 @@ class FixGelContactEnergy : public Fix {
   std::vector<double> lhist;   // 4 per entry: h[3], elastic energy at the last evaluation
   std::vector<char> ltouch;    // 1 if the pair touched at the last evaluation
   int store_valid;             // lhist matches the current neighbour list
+  int atoms_current;           // the per-atom partner lists hold the latest histories
   int commflag;                // what reverse communication carries (COUNT, ENTRIES)
 
   // this rank's current energies and cumulative totals

@@ -235,7 +235,11 @@ def _energy_terms(law, delta, Fne, Fntot, vnnr, vtr, damp, h, e_before, over, un
     evaluation, which moves nothing, the spring energy the cap's reset removes).
     """
     elastic_t = 0.5 * law.k_t * _dot(h, h)
-    out = {"elastic_n": 0.5 * law.k_n * delta * delta, "elastic_t": elastic_t, "elastic_t_before": e_before}
+    elastic_n = 0.5 * law.k_n * delta * delta
+    # the energy a contact brings at its first evaluation: velocity Verlet gives the
+    # particles half of the step's work of a force that was zero before (trapezoid)
+    onset = elastic_n + e_before + (0.5 * Fne * vnnr * dt if history_update else 0.0)
+    out = {"elastic_n": elastic_n, "elastic_t": elastic_t, "onset": onset}
     zero = np.zeros_like(delta)
     if not history_update:
         out.update(damped=zero, slid=np.where(over, e_before - elastic_t, 0.0), arm=zero)
@@ -374,7 +378,7 @@ class FlatWall:
             T[idx] = t
             self.energy = {k: float(np.sum(info[k])) for k in ENERGY_TERMS}
             now = info["elastic_n"] + info["elastic_t"]
-            self.onset = float((info["elastic_n"] + info["elastic_t_before"])[last[idx] == 0.0].sum())
+            self.onset = float(info["onset"][last[idx] == 0.0].sum())
             last[idx] = now
         else:
             self.energy = dict.fromkeys(ENERGY_TERMS, 0.0)

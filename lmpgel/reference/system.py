@@ -225,7 +225,7 @@ class System:
                     hist, self.dt, history_update, pair=True, info=info)
                 self.n_sliding = int(np.count_nonzero(info["sliding"]))
                 pair_energy = info["elastic_n"] + info["elastic_t"]
-                pair_onset = info["elastic_n"] + info["elastic_t_before"]
+                pair_onset = info["onset"]
                 self.contact_elastic_normal = float(np.sum(info["elastic_n"]))
                 self.contact_elastic = self.contact_elastic_normal + float(np.sum(info["elastic_t"]))
                 self.contact_dissipated += float(np.sum(info["damped"]) + np.sum(info["slid"]))
