@@ -8,6 +8,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from lmpgel import runner
@@ -98,3 +99,28 @@ def test_rendered_script_runs_unchanged_with_lmp(tmp_path, nprocs):
     header, rows = runner.read_series_rows(folder)
     assert header == s.columns() and len(rows) >= 3
     assert (folder / "breaks.txt").exists() and (folder / "restart" / "final.bin").exists()
+
+
+@pytest.mark.parametrize("dim", [2, 3])
+def test_reported_rotational_energy_uses_the_integrators_inertia(tmp_path, dim):
+    """A spinning particle's reported kinetic energy is 1/2 I w^2 with the inertia fix nve/sphere
+    integrates: 1/4 m r^2 w^2 for the discs of 2D (``nve/sphere disc``; compute erotate/sphere
+    alone would report 2/5), 1/5 m r^2 w^2 for spheres. Tolerance 1e-12: the same products in
+    another order."""
+    s = scene("puncture", "high", dim=dim, **COARSE[dim], **QUICK)
+    folder = runner.prepare(s, tmp_path / "run")
+    setup, _, _ = runner.split_script((folder / "in.lammps").read_text())
+    lmp = start()
+    with runner._inside(folder):
+        lmp.commands_string("\n".join(setup))
+        lmp.command("velocity all set 0.0 0.0 0.0")
+        lmp.command("set group all omega 0.0 0.0 3.0" if dim == 2 else "set group all omega 1.0 2.0 2.0")
+        lmp.command("run 0")
+        reported = lmp.extract_variable("kinetic_energy")
+        n = lmp.get_natoms()
+        mass = np.array(lmp.numpy.extract_atom("rmass")[:n])
+        radius = np.array(lmp.numpy.extract_atom("radius")[:n])
+    lmp.close()
+    inertia = 0.5 if dim == 2 else 0.4
+    expected = float(np.sum(0.5 * inertia * mass * radius ** 2 * 9.0))     # |w|^2 = 9 in both
+    assert reported == pytest.approx(expected, rel=1e-12)

@@ -186,3 +186,12 @@ def test_restart_continues_the_energies(tmp_path):
     resumed = last_row(run_lmp(tmp_path / "second", second, 1))
     assert resumed[0] == 1000
     np.testing.assert_allclose(resumed[1:], whole[1:], rtol=1e-6, atol=1e-9 * np.abs(whole[1:]).max())
+
+
+@pytest.mark.parametrize("dim, factor", [(2, 0.25), (3, 0.2)])
+def test_reference_reports_the_integrators_rotational_energy(dim, factor):
+    """A spinning disc (2D) reports 1/4 m r^2 w^2, a sphere 1/5 m r^2 w^2 (exact products)."""
+    w = np.array([[0.0, 0.0, 7.0]])
+    sy = ref.from_arrays([[0, 0, 0]], 2e-3, omega=w, density=1e3, dt=1e-6, dim=dim)
+    expected = factor * sy.mass[0] * 2e-3 ** 2 * 49.0
+    assert sy.run(1)["erotate"][-1] == pytest.approx(expected, rel=1e-14)
