@@ -235,6 +235,9 @@ int FixGelContactEnergy::setmask()
 
 void FixGelContactEnergy::init()
 {
+  // the histories follow neighbour builds and force evaluations of dynamics only
+  if (update->whichflag == 2)
+    error->all(FLERR, "Fix gel/contact/energy does not support minimize (unfix it first)");
   if (!force->pair || !utils::strmatch(force->pair_style, "^granular$"))
     error->all(FLERR, "Fix gel/contact/energy requires pair_style granular, not {}",
                force->pair_style ? force->pair_style : "none");

@@ -38,7 +38,7 @@ import pytest
 
 from lmpgel import reference as ref
 from lmpgel.lammps import start
-from lmpgel.reference import lammps_io
+import lammps_io  # tests/lammps_io.py (tests/conftest.py)
 
 sys.path.insert(0, str(Path(__file__).parent))
 sys.path.insert(0, str(Path(__file__).parents[1] / "engine"))
