@@ -544,6 +544,8 @@ void FixGelContactEnergy::wall_contacts(Wall &w, int update_history)
     for (int i = 0; i < nlocal; i++) {
       if (!(mask[i] & wallbit)) continue;
       double *h = &wallhist[i][w.offset];
+      // neither touching now (the wall fix's flag) nor at the last evaluation: nothing to do
+      if (their && their[i][0] == 0.0 && h[3] == 0.0) continue;
       const double del1 = x[i][k] - w.lo;
       const double del2 = w.hi - x[i][k];
       double dx[3] = {0.0, 0.0, 0.0};
@@ -579,6 +581,9 @@ void FixGelContactEnergy::wall_contacts(Wall &w, int update_history)
     // history slots as FixWallGranRegion keeps them: count, then (iwall, h, energy) per slot
     double *rec = &wallhist[i][w.offset];
     int ncontact = (int) rec[0];
+    // not touching now (the wall fix's flag) and no slot kept: nothing to do (the region's
+    // match and surface tests are the costly part of a region wall)
+    if (their && their[i][0] == 0.0 && ncontact == 0) continue;
     if (!region->match(x[i][0], x[i][1], x[i][2])) {
       // centre inside the region: the wall fix skips the particle and keeps its
       // history; the energy its contacts held leaves the sum
