@@ -160,7 +160,8 @@ def test_mpi_matches_serial_before_fracture(tmp_path, scene_name):
     intact = (a.bonds_intact == serial.summary["bonds"]) & (b.bonds_intact == serial.summary["bonds"])
     assert intact.sum() >= 5
     # summation order differs between ranks: round-off only while no bond has broken
-    for column in ("force", "strain_energy", "kinetic_energy", "work"):
+    for column in ("force", "strain_energy", "kinetic_energy", "work", "contact_energy", "wall_energy",
+                   "dissipated_contacts", "dissipated_walls", "arm_work"):
         np.testing.assert_allclose(b[column][intact], a[column][intact], rtol=1e-6, atol=1e-6 * a[column].abs().max())
     assert parallel.summary["nprocs"] == 2
 
