@@ -125,7 +125,7 @@ def commands(system: System, data_file: str | Path, atom_style: str | None = Non
            # bond_style gel needs newton_bond off (both ranks of a split bond compute it)
            "newton on off" if len(system.bonds) else "newton on"]
     if len(system.bonds):
-        out.append(f"bond_style gel criterion {system.criterion}")
+        out.append(f"bond_style gel criterion {system.criterion} scale {system.scale}")
     out.append(f"read_data {data_file}")
     if system.contact is not None:
         out += ["pair_style granular", f"pair_coeff * * {system.contact.model_args()}"]
@@ -134,7 +134,7 @@ def commands(system: System, data_file: str | Path, atom_style: str | None = Non
     if len(system.bonds):
         for t, c in sorted(system.bond_coeffs.items()):
             out.append(c.as_bond_coeff(t))
-    out += ["special_bonds lj 1 1 1 coul 1 1 1",
+    out += ["special_bonds lj 0 1 1 coul 1 1 1",
             f"neighbor {_f(skin)} bin", "neigh_modify delay 0 every 1 check yes",
             f"timestep {_f(system.dt)}"]
     fixed = []
