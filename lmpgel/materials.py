@@ -24,6 +24,7 @@ import tomllib
 from pathlib import Path
 from typing import Mapping
 
+from . import gels
 from .parameters import Parameter, ParameterError, ParameterSet, parameter_table, with_reasons
 
 P = Parameter
@@ -41,6 +42,9 @@ PARAMETERS: tuple[Parameter, ...] = (
       low=0.0, high=1.0, low_open=True),
     P("criterion", "-", "total", "tension break: 'total' F_n >= n_bond (eq 4) or 'spring' per sub-spring",
       kind=str, choices=("total", "spring")),
+    P("bond_scale", "-", "none", "'radii': kn, ks are moduli and n_bond, s_bond strengths [kPa] of the bond "
+      "material, each bond scaled by its own radii (bond_style gel scale radii; docs/gels.md)",
+      kind=str, choices=("none", "radii")),
     P("density", "kg/mm^3", 1e-6, "gel density (water 1e-6 kg/mm^3 = 1000 kg/m^3)", low=1e-9, high=1e-4),
     P("contact_kn_ratio", "-", 1.0, "particle contact normal stiffness k_c as a multiple of K_n",
       low=1e-9, high=1e3),
@@ -82,8 +86,10 @@ RANGE_REASONS = {
     "wall_kt_ratio": "as contact_kt_ratio",
     "wall_friction": "as contact_friction (0: frictionless walls)",
     "wall_damping_time": "as eta_n",
+    "bond_scale": "the plugin's two scale options",
 }
-PARAMETERS = with_reasons(PARAMETERS, RANGE_REASONS)
+#: ... and the measured properties of a gel given by what a laboratory measures (lmpgel/gels.py).
+PARAMETERS = with_reasons(PARAMETERS, RANGE_REASONS) + with_reasons(gels.MEASURED, gels.RANGE_REASONS)
 
 #: The paper's cross-link presets (its section 3), in model units.
 PRESETS: dict[str, dict] = {
@@ -100,6 +106,14 @@ class Material(ParameterSet):
     def __init__(self, values: Mapping | None = None, si: bool = False, name: str = "custom"):
         self.name = name
         super().__init__(PARAMETERS, values, si=si)
+
+    def check(self) -> None:
+        gels.check_values(self._values)
+
+    @property
+    def is_measured(self) -> bool:
+        """Whether the gel is given by measured properties (resolved to bond moduli by the scene)."""
+        return gels.is_measured(self._values)
 
     # -- what LAMMPS needs ---------------------------------------------
     def bond_coeff(self, bond_type: int = 1) -> str:
@@ -210,6 +224,10 @@ def material(spec: "str | Path | Mapping | Material | None" = "high", **override
         raise ParameterError(f"material base {base!r} is not a preset; presets: {', '.join(PRESETS)}")
     if units not in ("model", "si"):
         raise ParameterError(f"material units {units!r}: use 'model' (mm, kg, s, mN) or 'SI'")
+    gels.check_given(data, where)
+    if units == "si" and data.get("bond_scale", "none") != "none":
+        raise ParameterError(f"{where}bond_scale = 'radii' takes model units (moduli and strengths in kPa), "
+                             f"not units = 'SI'")
     result = Material(PRESETS[base], name=name)
     result.update(data, si=(units == "si"))
     return result.update(overrides) if overrides else result
@@ -221,6 +239,8 @@ def with_overrides(mat: Material, values: Mapping) -> Material:
     What ``--set kn=5000`` and ``lmpgel.run(..., kn=5000)`` use: the run
     folder, legends and report then say that the gel is not the preset.
     """
+    given = [key for key in gels.MEASURED_KEYS if mat[key] is not None] if mat.is_measured else []
+    gels.check_given(set(values) | set(given))
     result = Material(mat.as_dict(), name=mat.name).update(values)
     changed = [f"{k}={result[k]:g}" if isinstance(result[k], float) else f"{k}={result[k]}" for k in values]
     result.name = mat.name + "+" + ("+".join(changed) if len(changed) <= 3 else f"{len(changed)}changes")

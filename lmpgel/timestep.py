@@ -86,13 +86,15 @@ def masses(sample: Sample, density: float, thickness: float = 1.0):
     return m, 0.4 * m * r**2
 
 
-def _bond_matrices(sample: Sample, mat: Material):
+def _bond_matrices(sample: Sample, mat: Material, bonds=None):
     """Per-bond local stiffness and damping matrices.
 
     One spring per pair: a bonded pair has the bond only and becomes a contact
     when the bond breaks, so each pair gets the stiffer and the more damped of
     the two laws. The shear kinematics use the lever arms of the bond (to the
-    middle of the gap, a_i + a_j = r).
+    middle of the gap, a_i + a_j = r). With ``bonds`` (a :class:`lmpgel.gels.BondLaw`
+    scaled by the radii) every bond has its own K_n, K_s = k A / L; ``mat`` is then
+    the representative per-pair material of its contacts.
     """
     dim = sample.dim
     i, j = sample.bonds[:, 0], sample.bonds[:, 1]
@@ -102,11 +104,16 @@ def _bond_matrices(sample: Sample, mat: Material):
     ri, rj = sample.radii[i], sample.radii[j]
     ai, aj = 0.5 * (r + ri - rj), 0.5 * (r - ri + rj)
     contact = mat.contact
-    kn = max(mat.kn, contact["k_n"])
-    ks = max(mat.ks, contact["k_t"])
-    cn = max(mat.eta_n * mat.kn, contact["eta_n"])
-    cs = max(mat.eta_s * mat.ks, contact["x_gammat"] * contact["eta_n"])
-    kb = mat.kn * (mat["lambda"] * np.minimum(ri, rj)) ** 2       # K_n l_k^2 / 4
+    if bonds is not None and bonds.scale == "radii":
+        own = bonds.per_bond(sample)
+        bond_kn, bond_ks = own["kn"], own["ks"]
+    else:
+        bond_kn, bond_ks = mat.kn, mat.ks
+    kn = np.maximum(bond_kn, contact["k_n"])
+    ks = np.maximum(bond_ks, contact["k_t"])
+    cn = np.maximum(mat.eta_n * bond_kn, contact["eta_n"])
+    cs = np.maximum(mat.eta_s * bond_ks, contact["x_gammat"] * contact["eta_n"])
+    kb = bond_kn * (mat["lambda"] * np.minimum(ri, rj)) ** 2       # K_n l_k^2 / 4
     nb = len(i)
     if dim == 2:
         n2 = n[:, :2]
@@ -134,8 +141,12 @@ def _bond_matrices(sample: Sample, mat: Material):
     return stiffness, damping
 
 
-def stability(sample: Sample, mat: Material, thickness: float = 1.0, walls: bool = True) -> Stability:
-    """Bounds ``lambda_k``, ``lambda_c`` of the packing with unscaled masses (see module doc)."""
+def stability(sample: Sample, mat: Material, thickness: float = 1.0, walls: bool = True, bonds=None) -> Stability:
+    """Bounds ``lambda_k``, ``lambda_c`` of the packing with unscaled masses (see module doc).
+
+    ``bonds``: the scene's :class:`lmpgel.gels.BondLaw`; scaled by the radii, each bond's own stiffness
+    is used and ``mat`` (its representative per-pair material) gives the contacts and walls.
+    """
     dim = sample.dim
     per = 3 if dim == 2 else 6                 # DOFs per particle
     ntr = 2 if dim == 2 else 3
@@ -155,7 +166,7 @@ def stability(sample: Sample, mat: Material, thickness: float = 1.0, walls: bool
         diag_c.reshape(n, per)[:, :ntr] += cw
         diag_c.reshape(n, per)[:, ntr:] += wall["x_gammat"] * wall["eta_n"] * r2
     if sample.n_bonds:
-        stiffness, damping = _bond_matrices(sample, mat)
+        stiffness, damping = _bond_matrices(sample, mat, bonds)
         dofs = np.concatenate([sample.bonds[:, :1] * per + np.arange(per), sample.bonds[:, 1:] * per + np.arange(per)],
                               axis=1)
         rows = np.repeat(dofs[:, :, None], 2 * per, axis=2).ravel()

@@ -19,6 +19,7 @@ from functools import cached_property
 
 from .. import __version__
 from ..analysis.fracture import MIN_BREAKS
+from ..gels import BondLaw, bond_law
 from ..materials import Material, material as make_material
 from ..packings import SHAPES, coordination, packing
 from ..parameters import Parameter, ParameterError, ParameterSet, with_reasons
@@ -109,6 +110,13 @@ class Scene:
         self.material = material if isinstance(material, Material) else make_material(material)
         self.params = ParameterSet(self.all_parameters(), params, kind=f"{self.name}")
         self._check()
+        self.bonds  # a gel by measured properties is resolved (and refused) before any work
+
+    @cached_property
+    def bonds(self) -> BondLaw:
+        """The bond law: per bond, or bond moduli scaled by each bond's radii (lmpgel/gels.py)."""
+        p = self.params
+        return bond_law(self.material, p.packing, self.dim, self.resolution, p.thickness)
 
     # -- parameters ----------------------------------------------------
     @classmethod
@@ -206,7 +214,8 @@ class Scene:
 
     @cached_property
     def stability(self) -> Stability:
-        return stability(self.sample, self.material, thickness=self.params.thickness, walls=self.has_walls)
+        return stability(self.sample, self.bonds.pair, thickness=self.params.thickness, walls=self.has_walls,
+                         bonds=self.bonds)
 
     has_walls = True
 
@@ -263,11 +272,12 @@ class Scene:
 
     def context(self, resume: dict | None = None, versions: dict | None = None) -> dict:
         """Everything the template needs."""
-        sample, mat, p = self.sample, self.material, self.params
+        sample, mat, p = self.sample, self.bonds.pair, self.params
         r_max = float(sample.radii.max())
         # a bond is longest just before it breaks; one that breaks only beyond the stroke (n_bond / K_n
         # larger than it: "unbreakable") cannot stretch further than the loader moves
-        longest = 2 * r_max * (1 + BOND_GAP) + 2 * min(mat.break_elongation, self.stroke)
+        elongation = self.bonds.longest_break_elongation(sample)
+        longest = 2 * r_max * (1 + BOND_GAP) + 2 * min(elongation, self.stroke)
         skin = 0.5 * float(sample.radii.min())
         sample.description = self.sample_description()
         versions = versions or {"lmpgel": __version__}
@@ -275,7 +285,8 @@ class Scene:
             "title": self.title(), "scene": self.name, "dim": self.dim, "versions": versions,
             "boundary": "s s p" if self.dim == 2 else "s s s",
             "comm_cutoff": round(longest + skin, 6), "longest_bond": round(longest, 6), "skin": skin,
-            "sample": sample, "data_file": "sample.data", "material": mat, "thickness": p.thickness,
+            "sample": sample, "data_file": "sample.data", "material": mat, "bonds": self.bonds,
+            "thickness": p.thickness,
             "mass_scale": self.timestep["mass_scale"], "dt": self.timestep["dt"], "timestep": self.timestep,
             "integrate_group": "all", "speed": p.speed, "geometry": self.geometry(),
             "loader": "punch", "columns": self.columns(),
