@@ -118,7 +118,44 @@ def hexagonal_theory(alpha):
 # strain (engineering strain at the peak stress) and strength / k_n at alpha = 1 and, for other alpha,
 # fracture_factor = fracture strain at alpha / at alpha = 1 for the middle break strain.
 # --------------------------------------------------------------------------------------------------
-MICRO_MACRO: dict[tuple[str, int], dict] = {}
+MICRO_MACRO: dict[tuple[str, int], dict] = {
+    ('hexagonal', 2): {
+        'alpha': (0.1, 0.25, 0.5, 1.0),
+        'modulus': (1.2057, 1.3011, 1.4421, 1.6744),
+        'poisson': (0.274, 0.2149, 0.129, -0.0056),
+        'break_strain': (0.1, 0.25, 0.5, 1.0),
+        'fracture_strain': (0.1181, 0.3002, 0.6185, 0.941),
+        'strength': (0.1953, 0.4954, 1.0181, 1.5463),
+        'fracture_factor': (0.7794, 0.8513, 0.9353, 1.0),
+        'command': 'python workflows/micro_macro.py', 'note': 'tensile scene at 2 mm, seed 1'},
+    ('random', 2): {
+        'alpha': (0.1, 0.25, 0.5, 1.0),
+        'modulus': (0.4951, 0.6155, 0.7632, 0.919),
+        'poisson': (0.384, 0.283, 0.1895, 0.0624),
+        'break_strain': (0.1, 0.25, 0.5, 1.0),
+        'fracture_strain': (0.0612, 0.1483, 0.283, 0.5738),
+        'strength': (0.0537, 0.1307, 0.2598, 0.5285),
+        'fracture_factor': (1.1311, 1.1408, 1.0485, 1.0),
+        'command': 'python workflows/micro_macro.py', 'note': 'tensile scene at 2 mm, seed 1'},
+    ('hexagonal', 3): {
+        'alpha': (0.1, 0.25, 0.5, 1.0),
+        'modulus': (0.7569, 0.9601, 1.2542, 1.7328),
+        'poisson': (0.2832, 0.2189, 0.1305, -0.0054),
+        'break_strain': (0.1, 0.25, 0.5, 1.0),
+        'fracture_strain': (0.1344, 0.3397, 0.6943, 0.9698),
+        'strength': (0.2201, 0.5545, 1.129, 1.5726),
+        'fracture_factor': (1.0959, 1.171, 1.2461, 1.0),
+        'command': 'python workflows/micro_macro.py', 'note': 'tensile scene at 6 mm, seed 1'},
+    ('random', 3): {
+        'alpha': (0.1, 0.25, 0.5, 1.0),
+        'modulus': (0.3567, 0.4739, 0.6055, 0.7902),
+        'poisson': (0.2309, 0.1669, 0.1006, 0.0117),
+        'break_strain': (0.1, 0.25, 0.5, 1.0),
+        'fracture_strain': (0.0851, 0.213, 0.4286, 0.8677),
+        'strength': (0.0625, 0.1549, 0.3177, 0.6423),
+        'fracture_factor': (1.3099, 1.2025, 1.1116, 1.0),
+        'command': 'python workflows/micro_macro.py', 'note': 'tensile scene at 6 mm, seed 1'},
+}
 
 
 @dataclass(frozen=True)
@@ -220,8 +257,11 @@ def is_measured(values: Mapping) -> bool:
 
 
 def check_given(keys, where: str = "") -> None:
-    """Refuse a material input that gives a measured property and the bond coefficient it determines."""
-    keys = set(keys)
+    """Refuse a material input that gives a measured property and the bond coefficient it determines.
+
+    ``keys``: the keys given, or a mapping (keys whose value is ``None`` are not given).
+    """
+    keys = {k for k, v in keys.items() if v is not None} if isinstance(keys, Mapping) else set(keys)
     for prop, determined in DETERMINES.items():
         for coefficient in determined:
             if prop in keys and coefficient in keys:
@@ -380,3 +420,18 @@ def _moduli(values: Mapping, packing: str, dim: int) -> tuple[dict, dict, dict]:
               "bond_break_strain": s, "expected_poisson_ratio": c.poisson_at(alpha),
               "expected_fracture_strain": c.fracture_strain_at(s, alpha), "expected_tensile_strength": strength}
     return moduli, origin, {"modulus": c.modulus_at(alpha), "command": c.command}
+
+
+def docs_table() -> str:
+    """The micro-macro table of docs/gels.md, generated from :data:`MICRO_MACRO` (tests check the docs hold it)."""
+    rows = ["| packing | k_s/k_n | E/k_n | nu | fracture strain / fracture strain at k_s = k_n |",
+            "|---|---|---|---|---|"]
+    for key, entry in MICRO_MACRO.items():
+        for a, e, nu, f in zip(entry["alpha"], entry["modulus"], entry["poisson"], entry["fracture_factor"]):
+            rows.append(f"| {KINDS[key]} | {a:g} | {e:.4g} | {nu:.3f} | {f:.3f} |")
+    rows += ["", "| packing | bond break strain sigma_n/k_n | fracture strain | tensile strength / k_n |",
+             "|---|---|---|---|"]
+    for key, entry in MICRO_MACRO.items():
+        for s, e, g in zip(entry["break_strain"], entry["fracture_strain"], entry["strength"]):
+            rows.append(f"| {KINDS[key]} | {s:g} | {e:.4g} | {g:.4g} |")
+    return "\n".join(rows)

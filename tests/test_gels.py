@@ -1,0 +1,156 @@
+"""Gels by what is measured (lmpgel/gels.py): measured properties -> bond moduli, refusals, the scene's bonds.
+
+No runs here (instant); the runs are in tests/scenes/test_measured_gels.py.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+
+import numpy as np
+import pytest
+
+from lmpgel import gels
+from lmpgel.materials import material, with_overrides
+from lmpgel.parameters import ParameterError
+from lmpgel.scenes import scene
+from lmpgel.timestep import stability
+
+GEL = {"youngs_modulus": 40.0, "fracture_strain": 0.5}
+
+
+def test_a_measured_file_round_trips_into_bond_moduli(tmp_path):
+    """E / k_n and the fracture strain of the table come back from the moduli the file maps to."""
+    (tmp_path / "gel.toml").write_text("youngs_modulus = 40     # kPa\nfracture_strain = 0.5\n")
+    gel = material(tmp_path / "gel.toml")
+    assert gel.is_measured and gel.name == "gel"
+    for packing, dim in gels.MICRO_MACRO:
+        s = scene("tensile", gel, packing=packing, dim=dim, resolution=4.0 if dim == 2 else 8.0)
+        law, c = s.bonds, gels.coefficients(packing, dim)
+        assert law.scale == "radii" and law.style.endswith("scale radii")
+        kn = law.bonds.kn
+        assert kn * c.modulus_at(1.0) == pytest.approx(40.0, rel=1e-12)
+        assert law.bonds.ks == pytest.approx(kn, rel=1e-12)                 # no poisson_ratio: k_s = k_n
+        strain = law.bonds.n_bond / kn
+        assert c.fracture_strain_at(strain) == pytest.approx(0.5, rel=1e-9)
+        assert law.bonds.s_bond == law.bonds.n_bond                          # as the presets: s_bond = n_bond
+        # bond_coeff: moduli and strengths; in 2D times the thickness (the plugin's A is per unit thickness)
+        factor = s.params.thickness if dim == 2 else 1.0
+        coeff = [float(x) for x in law.coeff(1).split()]
+        assert coeff[1:5] == pytest.approx([kn * factor, kn * factor, strain * kn * factor, strain * kn * factor])
+        script = s.render()
+        assert re.search(r"^bond_style\s+gel criterion total scale radii$", script, re.M)
+        assert f"bond_coeff      {law.coeff(1)}" in script
+
+
+def test_si_units_and_json_give_the_same_gel(tmp_path):
+    (tmp_path / "gel.json").write_text('{"units": "SI", "youngs_modulus": 40e3, "tensile_strength": 15e3}')
+    si = material(tmp_path / "gel.json")
+    model = material({"youngs_modulus": 40.0, "tensile_strength": 15.0})
+    assert si["youngs_modulus"] == pytest.approx(40.0) and si["tensile_strength"] == pytest.approx(15.0)
+    a = scene("tensile", si, resolution=4.0).bonds.bonds
+    b = scene("tensile", model, resolution=4.0).bonds.bonds
+    assert (a.kn, a.n_bond) == pytest.approx((b.kn, b.n_bond), rel=1e-12)
+    c = gels.coefficients("hexagonal", 2)
+    assert b.kn * c.strength_at(b.n_bond / b.kn) == pytest.approx(15.0, rel=1e-9)
+
+
+def test_per_bond_stiffness_is_the_same_at_every_resolution_in_2d_and_grows_with_size_in_3d():
+    """Representative pair (contacts, walls): K = k A / L at the mean diameter d: k t in 2D, k pi d / 4 in 3D."""
+    gel = material(GEL)
+    k = scene("tensile", gel, resolution=4.0).bonds.bonds.kn
+    for d in (4.0, 2.0):
+        assert scene("tensile", gel, resolution=d).bonds.pair.kn == pytest.approx(k)
+    pair3 = scene("tensile", gel, dim=3, resolution=8.0).bonds
+    assert pair3.pair.kn == pytest.approx(pair3.bonds.kn * math.pi * 8.0 / 4)
+    assert pair3.pair.n_bond == pytest.approx(pair3.bonds.n_bond * math.pi * 16.0)
+
+
+@pytest.mark.parametrize("data, words", [
+    ({**GEL, "kn": 5000.0}, "youngs_modulus and kn both given"),
+    ({**GEL, "ks": 5000.0}, "youngs_modulus and ks both given"),
+    ({**GEL, "n_bond": 5.0}, "fracture_strain and n_bond both given"),
+    ({"youngs_modulus": 40.0, "tensile_strength": 20.0, "n_bond": 5.0}, "tensile_strength and n_bond both given"),
+    ({**GEL, "poisson_ratio": 0.1, "ks": 1.0}, "both given"),
+    ({**GEL, "shear_strength": 10.0, "s_bond": 5.0}, "shear_strength and s_bond both given"),
+    ({**GEL, "viscous_time": 0.1, "eta_n": 0.1}, "viscous_time and eta_n both given"),
+    ({**GEL, "bond_scale": "radii"}, "youngs_modulus and bond_scale both given"),
+    ({**GEL, "tensile_strength": 20.0}, "one of fracture_strain, tensile_strength"),
+    ({"fracture_strain": 0.5}, "needs youngs_modulus"),
+    ({"youngs_modulus": 40.0}, "one of fracture_strain, tensile_strength"),
+])
+def test_mixing_a_property_with_the_coefficient_it_determines_is_refused(data, words):
+    with pytest.raises(ParameterError, match=words):
+        material(data)
+
+
+def test_a_file_names_itself_in_the_refusal_and_overrides_are_checked_too(tmp_path):
+    (tmp_path / "mixed.toml").write_text("youngs_modulus = 40\nfracture_strain = 0.5\nkn = 100\n")
+    with pytest.raises(ParameterError, match=r"mixed.toml.*youngs_modulus and kn both given"):
+        material(tmp_path / "mixed.toml")
+    with pytest.raises(ParameterError, match="youngs_modulus and kn both given"):
+        with_overrides(material(GEL), {"kn": 100.0})              # --set kn=100 on a measured gel
+    stiffer = with_overrides(material(GEL), {"youngs_modulus": 80.0})
+    assert stiffer["youngs_modulus"] == 80.0 and stiffer.name == "custom+youngs_modulus=80"
+
+
+@pytest.mark.parametrize("kind", list(gels.MICRO_MACRO))
+def test_a_poisson_ratio_beyond_the_packing_is_refused_with_its_limit(kind):
+    c = gels.coefficients(*kind)
+    low, high = c.poisson_limits
+    with pytest.raises(ParameterError, match=rf"poisson_ratio = 0.45: a {c.kind} packing of bonds gives "
+                                             rf"{low:.3g} <= nu <= {high:.3g}"):
+        scene("tensile", material({**GEL, "poisson_ratio": 0.45}), packing=kind[0], dim=kind[1],
+              resolution=4.0 if kind[1] == 2 else 8.0)
+    # inside the range: k_s / k_n comes from the measured nu(alpha), and gives that nu back
+    nu = 0.5 * (low + high)
+    alpha = c.alpha_for(nu)
+    assert c.poisson_at(alpha) == pytest.approx(nu, abs=1e-9)
+    law = scene("tensile", material({**GEL, "poisson_ratio": nu}), packing=kind[0], dim=kind[1],
+                resolution=4.0 if kind[1] == 2 else 8.0).bonds
+    assert law.bonds.ks / law.bonds.kn == pytest.approx(alpha, rel=1e-9)
+    assert law.bonds.kn * c.modulus_at(alpha) == pytest.approx(40.0, rel=1e-9)
+
+
+def test_targets_beyond_the_table_are_refused_with_the_limit():
+    c = gels.coefficients("hexagonal", 2)
+    with pytest.raises(ParameterError, match=rf"fracture_strain = 5: beyond the measured table .*largest "
+                                             rf"{c.fracture_strain[-1]:.3g}"):
+        scene("tensile", material({"youngs_modulus": 40.0, "fracture_strain": 5.0}), resolution=4.0)
+    with pytest.raises(ParameterError, match=r"tensile_strength = 400 kPa with youngs_modulus = 40 kPa"):
+        scene("tensile", material({"youngs_modulus": 40.0, "tensile_strength": 400.0}), resolution=4.0)
+
+
+def test_the_hexagonal_table_follows_lattice_theory():
+    """The 2D hexagonal lattice's measured E / k_n and nu against lattice theory (tests/engine/test_lattice.py).
+
+    Tolerance 5 % on E and 0.03 on nu: the tensile sample at 2 mm has 30 discs across its width, and the
+    discs at its free edges lack neighbours (the lattice test found its clamp modulus 1.35 % low with 24
+    rows); the measured deficit is 2-4 % (docs/gels.md).
+    """
+    c = gels.coefficients("hexagonal", 2)
+    theory_e, theory_nu = gels.hexagonal_theory(np.array(c.alpha))
+    assert np.asarray(c.modulus) == pytest.approx(theory_e, rel=0.05)
+    assert np.asarray(c.poisson) == pytest.approx(theory_nu, abs=0.03)
+    assert (np.asarray(c.modulus) < theory_e).all()            # the free edges soften, never stiffen
+
+
+def test_the_time_step_uses_each_bonds_own_stiffness():
+    """Hexagonal (one diameter): every bond is the representative pair, so the bound is the per-bond gel's.
+    Random (radius ratio 2): each bond's K = k 2 min(r) t / (r_i + r_j) <= k t, so the bound is lower."""
+    gel = material(GEL)
+    hexagonal = scene("tensile", gel, resolution=4.0)
+    per_bond = stability(hexagonal.sample, hexagonal.bonds.pair, walls=False)
+    assert hexagonal.stability.lambda_k == pytest.approx(per_bond.lambda_k, rel=1e-9)
+    assert hexagonal.stability.lambda_c == pytest.approx(per_bond.lambda_c, rel=1e-9)
+    random = scene("tensile", gel, packing="random", resolution=4.0)
+    own = random.bonds.per_bond(random.sample)["kn"]
+    assert own.max() <= random.bonds.pair.kn * (1 + 1e-12) and own.min() < 0.9 * random.bonds.pair.kn
+    assert random.stability.lambda_k < stability(random.sample, random.bonds.pair, walls=False).lambda_k
+
+
+def test_per_bond_presets_are_unchanged():
+    s = scene("tensile", "high", resolution=4.0)
+    assert s.bonds.scale == "none" and s.bonds.pair is s.bonds.bonds
+    assert "scale radii" not in s.render() and "bond_coeff      1 9000.0 9000.0 9000.0 9000.0" in s.render()

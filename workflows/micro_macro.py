@@ -1,0 +1,159 @@
+"""The micro-macro coefficients of each packing kind: bond moduli -> the gel's measured properties.
+
+    python workflows/micro_macro.py [--kinds hexagonal-2d,random-2d,fcc-3d,random-3d] [--out DIR]
+                                    [--alphas 0.1,0.25,0.5,1] [--break-strains 0.1,0.25,0.5,1] [--mid 0.25]
+
+Runs the tensile scene with bonds scaled by their radii (``bond_scale = "radii"``:
+``kn`` = k_n = 100 kPa, ``ks`` = alpha k_n, ``n_bond`` = ``s_bond`` = s k_n with the bond
+break strain s) for every packing kind:
+
+- at the middle break strain ``--mid`` for every alpha = k_s / k_n of ``--alphas``: the
+  Young's modulus E / k_n and the Poisson ratio (virtual extensometer in the middle of the
+  gauge, lmpgel/analysis/extensometer.py), the clamp modulus beside it, and the fracture
+  strain relative to alpha = 1 (``fracture_factor``);
+- at alpha = 1 for every break strain of ``--break-strains``: the fracture strain (clamp
+  strain at the peak stress) and the strength / k_n.
+
+The bond law is linear in k_n (stiffness and strength scale together), so one k_n serves
+every modulus. Writes ``DIR/micro_macro.csv`` (one row per run) and prints the table
+entries of :data:`lmpgel.gels.MICRO_MACRO` and the markdown table of docs/gels.md.
+Resolutions: 2 mm (2D), 6 mm (3D); step budget 25 000 (the tensile test's cheap setting:
+peak forces within 0.2 % of the 150 000-step default, tests/report/conftest.py).
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from pathlib import Path
+
+import pandas as pd
+
+import lmpgel
+from lmpgel.analysis.extensometer import moduli
+from lmpgel.materials import material
+from lmpgel.runner import RunResult
+
+KINDS = {"hexagonal-2d": ("hexagonal", 2), "random-2d": ("random", 2), "fcc-3d": ("hexagonal", 3),
+         "random-3d": ("random", 3)}
+RESOLUTION = {2: 2.0, 3: 6.0}
+KN = 100.0          # kPa: any value (the model is linear in the bond modulus)
+#: Elastic runs: unbreakable bonds pulled to clamp strain 0.04 in 10 000 steps, moduli from the dumps at
+#: axial strain 0.01-0.04 (past the start-up of clamps that start at full speed).
+ELASTIC_STRAIN, ELASTIC_STEPS, ELASTIC_RANGE = 0.04, 10000, (0.01, 0.04)
+#: Fracture runs: a stroke of 4 x the bond break strain (at most strain 1; 2 for s > 0.5) in 25 000 steps.
+FRACTURE_STEPS = 25000
+
+
+def _run(folder: Path, gel, packing: str, dim: int, resolution: float, **params):
+    if (folder / "results.json").exists():
+        return RunResult.load(folder)
+    return lmpgel.run("tensile", gel, out=folder, force=True, progress=False, report=False, packing=packing,
+                      dim=dim, resolution=resolution, restart_interval=0.0, **params)
+
+
+def gauge_length(resolution: float) -> float:
+    return 80.0 - 2 * max(5.0, 2 * resolution)
+
+
+def elastic(out: Path, packing: str, dim: int, alpha: float, resolution: float | None = None) -> dict:
+    """E / k_n, nu and the clamp modulus from a short unbreakable pull (clamp strain 0.04)."""
+    resolution = resolution or RESOLUTION[dim]
+    gel = material({"name": f"k{alpha:g}-elastic", "bond_scale": "radii", "kn": KN, "ks": alpha * KN,
+                    "n_bond": 100 * KN, "s_bond": 100 * KN})
+    folder = out / f"{packing}-{dim}d-{resolution:g}mm-alpha{alpha:g}-elastic"
+    stroke = ELASTIC_STRAIN * gauge_length(resolution)
+    start = time.time()
+    result = _run(folder, gel, packing, dim, resolution, stroke=stroke, step_budget=ELASTIC_STEPS,
+                  output_interval=stroke / 40, dump_interval=stroke / 20, stop_displacement=0.5 * stroke)
+    m = moduli(folder, ELASTIC_RANGE)
+    return {"kind": f"{packing}-{dim}d", "packing": packing, "dim": dim, "resolution": resolution, "alpha": alpha,
+            "E_over_kn": m["youngs_modulus"] / KN, "poisson": m["poisson_ratio"],
+            "clamp_E_over_kn": m["clamp_modulus"] / KN, "extensometer_dumps": m["dumps"],
+            "quasi_static": result.summary["quasi_static"]["max_kinetic_over_strain_energy_before_peak"],
+            "wall_time": round(time.time() - start, 1)}
+
+
+def fracture(out: Path, packing: str, dim: int, alpha: float, s: float, resolution: float | None = None) -> dict:
+    """Fracture strain (clamp strain at the peak stress) and strength / k_n at bond break strain ``s``."""
+    resolution = resolution or RESOLUTION[dim]
+    gel = material({"name": f"k{alpha:g}-s{s:g}", "bond_scale": "radii", "kn": KN, "ks": alpha * KN,
+                    "n_bond": s * KN, "s_bond": s * KN})
+    folder = out / f"{packing}-{dim}d-{resolution:g}mm-alpha{alpha:g}-s{s:g}"
+    start = time.time()
+    # 4 x the break strain, at most strain 1 (the scene's default stroke) up to s = 0.5 and 2 beyond
+    # (hexagonal lattices with s = 1 stretch past strain 1)
+    stroke = min(1.0 if s <= 0.5 else 2.0, 4 * s) * gauge_length(resolution)
+    result = _run(folder, gel, packing, dim, resolution, stroke=stroke,
+                  step_budget=FRACTURE_STEPS, dump_interval=10.0)
+    summary = result.summary
+    return {"kind": f"{packing}-{dim}d", "packing": packing, "dim": dim, "resolution": resolution, "alpha": alpha,
+            "break_strain": s, "fracture_strain": summary["strain_at_peak"],
+            "strength_over_kn": summary["peak_stress"] / KN, "reason": result.reason,
+            "quasi_static": summary["quasi_static"]["max_kinetic_over_strain_energy_before_peak"],
+            "wall_time": round(time.time() - start, 1)}
+
+
+def entry(elastic_rows: pd.DataFrame, fracture_rows: pd.DataFrame, mid: float, command: str) -> dict:
+    """The :data:`lmpgel.gels.MICRO_MACRO` entry of one packing kind from its runs."""
+    el = elastic_rows.sort_values("alpha")
+    at_mid = fracture_rows[fracture_rows.break_strain == mid].sort_values("alpha")
+    at_one = fracture_rows[fracture_rows.alpha == 1.0].sort_values("break_strain")
+    reference = float(at_mid[at_mid.alpha == 1.0].fracture_strain.iloc[0])
+    r4 = lambda values: tuple(round(float(v), 4) for v in values)  # noqa: E731
+    return {"alpha": r4(el.alpha), "modulus": r4(el.E_over_kn), "poisson": r4(el.poisson),
+            "break_strain": r4(at_one.break_strain), "fracture_strain": r4(at_one.fracture_strain),
+            "strength": r4(at_one.strength_over_kn), "fracture_factor": r4(at_mid.fracture_strain / reference),
+            "command": command, "note": f"tensile scene at {el.resolution.iloc[0]:g} mm, seed 1"}
+
+
+def _print(row: dict) -> None:
+    print(" ".join(f"{k}={v:.4g}" if isinstance(v, float) else f"{k}={v}" for k, v in row.items()), flush=True)
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument("--kinds", default=",".join(KINDS))
+    parser.add_argument("--out", default="runs/micro-macro")
+    parser.add_argument("--alphas", default="0.1,0.25,0.5,1")
+    parser.add_argument("--break-strains", default="0.1,0.25,0.5,1")
+    parser.add_argument("--mid", type=float, default=0.25)
+    args = parser.parse_args(argv)
+    out = Path(args.out).resolve()      # the runner needs an absolute folder (a relative one failed mid-run)
+    out.mkdir(parents=True, exist_ok=True)
+    alphas = [float(a) for a in args.alphas.split(",")]
+    strains = [float(s) for s in args.break_strains.split(",")]
+    command = ("python workflows/micro_macro.py " + " ".join(argv if argv is not None else sys.argv[1:])).strip()
+    elastic_rows, fracture_rows = [], []
+    for kind in args.kinds.split(","):
+        packing, dim = KINDS[kind]
+        for alpha in alphas:
+            elastic_rows.append(elastic(out, packing, dim, alpha))
+            _print(elastic_rows[-1])
+            pd.DataFrame(elastic_rows).to_csv(out / "micro_macro_elastic.csv", index=False)
+        for alpha, s in sorted({(a, args.mid) for a in alphas} | {(1.0, s) for s in strains}):
+            fracture_rows.append(fracture(out, packing, dim, alpha, s))
+            _print(fracture_rows[-1])
+            pd.DataFrame(fracture_rows).to_csv(out / "micro_macro_fracture.csv", index=False)
+    el, fr = pd.DataFrame(elastic_rows), pd.DataFrame(fracture_rows)
+    print("\nMICRO_MACRO entries (lmpgel/gels.py):")
+    for kind, group in el.groupby("kind", sort=False):
+        packing, dim = group.packing.iloc[0], int(group.dim.iloc[0])
+        print(f"    ({packing!r}, {dim}): {entry(group, fr[fr.kind == kind], args.mid, command)!r},")
+    print("\n| packing | k_s/k_n | E/k_n | nu | clamp E/k_n | fracture strain at s = " + args.mid.__repr__() + " |")
+    print("|---|---|---|---|---|---|")
+    for _, r in el.iterrows():
+        f = fr[(fr.kind == r.kind) & (fr.alpha == r.alpha) & (fr.break_strain == args.mid)]
+        print(f"| {r.kind} | {r.alpha:g} | {r.E_over_kn:.4g} | {r.poisson:.3f} | {r.clamp_E_over_kn:.4g} | "
+              f"{float(f.fracture_strain.iloc[0]) if len(f) else float('nan'):.4g} |")
+    print("\n| packing | s = sigma_n/k_n | fracture strain | strength/k_n | quasi-static ratio |")
+    print("|---|---|---|---|---|")
+    for _, r in fr[fr.alpha == 1.0].iterrows():
+        print(f"| {r.kind} | {r.break_strain:g} | {r.fracture_strain:.4g} | {r.strength_over_kn:.4g} | "
+              f"{r.quasi_static:.3g} |")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
