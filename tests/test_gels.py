@@ -154,3 +154,17 @@ def test_per_bond_presets_are_unchanged():
     s = scene("tensile", "high", resolution=4.0)
     assert s.bonds.scale == "none" and s.bonds.pair is s.bonds.bonds
     assert "scale radii" not in s.render() and "bond_coeff      1 9000.0 9000.0 9000.0 9000.0" in s.render()
+
+
+def test_the_docs_hold_the_table_of_the_code():
+    """One source of truth: docs/gels.md shows lmpgel.gels.MICRO_MACRO as docs_table() renders it."""
+    from pathlib import Path
+    text = (Path(__file__).resolve().parents[1] / "docs" / "gels.md").read_text()
+    assert gels.docs_table() in text
+
+
+def test_a_measured_gel_survives_the_run_folders_spec():
+    """A resumed run rebuilds the scene from the spec (runner.spec_of / scene_from_spec): the same script."""
+    from lmpgel.runner import scene_from_spec, spec_of
+    s = scene("tensile", material({**GEL, "name": "gel"}), resolution=4.0)
+    assert scene_from_spec(spec_of(s)).render() == s.render()

@@ -1,0 +1,162 @@
+"""Convergence of a gel given by measured properties: the same gel at every resolution?
+
+    python workflows/gel_convergence.py [--gel E=40,fracture_strain=0.5] [--resolutions 4,3,2] [--dim 2]
+                                        [--packing hexagonal] [--scene tensile|puncture] [--out DIR]
+
+For each resolution, the tensile scene twice: a short pull of the gel with unbreakable
+bonds (clamp strain 0.04: Young's modulus and Poisson ratio by the virtual extensometer,
+lmpgel/analysis/extensometer.py) and the pull to fracture (fracture strain = clamp strain at
+the peak stress, tensile strength = the peak stress); each against the asked value (the
+modulus, the fracture strain or strength, and the strength the micro-macro table expects).
+With ``--scene puncture`` the puncture scene instead (random packing, 2D): peak force,
+fracture distance and the fracture energy (elastic energy released by broken bonds per new
+crack area, the summed cross-sections of the broken bonds, J/m^2). Writes
+``DIR/gel_convergence.csv`` and prints the markdown tables of docs/gels.md.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+import lmpgel
+from lmpgel.analysis.extensometer import moduli
+from lmpgel.analysis.readers import read_breaks, read_data_file
+from lmpgel.gels import bond_geometry
+from lmpgel.materials import material
+from lmpgel.runner import RunResult
+from lmpgel.scenes import scene
+
+ELASTIC_STRAIN, ELASTIC_STEPS, ELASTIC_RANGE = 0.04, 10000, (0.01, 0.04)
+
+
+def elastic_steps(resolution: float) -> int:
+    """10 000 steps down to 2 mm, then as 1 / resolution: the sample's slowest (mass-scaled) mode has to settle
+    within the pull, and its period in steps grows with the particles across (measured at 1 mm with 10 000
+    steps: kinetic / strain energy 0.13 at clamp strain 0.01, the secant modulus ringing from 28 to 42 kPa)."""
+    return int(round(ELASTIC_STEPS * max(1.0, 2.0 / resolution)))
+FRACTURE_STEPS = 25000
+ALIASES = {"E": "youngs_modulus", "nu": "poisson_ratio", "strength": "tensile_strength"}
+
+
+def parse_gel(text: str) -> dict:
+    values = {}
+    for item in text.split(","):
+        key, value = item.split("=")
+        values[ALIASES.get(key.strip(), key.strip())] = float(value)
+    return values
+
+
+def _run(folder: Path, name, gel, **params):
+    if (folder / "results.json").exists():
+        return RunResult.load(folder)
+    return lmpgel.run(name, gel, out=folder, force=True, progress=False, report=False, restart_interval=0.0, **params)
+
+
+def tensile(out: Path, gel, dim: int, packing: str, resolution: float) -> dict:
+    built = scene("tensile", gel, dim=dim, packing=packing, resolution=resolution)
+    gauge = built.gauge_length
+    law = built.bonds
+    # the same bonds, unbreakable over the short pull: the resolved bond moduli with 100 x the strength
+    bonds = law.bonds
+    elastic_gel = material({**bonds.as_dict(), "name": gel.name + "-elastic", "n_bond": 100 * bonds.kn,
+                            "s_bond": 100 * bonds.kn})
+    start = time.time()
+    stroke = ELASTIC_STRAIN * gauge
+    e_folder = out / f"tensile-{packing}-{dim}d-{resolution:g}mm-elastic"
+    _run(e_folder, "tensile", elastic_gel, dim=dim, packing=packing, resolution=resolution, stroke=stroke,
+         step_budget=elastic_steps(resolution), output_interval=stroke / 40, dump_interval=stroke / 20,
+         stop_displacement=0.5 * stroke)
+    m = moduli(e_folder, ELASTIC_RANGE)
+    f_folder = out / f"tensile-{packing}-{dim}d-{resolution:g}mm-fracture"
+    expected_strain = law.origin["expected_fracture_strain"]
+    result = _run(f_folder, "tensile", gel, dim=dim, packing=packing, resolution=resolution,
+                  stroke=min(1.0, 3 * expected_strain) * gauge, step_budget=FRACTURE_STEPS, dump_interval=10.0)
+    s = result.summary
+    return {"scene": "tensile", "dim": dim, "packing": packing, "resolution": resolution,
+            "particles": len(built.sample.radii), "youngs_modulus": m["youngs_modulus"],
+            "modulus_error": m["youngs_modulus"] / gel["youngs_modulus"] - 1, "poisson_ratio": m["poisson_ratio"],
+            "fracture_strain": s["strain_at_peak"], "fracture_strain_error": s["strain_at_peak"] / expected_strain - 1,
+            "tensile_strength": s["peak_stress"],
+            "strength_error": s["peak_stress"] / law.origin["expected_tensile_strength"] - 1,
+            "quasi_static": s["quasi_static"]["max_kinetic_over_strain_energy_before_peak"], "reason": result.reason,
+            "wall_time": round(time.time() - start, 1)}
+
+
+def fracture_energy(folder: Path, dim: int, thickness: float) -> tuple[float, int]:
+    """Released elastic energy of broken bonds / their summed cross-sections [J/m^2], and the break count."""
+    breaks = read_breaks(folder)
+    if breaks is None or len(breaks) == 0:
+        return float("nan"), 0
+    data = read_data_file(folder / "sample.data")
+    radius = dict(zip(data["ids"].tolist(), data["radius"].tolist()))
+    ids_i, ids_j = breaks["id_i"].to_numpy(int), breaks["id_j"].to_numpy(int)
+    ri = np.array([radius[i] for i in ids_i])
+    rj = np.array([radius[j] for j in ids_j])
+    area, _ = bond_geometry(ri, rj, dim, thickness)
+    series = RunResult.load(folder).series
+    released = float(series["released_broken"].iloc[-1])      # uJ
+    return released / float(area.sum()), len(breaks)        # uJ / mm^2 = 1e-6 J / 1e-6 m^2 = J/m^2
+
+
+def puncture(out: Path, gel, resolution: float) -> dict:
+    start = time.time()
+    folder = out / f"puncture-random-2d-{resolution:g}mm"
+    result = _run(folder, "puncture", gel, resolution=resolution)
+    s = result.summary
+    energy, broken = fracture_energy(folder, 2, 1.0)
+    return {"scene": "puncture", "dim": 2, "packing": "random", "resolution": resolution,
+            "particles": s.get("particles"), "peak_force_N": s["peak_force"] / 1e3,
+            "fracture_distance": s["displacement_at_peak"], "broken_bonds": broken, "fracture_energy": energy,
+            "quasi_static": s["quasi_static"]["max_kinetic_over_strain_energy_before_peak"], "reason": result.reason,
+            "wall_time": round(time.time() - start, 1)}
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument("--gel", default="E=40,fracture_strain=0.5")
+    parser.add_argument("--resolutions", default="4,3,2")
+    parser.add_argument("--dim", type=int, default=2)
+    parser.add_argument("--packing", default="hexagonal")
+    parser.add_argument("--scene", default="tensile", choices=("tensile", "puncture"))
+    parser.add_argument("--out", default="runs/gel-convergence")
+    args = parser.parse_args(argv)
+    out = Path(args.out).resolve()
+    out.mkdir(parents=True, exist_ok=True)
+    gel = material({"name": "gel", **parse_gel(args.gel)})
+    rows = []
+    tag = "puncture_random_2d" if args.scene == "puncture" else f"{args.packing}_{args.dim}d"
+    csv = out / f"gel_convergence_{tag}.csv"
+    for resolution in [float(r) for r in args.resolutions.split(",")]:
+        if args.scene == "puncture":
+            rows.append(puncture(out, gel, resolution))
+        else:
+            rows.append(tensile(out, gel, args.dim, args.packing, resolution))
+        print(rows[-1], flush=True)
+        pd.DataFrame(rows).to_csv(csv, index=False)
+    table = pd.DataFrame(rows)
+    t = table[table.scene == "tensile"]
+    if len(t):
+        print("\n| resolution [mm] | particles | E [kPa] | error | nu | fracture strain | error | strength [kPa] | "
+              "error | quasi-static |\n|---|---|---|---|---|---|---|---|---|---|")
+    for _, r in t.iterrows():
+        print(f"| {r.resolution:g} | {r.particles} | {r.youngs_modulus:.4g} | {100 * r.modulus_error:+.1f} % | "
+              f"{r.poisson_ratio:.3f} | {r.fracture_strain:.4g} | {100 * r.fracture_strain_error:+.1f} % | "
+              f"{r.tensile_strength:.4g} | {100 * r.strength_error:+.1f} % | {r.quasi_static:.3g} |")
+    p = table[table.scene == "puncture"]
+    if len(p):
+        print("\n| resolution [mm] | particles | peak force [N] | at [mm] | broken bonds | fracture energy [J/m^2] |"
+              "\n|---|---|---|---|---|---|")
+        for _, r in p.iterrows():
+            print(f"| {r.resolution:g} | {r.particles} | {r.peak_force_N:.4g} | {r.fracture_distance:.3g} | "
+                  f"{r.broken_bonds} | {r.fracture_energy:.3g} |")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
