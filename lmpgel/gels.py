@@ -58,7 +58,7 @@ P = Parameter
 #: The measured (macroscopic) properties a material may be given by, in model units (SI with ``units = "SI"``).
 MEASURED: tuple[Parameter, ...] = (
     P("youngs_modulus", "kPa", None, "Young's modulus E of the gel: a gel by what is measured (docs/gels.md)",
-      low=0.01, high=1e5, low_open=False),
+      low=0.1, high=1e5),
     P("fracture_strain", "-", None, "tensile fracture strain (engineering strain at the peak stress)",
       low=0.0, high=10.0, low_open=True),
     P("tensile_strength", "kPa", None, "tensile strength (peak engineering stress); instead of fracture_strain",
@@ -72,7 +72,8 @@ MEASURED: tuple[Parameter, ...] = (
 )
 #: Why each measured range is what it is (docs/units.md, docs/gels.md).
 RANGE_REASONS = {
-    "youngs_modulus": "10 Pa to 100 MPa: every hydrogel; the stability test covers 1 kPa to 100 MPa",
+    "youngs_modulus": "100 Pa (the softest hydrogels) to 100 MPa; the bond moduli it maps to then stay within the "
+                      "range of kn (>= 0.01), and the stability test covers 1 kPa to 100 MPa",
     "fracture_strain": "any positive strain up to 10; the packing's table limits it further (the message names "
                        "the limit)",
     "tensile_strength": "as youngs_modulus; the packing's table limits strength / modulus",
@@ -127,7 +128,8 @@ MICRO_MACRO: dict[tuple[str, int], dict] = {
         'fracture_strain': (0.1181, 0.3002, 0.6185, 0.941),
         'strength': (0.1953, 0.4954, 1.0181, 1.5463),
         'fracture_factor': (0.7794, 0.8513, 0.9353, 1.0),
-        'command': 'python workflows/micro_macro.py', 'note': 'tensile scene at 2 mm, seed 1'},
+        'command': 'python workflows/micro_macro.py', 'note': 'tensile scene at 2 mm, seed 1',
+        'resolution': 2.0, 'width': 60.0},
     ('random', 2): {
         'alpha': (0.1, 0.25, 0.5, 1.0),
         'modulus': (0.4951, 0.6155, 0.7632, 0.919),
@@ -136,7 +138,8 @@ MICRO_MACRO: dict[tuple[str, int], dict] = {
         'fracture_strain': (0.0612, 0.1483, 0.283, 0.5738),
         'strength': (0.0537, 0.1307, 0.2598, 0.5285),
         'fracture_factor': (1.1311, 1.1408, 1.0485, 1.0),
-        'command': 'python workflows/micro_macro.py', 'note': 'tensile scene at 2 mm, seed 1'},
+        'command': 'python workflows/micro_macro.py', 'note': 'tensile scene at 2 mm, seed 1',
+        'resolution': 2.0, 'width': 60.0},
     ('hexagonal', 3): {
         'alpha': (0.1, 0.25, 0.5, 1.0),
         'modulus': (0.7569, 0.9601, 1.2542, 1.7328),
@@ -145,7 +148,8 @@ MICRO_MACRO: dict[tuple[str, int], dict] = {
         'fracture_strain': (0.1344, 0.3397, 0.6943, 0.9698),
         'strength': (0.2201, 0.5545, 1.129, 1.5726),
         'fracture_factor': (1.0959, 1.171, 1.2461, 1.0),
-        'command': 'python workflows/micro_macro.py', 'note': 'tensile scene at 6 mm, seed 1'},
+        'command': 'python workflows/micro_macro.py', 'note': 'tensile scene at 6 mm, seed 1',
+        'resolution': 6.0, 'width': 60.0, 'depth': 60.0},
     ('random', 3): {
         'alpha': (0.1, 0.25, 0.5, 1.0),
         'modulus': (0.3567, 0.4739, 0.6055, 0.7902),
@@ -154,7 +158,8 @@ MICRO_MACRO: dict[tuple[str, int], dict] = {
         'fracture_strain': (0.0851, 0.213, 0.4286, 0.8677),
         'strength': (0.0625, 0.1549, 0.3177, 0.6423),
         'fracture_factor': (1.3099, 1.2025, 1.1116, 1.0),
-        'command': 'python workflows/micro_macro.py', 'note': 'tensile scene at 6 mm, seed 1'},
+        'command': 'python workflows/micro_macro.py', 'note': 'tensile scene at 6 mm, seed 1',
+        'resolution': 6.0, 'width': 60.0, 'depth': 60.0},
 }
 
 
@@ -172,11 +177,30 @@ class Coefficients:
     fracture_factor: tuple[float, ...]
     command: str = ""
     note: str = ""
+    #: the sample the table was measured on: mean diameter, width, depth (3D) [mm], dimension
+    resolution: float = 2.0
+    width: float = 60.0
+    depth: float | None = None
+    dim: int = 2
+
+    @property
+    def measured_edge(self) -> float:
+        """:func:`edge_factor` of the sample the table was measured on."""
+        return edge_factor(self.resolution, self.width, self.depth, self.dim)
 
     # -- elastic ---------------------------------------------------------
-    def modulus_at(self, alpha: float) -> float:
-        """E / k_n at k_s / k_n = alpha (linear in log alpha between measured points)."""
-        return float(np.interp(math.log(alpha), np.log(self.alpha), self.modulus))
+    def modulus_at(self, alpha: float, edge: float | None = None) -> float:
+        """E / k_n at k_s / k_n = alpha (linear in log alpha between measured points).
+
+        ``edge``: the :func:`edge_factor` of the sample it is for (default: the measured sample's, i.e. the
+        table as measured); the bulk value is the measured one divided by the measured sample's factor.
+        """
+        measured = float(np.interp(math.log(alpha), np.log(self.alpha), self.modulus))
+        return measured if edge is None else measured / self.measured_edge * edge
+
+    def bulk_modulus_at(self, alpha: float) -> float:
+        """E / k_n of the bulk packing (no free faces)."""
+        return self.modulus_at(alpha, 1.0)
 
     def poisson_at(self, alpha: float) -> float:
         return float(np.interp(math.log(alpha), np.log(self.alpha), self.poisson))
@@ -209,11 +233,12 @@ class Coefficients:
         e = (0.0,) + tuple(self.fracture_strain)
         return float(np.interp(break_strain, s, e)) * self._factor(alpha)
 
-    def strength_at(self, break_strain: float, alpha: float = 1.0) -> float:
-        """The packing's tensile strength / k_n for a bond break strain sigma_n / k_n."""
+    def strength_at(self, break_strain: float, alpha: float = 1.0, edge: float | None = None) -> float:
+        """The packing's tensile strength / k_n for a bond break strain sigma_n / k_n (``edge``: as modulus_at)."""
         s = (0.0,) + tuple(self.break_strain)
         g = (0.0,) + tuple(self.strength)
-        return float(np.interp(break_strain, s, g)) * self._factor(alpha)
+        measured = float(np.interp(break_strain, s, g)) * self._factor(alpha)
+        return measured if edge is None else measured / self.measured_edge * edge
 
     def break_strain_for_fracture_strain(self, strain: float, alpha: float) -> float:
         largest = self.fracture_strain[-1] * self._factor(alpha)
@@ -226,7 +251,10 @@ class Coefficients:
         e = np.array((0.0,) + tuple(self.fracture_strain)) * self._factor(alpha)
         return float(np.interp(strain, e, s))
 
-    def break_strain_for_strength(self, strength_over_kn: float, alpha: float, what: str) -> float:
+    def break_strain_for_strength(self, strength_over_kn: float, alpha: float, what: str,
+                                  edge: float | None = None) -> float:
+        scale = 1.0 if edge is None else edge / self.measured_edge
+        strength_over_kn = strength_over_kn / scale
         largest = self.strength[-1] * self._factor(alpha)
         if not strength_over_kn <= largest * (1 + 1e-12):
             raise ParameterError(
@@ -245,7 +273,23 @@ def coefficients(packing: str, dim: int) -> Coefficients:
         measured = ", ".join(KINDS[k] for k in MICRO_MACRO) or "none"
         raise ParameterError(f"a gel by measured properties needs the micro-macro coefficients of its packing; "
                              f"{KINDS.get(key, key)} has none (measured: {measured}; workflows/micro_macro.py)")
-    return Coefficients(kind=KINDS[key], **MICRO_MACRO[key])
+    return Coefficients(kind=KINDS[key], dim=int(dim), **MICRO_MACRO[key])
+
+
+def edge_factor(resolution: float, width: float, depth: float | None = None, dim: int = 2) -> float:
+    """The load-bearing share of a sample's nominal cross-section: (1 - d/W) in 2D, (1 - d/W)(1 - d/D) in 3D.
+
+    The particles at a free face lack neighbours outside it, so a layer of about half a particle on each
+    face carries (almost) nothing: the sample's modulus and strength over its nominal section are the
+    bulk ones times this factor. Measured: the 2D hexagonal lattice at 2 mm (W = 60 mm) gives E / k_n =
+    1.6744, times 1 / (1 - 2/60) = 1.7321, lattice theory 1.7321; its tensile modulus and strength from
+    4 mm to 1 mm follow (1 - d/W) within 1 %, and the fcc block's from 6 to 4 mm (1 - d/W)^2
+    (docs/gels.md, "Free faces").
+    """
+    factor = 1.0 - resolution / width
+    if dim == 3:
+        factor *= 1.0 - resolution / (depth or width)
+    return factor
 
 
 # --------------------------------------------------------------------------------------------------
@@ -360,19 +404,22 @@ def bond_geometry(ri, rj, dim: int, thickness: float = 1.0):
     return area, ri + rj
 
 
-def bond_law(mat: "Material", packing: str, dim: int, resolution: float, thickness: float = 1.0) -> BondLaw:
+def bond_law(mat: "Material", packing: str, dim: int, resolution: float, thickness: float = 1.0,
+             width: float | None = None, depth: float | None = None) -> BondLaw:
     """The bond law of ``mat`` in a sample of ``packing`` (``hexagonal``/``random``), ``dim`` and mean diameter.
 
     A per-bond material is used as it is. A scaled one (``bond_scale = "radii"``) and a gel by measured
     properties are resolved to bond moduli, with a representative per-pair material for a bond of the
     mean diameter ``resolution`` [mm]: K = k A / L, strength sigma A (2D: K = k t whatever the diameter).
+    ``width``, ``depth`` [mm]: the sample's lateral sizes, for the free-face factor (:func:`edge_factor`;
+    default: the table's own sample, i.e. no correction).
     """
     from .materials import Material  # noqa: PLC0415
     values = mat.as_dict()
     origin: dict = {}
     used: dict = {}
     if is_measured(values):
-        moduli, origin, used = _moduli(values, packing, dim)
+        moduli, origin, used = _moduli(values, packing, dim, resolution, width, depth)
         values.update(moduli)
         scale = "radii"
     else:
@@ -392,22 +439,24 @@ def bond_law(mat: "Material", packing: str, dim: int, resolution: float, thickne
     return BondLaw("radii", bonds, pair, dim, thickness, resolution, origin, used)
 
 
-def _moduli(values: Mapping, packing: str, dim: int) -> tuple[dict, dict, dict]:
+def _moduli(values: Mapping, packing: str, dim: int, resolution: float, width: float | None,
+            depth: float | None) -> tuple[dict, dict, dict]:
     """Bond moduli [kPa] of a gel given by measured properties (see the module doc)."""
     c = coefficients(packing, dim)
+    edge = None if width is None else edge_factor(resolution, width, depth, dim)
     nu = values.get("poisson_ratio")
     alpha = 1.0 if nu is None else c.alpha_for(nu)
     if not min(c.alpha) <= alpha <= max(c.alpha):
         raise ParameterError(f"k_s / k_n = {alpha:g} is outside the measured table of the {c.kind} packing")
     E = values["youngs_modulus"]
-    kn = E / c.modulus_at(alpha)
+    kn = E / c.modulus_at(alpha, edge)
     if values.get("fracture_strain") is not None:
         s = c.break_strain_for_fracture_strain(values["fracture_strain"], alpha)
-        strength = kn * c.strength_at(s, alpha)
+        strength = kn * c.strength_at(s, alpha, edge)
     else:
         strength = values["tensile_strength"]
         s = c.break_strain_for_strength(strength / kn, alpha,
-                                        f"tensile_strength = {strength:g} kPa with youngs_modulus = {E:g} kPa")
+                                        f"tensile_strength = {strength:g} kPa with youngs_modulus = {E:g} kPa", edge)
     sigma_n = s * kn
     # shear: not measured (no shear scene). Assumed: the packing's shear strength is to the bond's as its
     # tensile strength to the bond's tensile strength.
@@ -416,19 +465,22 @@ def _moduli(values: Mapping, packing: str, dim: int) -> tuple[dict, dict, dict]:
     moduli = {"kn": kn, "ks": alpha * kn, "n_bond": sigma_n, "s_bond": sigma_s}
     if values.get("viscous_time") is not None:
         moduli["eta_n"] = moduli["eta_s"] = values["viscous_time"]
-    origin = {"given": {k: values.get(k) for k in MEASURED_KEYS}, "packing": c.kind, "ks_over_kn": alpha, "modulus_over_kn": c.modulus_at(alpha),
-              "bond_break_strain": s, "expected_poisson_ratio": c.poisson_at(alpha),
+    origin = {"given": {k: values.get(k) for k in MEASURED_KEYS}, "packing": c.kind, "ks_over_kn": alpha,
+              "modulus_over_kn": c.modulus_at(alpha, edge),
+              "edge_factor": c.measured_edge if edge is None else edge, "bond_break_strain": s, "expected_poisson_ratio": c.poisson_at(alpha),
               "expected_fracture_strain": c.fracture_strain_at(s, alpha), "expected_tensile_strength": strength}
-    return moduli, origin, {"modulus": c.modulus_at(alpha), "command": c.command}
+    return moduli, origin, {"modulus": c.modulus_at(alpha, edge), "command": c.command}
 
 
 def docs_table() -> str:
     """The micro-macro table of docs/gels.md, generated from :data:`MICRO_MACRO` (tests check the docs hold it)."""
-    rows = ["| packing | k_s/k_n | E/k_n | nu | fracture strain / fracture strain at k_s = k_n |",
-            "|---|---|---|---|---|"]
+    rows = ["| packing (measured at) | k_s/k_n | E/k_n measured | E/k_n bulk (/ free-face factor) | nu | "
+            "fracture strain / fracture strain at k_s = k_n |", "|---|---|---|---|---|---|"]
     for key, entry in MICRO_MACRO.items():
+        c = coefficients(*key)
         for a, e, nu, f in zip(entry["alpha"], entry["modulus"], entry["poisson"], entry["fracture_factor"]):
-            rows.append(f"| {KINDS[key]} | {a:g} | {e:.4g} | {nu:.3f} | {f:.3f} |")
+            rows.append(f"| {KINDS[key]} ({c.resolution:g} mm, x{c.measured_edge:.4g}) | {a:g} | {e:.4g} | "
+                        f"{e / c.measured_edge:.4g} | {nu:.3f} | {f:.3f} |")
     rows += ["", "| packing | bond break strain sigma_n/k_n | fracture strain | tensile strength / k_n |",
              "|---|---|---|---|"]
     for key, entry in MICRO_MACRO.items():

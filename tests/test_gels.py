@@ -26,11 +26,14 @@ def test_a_measured_file_round_trips_into_bond_moduli(tmp_path):
     gel = material(tmp_path / "gel.toml")
     assert gel.is_measured and gel.name == "gel"
     for packing, dim in gels.MICRO_MACRO:
-        s = scene("tensile", gel, packing=packing, dim=dim, resolution=4.0 if dim == 2 else 8.0)
+        d = 4.0 if dim == 2 else 8.0
+        s = scene("tensile", gel, packing=packing, dim=dim, resolution=d)
         law, c = s.bonds, gels.coefficients(packing, dim)
         assert law.scale == "radii" and law.style.endswith("scale radii")
         kn = law.bonds.kn
-        assert kn * c.modulus_at(1.0) == pytest.approx(40.0, rel=1e-12)
+        edge = (1 - d / 60.0) ** (dim - 1)                                   # free faces of the 60 mm sample
+        assert law.origin["edge_factor"] == pytest.approx(edge, rel=1e-12)
+        assert kn * c.bulk_modulus_at(1.0) * edge == pytest.approx(40.0, rel=1e-12)
         assert law.bonds.ks == pytest.approx(kn, rel=1e-12)                 # no poisson_ratio: k_s = k_n
         strain = law.bonds.n_bond / kn
         assert c.fracture_strain_at(strain) == pytest.approx(0.5, rel=1e-9)
@@ -53,15 +56,16 @@ def test_si_units_and_json_give_the_same_gel(tmp_path):
     b = scene("tensile", model, resolution=4.0).bonds.bonds
     assert (a.kn, a.n_bond) == pytest.approx((b.kn, b.n_bond), rel=1e-12)
     c = gels.coefficients("hexagonal", 2)
-    assert b.kn * c.strength_at(b.n_bond / b.kn) == pytest.approx(15.0, rel=1e-9)
+    edge = gels.edge_factor(4.0, 60.0)
+    assert b.kn * c.strength_at(b.n_bond / b.kn, edge=edge) == pytest.approx(15.0, rel=1e-9)
 
 
 def test_per_bond_stiffness_is_the_same_at_every_resolution_in_2d_and_grows_with_size_in_3d():
     """Representative pair (contacts, walls): K = k A / L at the mean diameter d: k t in 2D, k pi d / 4 in 3D."""
     gel = material(GEL)
-    k = scene("tensile", gel, resolution=4.0).bonds.bonds.kn
     for d in (4.0, 2.0):
-        assert scene("tensile", gel, resolution=d).bonds.pair.kn == pytest.approx(k)
+        law = scene("tensile", gel, resolution=d).bonds
+        assert law.pair.kn == pytest.approx(law.bonds.kn)                  # t = 1 mm
     pair3 = scene("tensile", gel, dim=3, resolution=8.0).bonds
     assert pair3.pair.kn == pytest.approx(pair3.bonds.kn * math.pi * 8.0 / 4)
     assert pair3.pair.n_bond == pytest.approx(pair3.bonds.n_bond * math.pi * 16.0)
@@ -110,7 +114,7 @@ def test_a_poisson_ratio_beyond_the_packing_is_refused_with_its_limit(kind):
     law = scene("tensile", material({**GEL, "poisson_ratio": nu}), packing=kind[0], dim=kind[1],
                 resolution=4.0 if kind[1] == 2 else 8.0).bonds
     assert law.bonds.ks / law.bonds.kn == pytest.approx(alpha, rel=1e-9)
-    assert law.bonds.kn * c.modulus_at(alpha) == pytest.approx(40.0, rel=1e-9)
+    assert law.bonds.kn * c.modulus_at(alpha, law.origin["edge_factor"]) == pytest.approx(40.0, rel=1e-9)
 
 
 def test_targets_beyond_the_table_are_refused_with_the_limit():
@@ -125,15 +129,18 @@ def test_targets_beyond_the_table_are_refused_with_the_limit():
 def test_the_hexagonal_table_follows_lattice_theory():
     """The 2D hexagonal lattice's measured E / k_n and nu against lattice theory (tests/engine/test_lattice.py).
 
-    Tolerance 5 % on E and 0.03 on nu: the tensile sample at 2 mm has 30 discs across its width, and the
-    discs at its free edges lack neighbours (the lattice test found its clamp modulus 1.35 % low with 24
-    rows); the measured deficit is 2-4 % (docs/gels.md).
+    The sample at 2 mm is 30 discs wide and the discs at its free edges lack neighbours: as measured it is
+    1.9-3.3 % below theory; over the load-bearing width (1 - d/W, lmpgel.gels.edge_factor) it is the bulk,
+    0.0-1.5 % above theory (the most at k_s / k_n = 0.1, where the edge discs' rotation matters most).
+    Tolerances: 2 % on the bulk modulus, 0.03 on nu (measured 0.006-0.016 below theory).
     """
     c = gels.coefficients("hexagonal", 2)
     theory_e, theory_nu = gels.hexagonal_theory(np.array(c.alpha))
-    assert np.asarray(c.modulus) == pytest.approx(theory_e, rel=0.05)
+    bulk = np.array([c.bulk_modulus_at(a) for a in c.alpha])
+    assert bulk == pytest.approx(theory_e, rel=0.02)
+    assert bulk[-1] == pytest.approx(theory_e[-1], rel=1e-3)      # k_s = k_n: 1.7321 against 1.7321
     assert np.asarray(c.poisson) == pytest.approx(theory_nu, abs=0.03)
-    assert (np.asarray(c.modulus) < theory_e).all()            # the free edges soften, never stiffen
+    assert (np.asarray(c.modulus) < theory_e).all()               # as measured the free edges soften
 
 
 def test_the_time_step_uses_each_bonds_own_stiffness():

@@ -27,7 +27,7 @@ import pandas as pd
 import lmpgel
 from lmpgel.analysis.extensometer import moduli
 from lmpgel.analysis.readers import read_breaks, read_data_file
-from lmpgel.gels import bond_geometry
+from lmpgel.gels import KINDS, bond_geometry
 from lmpgel.materials import material
 from lmpgel.runner import RunResult
 from lmpgel.scenes import scene
@@ -155,7 +155,35 @@ def main(argv=None) -> int:
         for _, r in p.iterrows():
             print(f"| {r.resolution:g} | {r.particles} | {r.peak_force_N:.4g} | {r.fracture_distance:.3g} | "
                   f"{r.broken_bonds} | {r.fracture_energy:.3g} |")
+    figure(out)
     return 0
+
+
+def figure(out: Path) -> Path | None:
+    """Errors of modulus, fracture strain and strength against the resolution, every tensile CSV in ``out``."""
+    import matplotlib  # noqa: PLC0415
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt  # noqa: PLC0415
+    tables = [pd.read_csv(p) for p in sorted(out.glob("gel_convergence_*.csv")) if "puncture" not in p.name]
+    if not tables:
+        return None
+    fig, axes = plt.subplots(1, 3, figsize=(11, 3.4), sharey=True)
+    for (column, title), ax in zip((("modulus_error", "Young's modulus (extensometer)"),
+                                    ("fracture_strain_error", "fracture strain"),
+                                    ("strength_error", "tensile strength")), axes):
+        for t in tables:
+            label = KINDS[t.packing.iloc[0], int(t.dim.iloc[0])]
+            ax.plot(t.resolution, 100 * t[column], "o-", label=label)
+        ax.axhspan(-5, 5, color="0.9", zorder=0)
+        ax.axhline(0, color="0.5", lw=0.8)
+        ax.set(title=title, xlabel="resolution (mean diameter) [mm]")
+        ax.invert_xaxis()
+    axes[0].set_ylabel("error against the asked value [%]")
+    axes[0].legend(fontsize=8)
+    fig.tight_layout()
+    path = out / "gel_convergence.png"
+    fig.savefig(path, dpi=120)
+    return path
 
 
 if __name__ == "__main__":

@@ -116,7 +116,8 @@ class Scene:
     def bonds(self) -> BondLaw:
         """The bond law: per bond, or bond moduli scaled by each bond's radii (lmpgel/gels.py)."""
         p = self.params
-        return bond_law(self.material, p.packing, self.dim, self.resolution, p.thickness)
+        return bond_law(self.material, p.packing, self.dim, self.resolution, p.thickness, width=p.width,
+                        depth=self.depth)
 
     # -- parameters ----------------------------------------------------
     @classmethod
