@@ -150,7 +150,12 @@ class Material(ParameterSet):
         return self["n_bond"] / self["kn"]
 
     def describe(self) -> dict:
-        return {"name": self.name, **super().describe()}
+        described = {"name": self.name, **super().describe()}
+        if self.is_measured:     # the base preset's coefficients that the measured properties replace
+            for prop, determined in gels.DETERMINES.items():
+                for key in determined if self[prop] is not None else ():
+                    described[key]["note"] = f"not used: determined by {prop} (the script's bond_coeff, docs/gels.md)"
+        return described
 
 
 def _num(x) -> str:

@@ -1,0 +1,68 @@
+"""A gel given by measured properties, run (issue 13): the same gel at two resolutions; the preset it equals.
+
+Cheap settings (seconds each): the 2D hexagonal tensile sample (the tensile default packing).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import lmpgel
+from lmpgel import gels
+from lmpgel.analysis.extensometer import moduli
+from lmpgel.materials import material
+from lmpgel.scenes import scene
+
+GEL = {"youngs_modulus": 40.0, "fracture_strain": 0.5}
+#: workflows/gel_convergence.py's elastic pull: unbreakable bonds to clamp strain 0.04 in 10 000 steps,
+#: the modulus from the extensometer dumps at axial strain 0.01-0.04
+ELASTIC_STRAIN, ELASTIC_STEPS, ELASTIC_RANGE = 0.04, 10000, (0.01, 0.04)
+
+
+def elastic_modulus(tmp_path, resolution: float) -> float:
+    built = scene("tensile", material(GEL), resolution=resolution)
+    bonds = built.bonds.bonds
+    unbreakable = material({**bonds.as_dict(), "n_bond": 100 * bonds.kn, "s_bond": 100 * bonds.kn})
+    stroke = ELASTIC_STRAIN * built.gauge_length
+    result = lmpgel.run("tensile", unbreakable, out=tmp_path / f"E-{resolution:g}", progress=False, report=False,
+                        resolution=resolution, stroke=stroke, step_budget=ELASTIC_STEPS, output_interval=stroke / 40,
+                        dump_interval=stroke / 20, stop_displacement=0.5 * stroke, restart_interval=0.0)
+    return moduli(result.folder, ELASTIC_RANGE)["youngs_modulus"]
+
+
+def test_the_tensile_modulus_is_the_asked_one_at_two_resolutions(tmp_path):
+    """E = 40 kPa asked; measured by the extensometer at 4 mm (319 discs) and 3 mm (585 discs).
+
+    Tolerance 5 % (the issue's bound) on each, 1 % between the two: the table was measured at 2 mm and the
+    mapping corrects for the free faces ((1 - d/W), docs/gels.md); measured +0.02 % at both (without the
+    correction -3.4 % and -1.7 %).
+    """
+    e4, e3 = elastic_modulus(tmp_path, 4.0), elastic_modulus(tmp_path, 3.0)
+    assert e4 == pytest.approx(40.0, rel=0.05)
+    assert e3 == pytest.approx(40.0, rel=0.05)
+    assert e4 == pytest.approx(e3, rel=0.01)
+
+
+def test_the_high_preset_and_its_measured_equivalent_give_the_same_tensile_curve_at_2mm(tmp_path):
+    """At 2 mm every bond of the hexagonal lattice has L = 2 mm and A = 2 mm x t, so the preset's
+    K_n = 9000 mN/mm and n_bond = 9000 mN are the bond moduli k = 9000 kPa, sigma = 4500 kPa (break strain
+    0.5); the measured gel E = k x (E / k_n), fracture strain = the table's at 0.5, maps back to them.
+    The curves agree to 1e-6 (the mapping's round-off in k_n; same time step, same mass scale) up to the
+    peak, and the peak within 1e-6. (A random packing is not the same gel: its bonds differ in size and a
+    per-bond preset gives them one stiffness; docs/gels.md.)"""
+    c = gels.coefficients("hexagonal", 2)
+    measured = material({"name": "high-measured", "youngs_modulus": 9000.0 * c.modulus_at(1.0),
+                         "fracture_strain": c.fracture_strain_at(0.5)})
+    law = scene("tensile", measured).bonds
+    assert law.bonds.kn == pytest.approx(9000.0, rel=1e-12) and law.bonds.n_bond == pytest.approx(4500.0, rel=1e-9)
+    settings = dict(progress=False, report=False, stroke=0.8 * 56.0, step_budget=8000, restart_interval=0.0)
+    preset = lmpgel.run("tensile", "high", out=tmp_path / "preset", **settings)
+    mapped = lmpgel.run("tensile", measured, out=tmp_path / "measured", **settings)
+    a, b = preset.series, mapped.series
+    assert len(a) == len(b) and preset.summary["steps"] == mapped.summary["steps"]
+    peak = int(a.stress.to_numpy().argmax())
+    assert preset.reason == mapped.reason == "fracture"
+    np.testing.assert_allclose(b.stress[:peak + 1], a.stress[:peak + 1], rtol=1e-6, atol=1e-9 * a.stress.max())
+    assert mapped.summary["peak_stress"] == pytest.approx(preset.summary["peak_stress"], rel=1e-6)
+    assert mapped.summary["strain_at_peak"] == pytest.approx(preset.summary["strain_at_peak"], rel=1e-6)
