@@ -56,7 +56,7 @@ def test_the_high_preset_and_its_measured_equivalent_give_the_same_tensile_curve
                          "fracture_strain": c.fracture_strain_at(0.5)})
     law = scene("tensile", measured).bonds
     assert law.bonds.kn == pytest.approx(9000.0, rel=1e-12) and law.bonds.n_bond == pytest.approx(4500.0, rel=1e-9)
-    settings = dict(progress=False, report=False, stroke=0.8 * 56.0, step_budget=8000, restart_interval=0.0)
+    settings = dict(progress=False, report=False, stroke=0.9 * 70.0, step_budget=8000, restart_interval=0.0)
     preset = lmpgel.run("tensile", "high", out=tmp_path / "preset", **settings)
     mapped = lmpgel.run("tensile", measured, out=tmp_path / "measured", **settings)
     a, b = preset.series, mapped.series
