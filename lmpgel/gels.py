@@ -28,6 +28,10 @@ scene):
    kPa, ``n_bond``, ``s_bond`` in kPa),
 3. per-bond coefficients (the plugin, from each bond's radii).
 
+The table's modulus and strength are corrected for the sample's free faces
+(:func:`edge_factor`: a layer of half a particle on each free face carries
+almost nothing), so a coarse sample has the asked modulus and strength too.
+
 Example
 -------
 >>> from lmpgel.materials import material
@@ -113,11 +117,12 @@ def hexagonal_theory(alpha):
 
 
 # --------------------------------------------------------------------------------------------------
-# The micro-macro table: measured by workflows/micro_macro.py (command and settings with each entry).
-# alpha = k_s / k_n; modulus = E / k_n and poisson = nu at each alpha (extensometer in the middle of the
-# gauge, bond break strain 0.25 unless stated); break_strain = sigma_n / k_n with the packing's fracture
-# strain (engineering strain at the peak stress) and strength / k_n at alpha = 1 and, for other alpha,
-# fracture_factor = fracture strain at alpha / at alpha = 1 for the middle break strain.
+# The micro-macro table, measured by workflows/micro_macro.py (its command and sample with each entry).
+# alpha = k_s / k_n; modulus = E / k_n and poisson = nu at each alpha (unbreakable pull to clamp strain
+# 0.04, virtual extensometer in the middle of the gauge), as measured on the sample of the entry (its free
+# faces included: Coefficients.bulk_modulus_at divides them out); break_strain = sigma_n / k_n with the
+# packing's fracture strain (clamp strain at the peak stress) and strength / k_n at alpha = 1; for other
+# alpha, fracture_factor = the fracture strain at alpha / at alpha = 1, at break strain 0.25.
 # --------------------------------------------------------------------------------------------------
 MICRO_MACRO: dict[tuple[str, int], dict] = {
     ('hexagonal', 2): {

@@ -175,3 +175,9 @@ def test_a_measured_gel_survives_the_run_folders_spec():
     from lmpgel.runner import scene_from_spec, spec_of
     s = scene("tensile", material({**GEL, "name": "gel"}), resolution=4.0)
     assert scene_from_spec(spec_of(s)).render() == s.render()
+
+
+def test_docstring_example():
+    import doctest
+    failures, _ = doctest.testmod(gels)
+    assert failures == 0
