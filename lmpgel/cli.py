@@ -7,6 +7,7 @@
     lmpgel resume DIR [--np N] [--quiet] [--no-report]
     lmpgel parameters [puncture|tensile]      every key --set accepts, with unit, default and range
     lmpgel report RUN_DIR [RUN_DIR ...] [--experiment FILE.csv] [--out DIR]
+    lmpgel calibrate --modulus 40kPa --fracture-strain 0.5 [...] --out gel.toml   (lmpgel/calibrate.py)
     lmpgel --version
 
 Exit codes: 0 done; 2 an input refused before anything ran (one line on
@@ -21,6 +22,7 @@ import sys
 
 from . import __version__
 from .parameters import ParameterError
+from . import calibrate
 from .report import cli as report_cli
 
 
@@ -51,6 +53,7 @@ def _parser() -> argparse.ArgumentParser:
     params = commands.add_parser("parameters", help="list the parameters of a scene and of materials")
     params.add_argument("scene", nargs="?", default="puncture", choices=("puncture", "tensile"))
     report_cli.add_parser(commands)
+    calibrate.add_parser(commands)
     return parser
 
 
@@ -154,7 +157,8 @@ def main(argv: list[str] | None = None) -> int:
     from .render import TemplateError  # noqa: PLC0415
     from .runner import Interrupted, RunError, RunFolderError  # noqa: PLC0415
     try:
-        commands = {"run": _run, "resume": _resume, "parameters": _parameters, "report": report_cli.main}
+        commands = {"run": _run, "resume": _resume, "parameters": _parameters, "report": report_cli.main,
+                    "calibrate": calibrate.main}
         return commands[args.command](args)
     except (ParameterError, FileExistsError, TemplateError, RunFolderError) as exc:
         print(f"lmpgel: error: {exc}", file=sys.stderr)
