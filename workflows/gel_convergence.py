@@ -32,7 +32,7 @@ from lmpgel.materials import material
 from lmpgel.runner import RunResult
 from lmpgel.scenes import scene
 
-ELASTIC_STRAIN, ELASTIC_STEPS, ELASTIC_RANGE = 0.04, 10000, (0.01, 0.04)
+from lmpgel.calibrate import ELASTIC_RANGE, ELASTIC_STEPS, ELASTIC_STRAIN, FRACTURE_STEPS  # noqa: E402
 
 
 def elastic_steps(resolution: float) -> int:
@@ -40,7 +40,8 @@ def elastic_steps(resolution: float) -> int:
     within the pull, and its period in steps grows with the particles across (measured at 1 mm with 10 000
     steps: kinetic / strain energy 0.13 at clamp strain 0.01, the secant modulus ringing from 28 to 42 kPa)."""
     return int(round(ELASTIC_STEPS * max(1.0, 2.0 / resolution)))
-FRACTURE_STEPS = 25000
+
+
 ALIASES = {"E": "youngs_modulus", "nu": "poisson_ratio", "strength": "tensile_strength"}
 
 
