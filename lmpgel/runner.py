@@ -533,7 +533,8 @@ class _Clock:
     """
 
     def __init__(self, folder: Path, from_step: int, nprocs: int, every: float = 2.0):
-        self.path, self.every = Path(folder) / "runtime.json", every
+        # absolute: LAMMPS runs in the run folder (the process changes directory)
+        self.path, self.every = Path(folder).resolve() / "runtime.json", every
         try:
             self.segments = list(json.loads(self.path.read_text())["segments"])
         except (OSError, ValueError, KeyError, TypeError):

@@ -420,3 +420,13 @@ def test_outputs_other_tools_read(tmp_path):
     header = [line for line in (result.folder / "breaks.txt").read_text().splitlines()
               if line.startswith("ITEM: ENTRIES")][0]
     assert header.split()[2:] == ["index", "step", "id_i", "id_j", "mode", "x", "y", "z"]
+
+
+def test_a_relative_out_folder_runs_to_the_end(tmp_path, monkeypatch):
+    """LAMMPS runs in the run folder (the process changes directory): files the runner keeps
+    writing meanwhile (runtime.json) must not be resolved against the run folder again."""
+    monkeypatch.chdir(tmp_path)
+    result = lmpgel.run("tensile", out="runs/relative", progress=False, **COARSE[2], **QUICK, stroke=3.0)
+    assert result.reason == "stroke"
+    assert (tmp_path / "runs" / "relative" / "runtime.json").exists()
+    assert not (tmp_path / "runs" / "relative" / "runs").exists()
