@@ -424,8 +424,10 @@ def test_outputs_other_tools_read(tmp_path):
 
 def test_a_relative_out_folder_runs_to_the_end(tmp_path, monkeypatch):
     """LAMMPS runs in the run folder (the process changes directory): files the runner keeps
-    writing meanwhile (runtime.json) must not be resolved against the run folder again."""
+    writing meanwhile (runtime.json, here saved at every output row) must not be resolved
+    against the run folder again."""
     monkeypatch.chdir(tmp_path)
+    monkeypatch.setattr(runner._Clock.__init__, "__defaults__", (0.0,))
     result = lmpgel.run("tensile", out="runs/relative", progress=False, **COARSE[2], **QUICK, stroke=3.0)
     assert result.reason == "stroke"
     assert (tmp_path / "runs" / "relative" / "runtime.json").exists()
