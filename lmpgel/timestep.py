@@ -26,6 +26,20 @@ Density scaling multiplies every mass and moment of inertia by f >= 1: the
 limit grows like f (overdamped) to sqrt(f) (undamped). It leaves statics
 untouched and slows the inertial response, so every run reports the
 quasi-static check (kinetic over strain energy) beside the factor used.
+
+What density scaling does to the slowest modes is the other half of the
+remedy. Stiffness-proportional dashpots give a mode of frequency omega the
+damping ratio eta omega / 2; scaling the masses by f divides every omega,
+and so every damping ratio, by sqrt(f). The real gel's lowest mode is
+overdamped (ratio about 5-12); with f = 4e5 it rings at a ratio near 0.01,
+and after the peak the released energy throws the pieces apart.
+:func:`lowest_mode` finds that mode (frequency and the dashpots' damping
+ratio, unscaled) and :func:`drag_rate` the mass-proportional drag
+``F = -m_scaled v / tau`` that gives it a chosen damping ratio at any mass
+scale (docs/scenes.md, "The post-peak remedy"). Such a drag damps a mode of
+frequency omega by ``1 / (2 tau omega)``: every slower mode (a broken-off
+piece's rigid motion included) more, faster ones less, where the dashpots
+take over.
 """
 
 from __future__ import annotations
@@ -34,6 +48,7 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 from scipy import sparse
+from scipy.sparse.csgraph import connected_components
 from scipy.sparse.linalg import eigsh
 
 from .materials import Material
@@ -55,9 +70,9 @@ class Stability:
     lambda_k: float
     lambda_c: float
 
-    def limit(self, mass_scale: float = 1.0) -> float:
-        """Stable time step [s] with masses multiplied by ``mass_scale``."""
-        k, c = self.lambda_k / mass_scale, self.lambda_c / mass_scale
+    def limit(self, mass_scale: float = 1.0, drag: float = 0.0) -> float:
+        """Stable time step [s] with masses multiplied by ``mass_scale`` (and a mass-proportional ``drag`` [1/s])."""
+        k, c = self.lambda_k / mass_scale, self.lambda_c / mass_scale + drag   # the drag adds 1/tau to M^-1 C
         return 4.0 / (c + np.sqrt(c * c + 4.0 * k))      # root of k dt^2 + 2 c dt = 4, cancellation free
 
     def undamped_limit(self, mass_scale: float = 1.0) -> float:
@@ -183,3 +198,96 @@ def _largest_eigenvalue(matrix) -> float:
         return float(value) * 1.001
     except Exception:   # no convergence: Gershgorin bound, always safe
         return float(np.abs(matrix).sum(axis=1).max())
+
+
+@dataclass(frozen=True)
+class LowestMode:
+    """The slowest mode of the supported packing (unscaled masses).
+
+    Attributes
+    ----------
+    omega
+        Angular frequency [1/s].
+    damping_ratio
+        Its damping ratio from the bond dashpots (eq 3) and contact damping,
+        ``phi^T C phi / (2 omega phi^T M phi)`` [-] (divided by sqrt(f) under density scaling).
+    """
+
+    omega: float
+    damping_ratio: float
+
+    def as_dict(self):
+        return asdict(self)
+
+
+def lowest_mode(sample: Sample, mat: Material, thickness: float = 1.0, supported=None, fixed=None) -> LowestMode:
+    """The slowest mode of the linearised packing on its supports.
+
+    Parameters
+    ----------
+    sample, mat, thickness
+        As for :func:`stability`.
+    supported
+        Boolean mask of the particles that rest on a wall (puncture: the substrate): each gets the
+        wall's normal and tangential springs.
+    fixed
+        Boolean mask of particles held rigidly (tensile clamps): their degrees of freedom are removed.
+
+    Particles in no bonded cluster that touches a support are left out (a loose particle is not a
+    mode of the sample). Shift-invert Lanczos on the same stiffness and damping matrices as
+    :func:`stability`.
+    """
+    dim = sample.dim
+    per, ntr = (3, 2) if dim == 2 else (6, 3)
+    n = sample.n_particles
+    supported = np.zeros(n, bool) if supported is None else np.asarray(supported, bool)
+    fixed = np.zeros(n, bool) if fixed is None else np.asarray(fixed, bool)
+    m, inertia = masses(sample, mat.density, thickness)
+    inv_sqrt = 1.0 / np.sqrt(np.column_stack([np.repeat(m[:, None], ntr, axis=1),
+                                              np.repeat(inertia[:, None], per - ntr, axis=1)]).ravel())
+    stiffness, damping = _bond_matrices(sample, mat)
+    dofs = np.concatenate([sample.bonds[:, :1] * per + np.arange(per), sample.bonds[:, 1:] * per + np.arange(per)],
+                          axis=1)
+    rows = np.repeat(dofs[:, :, None], 2 * per, axis=2).ravel()
+    cols = np.repeat(dofs[:, None, :], 2 * per, axis=1).ravel()
+    diag_k, diag_c = np.zeros((n, per)), np.zeros((n, per))
+    wall = mat.wall
+    normal = 1                                      # y is the loading axis, the substrate's normal
+    tangential = [a for a in range(ntr) if a != normal]
+    diag_k[supported, normal] += wall["k_n"]
+    diag_c[supported, normal] += wall["eta_n"]
+    for a in tangential:
+        diag_k[supported, a] += wall["k_t"]
+        diag_c[supported, a] += wall["x_gammat"] * wall["eta_n"]
+    matrices = []
+    for local, diag in ((stiffness, diag_k), (damping, diag_c)):
+        full = sparse.coo_matrix((local.ravel(), (rows, cols)), shape=(n * per, n * per)).tocsr() \
+            + sparse.diags(diag.ravel())
+        matrices.append(sparse.diags(inv_sqrt) @ full @ sparse.diags(inv_sqrt))
+    graph = sparse.coo_matrix((np.ones(sample.n_bonds), (sample.bonds[:, 0], sample.bonds[:, 1])), shape=(n, n))
+    _, label = connected_components(graph, directed=False)
+    anchored = supported | fixed
+    if not anchored.any():
+        raise ValueError("lowest_mode: no particle is supported or fixed (a free packing has zero modes)")
+    keep = np.isin(label, np.unique(label[anchored])) & ~fixed
+    index = (np.nonzero(keep)[0][:, None] * per + np.arange(per)).ravel()
+    k_matrix, c_matrix = (a.tocsr()[index][:, index].tocsc() for a in matrices)
+    start = np.ones(k_matrix.shape[0])              # deterministic start vector
+    value, vector = eigsh(k_matrix, k=1, sigma=0.0, which="LM", v0=start)
+    phi = vector[:, 0]
+    omega = float(np.sqrt(value[0]))
+    ratio = float(phi @ (c_matrix @ phi) / (phi @ phi)) / (2.0 * omega)
+    return LowestMode(omega=omega, damping_ratio=ratio)
+
+
+def drag_rate(mode: LowestMode, mass_scale: float, target: float) -> float:
+    """Mass-proportional drag rate 1/tau [1/s] that brings the lowest mode's damping ratio to ``target``.
+
+    With masses scaled by f the mode's frequency is ``omega / sqrt(f)`` and the dashpots' share of its
+    damping ratio ``damping_ratio / sqrt(f)``; a drag ``F = -m_scaled v / tau`` adds ``1 / (2 tau omega_f)``.
+    The drag makes up the difference (none where the dashpots already reach ``target``: unscaled,
+    the real gel's lowest mode needs none).
+    """
+    omega_f = mode.omega / np.sqrt(mass_scale)
+    missing = target - mode.damping_ratio / np.sqrt(mass_scale)
+    return float(2.0 * omega_f * missing) if missing > 0 else 0.0

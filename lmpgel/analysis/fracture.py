@@ -15,6 +15,12 @@ Definitions (the paper, section 3, and docs/reports.md):
   ``prominence`` x the peak force) together with a burst of broken bonds (at
   least ``min_burst`` bonds break between shortly before that peak and the
   bottom of the drop, and the drop happens within a few rows). Without a broken-bond count only the drop is checked.
+- **crack length**: the extent of the largest cluster of broken-bond
+  midpoints (two midpoints closer than ``link`` belong to the same cluster):
+  the largest distance between two of its midpoints (:func:`crack`).
+- **quasi-static check**: the largest kinetic over strain energy before and
+  after the peak, over the rows whose strain energy is at least ``floor``
+  (10 %) of its largest value (:func:`kinetic_over_strain`).
 - **modulus**: the slope of a straight line fitted (with intercept) to the
   initial part of the curve, from its first point to the furthest point
   before the peak for which the line still fits within ``tolerance``: both
@@ -286,3 +292,89 @@ def linear_fit(position, value, stop: int | None = None, tolerance: float = 0.02
     r2 = 1.0 - float(((ys[:end + 1] - fitted) ** 2).sum()) / ss_tot if ss_tot > 0 else 1.0
     return LinearFit(a, b, start, start + end, (float(xs[0]), float(xs[end])),
                      (float(ys[:end + 1].min()), float(ys[:end + 1].max())), r2, tolerance)
+
+
+@dataclass(frozen=True)
+class Crack:
+    """The crack: the largest cluster of broken-bond midpoints.
+
+    Attributes
+    ----------
+    length
+        Largest distance between two midpoints of the cluster [mm] (0 for fewer than two).
+    breaks
+        Broken bonds in the cluster.
+    clusters
+        Number of clusters of all broken bonds (a stray break far from the crack is its own).
+    lowest
+        Lowest y of a midpoint of the cluster [mm] (how deep the crack reaches below the punch).
+    """
+
+    length: float
+    breaks: int
+    clusters: int
+    lowest: float | None
+
+    def as_dict(self) -> dict:
+        return asdict(self)
+
+
+def crack(points, link: float) -> Crack:
+    """The crack of a set of broken-bond midpoints (``breaks.txt`` x, y[, z]).
+
+    Parameters
+    ----------
+    points
+        Midpoints [mm], shape (n, 2) or (n, 3).
+    link
+        Two midpoints closer than this [mm] are in the same cluster. Neighbouring broken bonds of one
+        crack are less than a particle diameter apart; the post-peak study uses two mean diameters.
+
+    >>> crack([[0, 0], [1, 0], [2, 0], [10, 0]], link=1.5).length
+    2.0
+    """
+    from scipy.sparse import coo_matrix  # noqa: PLC0415
+    from scipy.sparse.csgraph import connected_components  # noqa: PLC0415
+    from scipy.spatial import cKDTree  # noqa: PLC0415
+    p = np.asarray(points, dtype=float).reshape(len(points), -1) if len(points) else np.zeros((0, 2))
+    if len(p) == 0:
+        return Crack(0.0, 0, 0, None)
+    pairs = cKDTree(p).query_pairs(link, output_type="ndarray")
+    graph = coo_matrix((np.ones(len(pairs)), (pairs[:, 0], pairs[:, 1])), shape=(len(p), len(p)))
+    count, label = connected_components(graph, directed=False)
+    largest = p[label == int(np.bincount(label).argmax())]
+    length = 0.0
+    if len(largest) > 1:
+        from scipy.spatial.distance import pdist  # noqa: PLC0415
+        length = float(pdist(largest).max())
+    return Crack(length, int(len(largest)), int(count), float(largest[:, 1].min()))
+
+
+def kinetic_over_strain(kinetic, strain, peak: int, floor: float = 0.1) -> tuple[float | None, float | None]:
+    """The largest kinetic / strain energy before (rows up to ``peak``) and after the peak (rows after it).
+
+    Only rows whose strain energy is at least ``floor`` of its largest value count: the punch or clamps
+    start at full speed (a start-up transient), and after a complete fracture little strain energy is
+    left to compare with. ``None`` where no row counts. The runner's ``quasi_static`` check is the same
+    rule (docs/scenes.md); both halves are judged against ``quasi_static_limit``.
+
+    >>> kinetic_over_strain([0, 1, 1, 5, 0], [0, 10, 20, 10, 1], peak=2)
+    (0.1, 0.5)
+    """
+    k, e = np.asarray(kinetic, dtype=float), np.asarray(strain, dtype=float)
+    counted = e >= floor * (e.max() if e.size else 0.0)
+    counted &= e > 0
+    def worst(rows):
+        return float((k[rows] / e[rows]).max()) if rows.any() else None
+    index = np.arange(e.size)
+    return worst(counted & (index <= peak)), worst(counted & (index > peak))
+
+
+def moved_apart(a, b, distance: float) -> float:
+    """The fraction of particles whose positions in two pictures of the same sample differ by more than
+    ``distance`` [mm] (rows are the same particles; rows with a NaN in either are left out)."""
+    a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
+    shown = np.isfinite(a).all(axis=1) & np.isfinite(b).all(axis=1)
+    if not shown.any():
+        return float("nan")
+    return float((np.linalg.norm(a[shown] - b[shown], axis=1) > distance).mean())

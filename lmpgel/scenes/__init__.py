@@ -23,7 +23,7 @@ from ..materials import Material, material as make_material
 from ..packings import SHAPES, coordination, packing
 from ..parameters import Parameter, ParameterError, ParameterSet, with_reasons
 from ..samples import Sample
-from ..timestep import Stability, stability
+from ..timestep import LowestMode, Stability, drag_rate, lowest_mode, stability
 
 P = Parameter
 #: Parameters every scene has (geometry of the sample, loading, output, numerics).
@@ -56,8 +56,10 @@ COMMON: tuple[Parameter, ...] = (
     P("mass_scale", "-", None, "density scaling factor (auto: smallest that fits the stroke in step_budget)",
       low=1.0, high=1e30, auto="auto"),
     P("step_budget", "-", 150000, "steps the whole stroke may take when mass_scale is auto", kind=int, low=100, high=10**9),
-    P("quasi_static_limit", "-", 0.05, "largest kinetic / strain energy before the peak for a quasi-static run",
+    P("quasi_static_limit", "-", 0.05, "largest kinetic / strain energy before and after the peak for a quasi-static run",
       low=0.0, high=10.0, low_open=True),
+    P("lowest_mode_damping", "-", 1.0, "damping ratio of the sample's lowest mode under density scaling: a "
+      "mass-proportional drag adds what the scaled dashpots lack (0: no drag)", low=0.0, high=10.0),
 )
 
 #: Why each scene range is what it is (docs/scenes.md shows these beside the ranges).
@@ -83,6 +85,8 @@ RANGE_REASONS = {
     "mass_scale": "1 (none) to 1e30; a scaled run reports its quasi-static check",
     "step_budget": "100 steps at least for a curve; 1e9 at most (days of wall time)",
     "quasi_static_limit": "a ratio of energies; above 10 the check means nothing",
+    "lowest_mode_damping": "0 (density scaling alone) to 10 (far past critical: the drag would then carry load "
+                           "before the peak)",
     "punch_width": "narrower than the sample and wider than a particle (checked)",
     "punch_height": "any body height up to 10 m",
     "clamp_length": "shorter than half the sample (checked)",
@@ -210,6 +214,14 @@ class Scene:
 
     has_walls = True
 
+    def supports(self) -> dict:
+        """Masks of the particles on a wall (``supported``) and of those held rigidly (``fixed``)."""
+        raise NotImplementedError
+
+    @cached_property
+    def lowest_mode(self) -> LowestMode:
+        return lowest_mode(self.sample, self.material, thickness=self.params.thickness, **self.supports())
+
     @cached_property
     def timestep(self) -> dict:
         """Time step, mass scale and the record of how they were chosen."""
@@ -220,7 +232,11 @@ class Scene:
         else:
             scale = st.mass_scale_for(target / p.safety)
             remedy = "density scaling (auto: stroke within step_budget)" if scale > 1 else "none"
-        limit = st.limit(scale)
+        # the post-peak half of the remedy: a mass-proportional drag that gives the lowest mode the
+        # damping ratio lowest_mode_damping at this mass scale (docs/scenes.md, "The post-peak remedy")
+        mode = self.lowest_mode
+        drag = drag_rate(mode, scale, p.lowest_mode_damping) if p.lowest_mode_damping > 0 else 0.0
+        limit = st.limit(scale, drag)
         if not (math.isfinite(scale) and math.isfinite(limit) and limit > 0 and scale <= 1e30):
             raise ParameterError(f"mass_scale = {scale:g}: no usable time step for this scene (stability limit "
                                  f"{limit:g} s); check kn, ks, density, speed and step_budget against their ranges "
@@ -238,6 +254,11 @@ class Scene:
             "dt": dt, "limit": limit, "safety": dt / limit, "mass_scale": scale, "remedy": remedy,
             "limit_unscaled": st.limit(1.0), "undamped_limit_unscaled": st.undamped_limit(1.0),
             "damping_ratio_stiffest": st.damping_ratio(scale), "lambda_k": st.lambda_k, "lambda_c": st.lambda_c,
+            "lowest_mode_omega": mode.omega, "lowest_mode_omega_scaled": mode.omega / math.sqrt(scale),
+            "lowest_mode_damping_dashpots": mode.damping_ratio / math.sqrt(scale),
+            "lowest_mode_damping": mode.damping_ratio / math.sqrt(scale) + (
+                drag / (2 * mode.omega / math.sqrt(scale))),
+            "drag_rate": drag, "drag_time": (1.0 / drag) if drag > 0 else None,
         }
 
     def steps(self) -> dict:

@@ -47,6 +47,11 @@ class Puncture(Scene):
             raise ParameterError(f"stroke = {self.stroke:g} mm would push the punch through the sample "
                                  f"(height {p.height:g} mm)")
 
+    def supports(self) -> dict:
+        """The particles resting on the substrate (within 5 % of their radius of y = 0)."""
+        bottom = self.sample.positions[:, 1] - self.sample.radii
+        return {"supported": bottom <= 0.05 * self.sample.radii}
+
     def geometry(self) -> dict:
         p, sample = self.params, self.sample
         top = float((sample.positions[:, 1] + sample.radii).max())

@@ -50,6 +50,11 @@ class Tensile(Scene):
                                  f"(height {self.params.height:g} mm)")
         super()._check()
 
+    def supports(self) -> dict:
+        """The clamped particles (centres within clamp_length of either end), held rigidly."""
+        y = self.sample.positions[:, 1]
+        return {"fixed": (y <= self.clamp_length) | (y >= self.params.height - self.clamp_length)}
+
     def geometry(self) -> dict:
         p = self.params
         if self.dim == 2:
