@@ -250,19 +250,31 @@ def lowest_mode(sample: Sample, mat: Material, thickness: float = 1.0, supported
                           axis=1)
     rows = np.repeat(dofs[:, :, None], 2 * per, axis=2).ravel()
     cols = np.repeat(dofs[:, None, :], 2 * per, axis=1).ravel()
-    diag_k, diag_c = np.zeros((n, per)), np.zeros((n, per))
+    # wall contacts under the supported particles (the substrate is the plane y = 0): a normal spring
+    # on y, and tangential springs acting at the contact point, r below the centre, so that they
+    # resist the particle's spin too (contact-point velocity v_x + r w_z, and in 3D v_z - r w_x)
     wall = mat.wall
-    normal = 1                                      # y is the loading axis, the substrate's normal
-    tangential = [a for a in range(ntr) if a != normal]
-    diag_k[supported, normal] += wall["k_n"]
-    diag_c[supported, normal] += wall["eta_n"]
-    for a in tangential:
-        diag_k[supported, a] += wall["k_t"]
-        diag_c[supported, a] += wall["x_gammat"] * wall["eta_n"]
+    rad = sample.radii
+    vectors = [(1, None, 1.0)]                     # (translation axis, rotation axis, arm sign)
+    vectors += [(0, ntr + (0 if dim == 2 else 2), 1.0)] + ([(2, ntr, -1.0)] if dim == 3 else [])
+    wall_rows, wall_cols, wall_k, wall_c = [], [], [], []
+    for k, (axis, spin, sign) in enumerate(vectors):
+        law_k, law_c = (wall["k_n"], wall["eta_n"]) if k == 0 else (wall["k_t"], wall["x_gammat"] * wall["eta_n"])
+        for p in np.nonzero(supported)[0]:
+            b = {p * per + axis: 1.0}
+            if spin is not None:
+                b[p * per + spin] = sign * rad[p]
+            for a, x in b.items():
+                for c, y in b.items():
+                    wall_rows.append(a)
+                    wall_cols.append(c)
+                    wall_k.append(law_k * x * y)
+                    wall_c.append(law_c * x * y)
     matrices = []
-    for local, diag in ((stiffness, diag_k), (damping, diag_c)):
-        full = sparse.coo_matrix((local.ravel(), (rows, cols)), shape=(n * per, n * per)).tocsr() \
-            + sparse.diags(diag.ravel())
+    for local, extra in ((stiffness, wall_k), (damping, wall_c)):
+        full = sparse.coo_matrix((np.concatenate([local.ravel(), extra]),
+                                  (np.concatenate([rows, wall_rows]).astype(int),
+                                   np.concatenate([cols, wall_cols]).astype(int))), shape=(n * per, n * per)).tocsr()
         matrices.append(sparse.diags(inv_sqrt) @ full @ sparse.diags(inv_sqrt))
     graph = sparse.coo_matrix((np.ones(sample.n_bonds), (sample.bonds[:, 0], sample.bonds[:, 1])), shape=(n, n))
     _, label = connected_components(graph, directed=False)

@@ -109,12 +109,18 @@ def observables(folder) -> dict:
     }
 
 
+#: Two dumps are of the same moment when their punch displacements differ by at most this [mm]: the dump
+#: interval is a whole number of output intervals, so the two budgets' dumps drift apart by up to 0.2 mm
+#: over the stroke; 0.25 mm of punch travel moves no particle by the MOVED distance (1 mm at 2 mm)
+SAME_MOMENT = 0.25
+
+
 def last_common_frames(a, b) -> tuple[dict, dict]:
-    """The two runs' last dumps at the same displacement (within half an output interval)."""
+    """The two runs' last dumps at the same displacement (within :data:`SAME_MOMENT`)."""
     fa, fb = Morphology(a).run().results.frames, Morphology(b).run().results.frames
     for frame in reversed(fa):
         match = min(fb, key=lambda f: abs(f["displacement"] - frame["displacement"]))
-        if abs(match["displacement"] - frame["displacement"]) <= 0.05:
+        if abs(match["displacement"] - frame["displacement"]) <= SAME_MOMENT:
             return frame, match
     raise ValueError(f"{a} and {b} have no dump at the same displacement")
 

@@ -1,0 +1,95 @@
+"""The post-peak remedy: a mass-proportional drag giving the lowest mode of the scaled packing a chosen
+damping ratio (lmpgel.timestep.lowest_mode, drag_rate; docs/scenes.md, "The post-peak remedy"), and the
+check of DESIGN decision 10 on it: the post-peak observables agree between two step budgets."""
+
+import math
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import lmpgel
+from lmpgel.analysis.fracture import crack, kinetic_over_strain, moved_apart
+from lmpgel.parameters import ParameterError
+from lmpgel.samples import Sample
+from lmpgel.scenes import scene
+from lmpgel.timestep import LowestMode, drag_rate, lowest_mode
+from lmpgel.materials import material
+
+WORKFLOWS = Path(__file__).resolve().parents[2] / "workflows"
+
+
+def test_drag_makes_up_the_damping_ratio_the_scaled_dashpots_lack():
+    mode = LowestMode(omega=1000.0, damping_ratio=5.0)
+    f = 1e4                                   # omega_f = 10 rad/s, dashpots' ratio 0.05
+    drag = drag_rate(mode, f, target=1.0)
+    assert drag == pytest.approx(2 * 10.0 * 0.95, rel=1e-12)
+    # the ratio the mode then has: dashpots + drag / (2 omega_f) = the target
+    assert 5.0 / math.sqrt(f) + drag / (2 * 10.0) == pytest.approx(1.0, rel=1e-12)
+    # the real gel (no scaling) and mild scaling need none: the dashpots alone overdamp the mode
+    assert drag_rate(mode, 1.0, 1.0) == 0.0 and drag_rate(mode, 25.0, 1.0) == 0.0
+
+
+def test_lowest_mode_of_a_supported_pair_and_loose_particles():
+    # two equal discs side by side on the substrate, bonded. Translating both up together stretches no
+    # bond: it is a mode with omega^2 = k_wall / m exactly, so the lowest mode is at most that; the
+    # wall's tangential springs act at the contact points, so rolling is resisted and no mode is zero.
+    # A third disc with no bond and no support is not a mode of the sample and changes nothing.
+    mat = material("high")
+    r = 1.0
+    pair = Sample(dim=2, positions=np.array([[0.0, r, 0.0], [2 * r, r, 0.0]]), radii=np.array([r, r]),
+                  bonds=np.array([[0, 1]]))
+    mode = lowest_mode(pair, mat, supported=np.array([True, True]))
+    m = mat.density * math.pi * r * r
+    assert 0 < mode.omega <= math.sqrt(mat.wall["k_n"] / m) * (1 + 1e-9)
+    assert mode.damping_ratio > 0
+    loose = Sample(dim=2, positions=np.array([[0.0, r, 0.0], [2 * r, r, 0.0], [9.0, 9.0, 0.0]]),
+                   radii=np.array([r, r, r]), bonds=np.array([[0, 1]]))
+    again = lowest_mode(loose, mat, supported=np.array([True, True, False]))
+    assert again.omega == pytest.approx(mode.omega, rel=1e-9)
+    assert again.damping_ratio == pytest.approx(mode.damping_ratio, rel=1e-6)
+
+
+def test_remedy_rendered_as_a_drag_on_the_integrated_particles():
+    s = scene("puncture", "high", resolution=6.0, width=30.0, stroke=20.0)
+    t = s.timestep
+    assert t["drag_rate"] > 0 and t["lowest_mode_damping"] == pytest.approx(1.0, rel=1e-9)
+    script = s.render()
+    line = next(k for k in script.splitlines() if k.startswith("fix") and " langevin " in k)
+    words = line.split()
+    assert words[1:3] == ["drag", "all"] and words[4:6] == ["0.0", "0.0"]      # 0 K: no random force
+    assert float(words[6]) == pytest.approx(1.0 / t["drag_rate"], rel=1e-9)
+    off = scene("puncture", "high", resolution=6.0, width=30.0, stroke=20.0, lowest_mode_damping=0)
+    assert off.timestep["drag_rate"] == 0.0 and " langevin " not in off.render()
+    tensile = scene("tensile", "high", resolution=4.0).render()
+    assert any(k.split()[:4] == ["fix", "drag", "free", "langevin"] for k in tensile.splitlines())   # not the clamps
+    with pytest.raises(ParameterError, match="lowest_mode_damping"):
+        scene("puncture", "high", lowest_mode_damping=-1)
+
+
+def test_crack_is_the_largest_cluster_of_broken_bonds():
+    branch = [[30.0 + 0.5 * k, 80.0 - 2.0 * k] for k in range(10)]         # 10 breaks, 2.06 mm apart
+    stray = [[5.0, 5.0]]
+    found = crack(branch + stray, link=4.0)
+    assert found.breaks == 10 and found.clusters == 2
+    assert found.length == pytest.approx(math.hypot(4.5, 18.0), rel=1e-12)
+    assert found.lowest == pytest.approx(62.0)
+    assert crack([], link=1.0).length == 0.0
+
+
+def test_kinetic_over_strain_before_and_after_the_peak_from_ten_percent_of_the_strain_energy():
+    strain = [0.0, 1.0, 50.0, 100.0, 20.0, 5.0]
+    kinetic = [3.0, 1.0, 1.0, 2.0, 10.0, 5.0]          # row 0 (start-up) and row 5 (below 10 %) do not count
+    assert kinetic_over_strain(kinetic, strain, peak=3) == (0.02, 0.5)
+    assert moved_apart([[0, 0], [1, 1]], [[0, 0.2], [1, 3]], distance=1.0) == 0.5
+
+
+@pytest.fixture(scope="module")
+def post_peak():
+    sys.path.insert(0, str(WORKFLOWS))
+    try:
+        import post_peak as workflow
+        yield workflow
+    finally:
+        sys.path.remove(str(WORKFLOWS))
