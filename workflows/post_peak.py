@@ -19,8 +19,9 @@ runs made side by side).
 Measured per run (``DIR/post_peak.csv``): the pre-peak numbers (peak force,
 fracture distance, stiffness), the post-peak observables (strain energy left
 after fracture as a fraction of the largest strain energy, bonds broken at
-the end, crack length: the extent of the largest cluster of broken-bond
-midpoints, linked within two mean particle diameters), the kinetic / strain
+the end, crack length: the total length of the crack network, the minimum
+spanning tree of the broken-bond midpoints without edges longer than two
+mean particle diameters), the kinetic / strain
 energy before and after the peak, the stop reason, steps and wall time.
 ``DIR/post_peak_agreement.csv`` compares each gel and damping between the
 smallest and the largest budget: each observable's two values, their
@@ -103,7 +104,8 @@ def observables(folder) -> dict:
         "strain_energy_left": r.strain_energy_after_fracture / r.strain_energy_peak,
         "broken": summary["broken_tension"] + summary["broken_shear"],
         "broken_tension": summary["broken_tension"], "broken_shear": summary["broken_shear"],
-        "crack_length": found.length, "crack_breaks": found.breaks, "crack_lowest": found.lowest,
+        "crack_length": found.length, "crack_extent": found.extent, "crack_breaks": found.breaks,
+        "crack_clusters": found.clusters, "crack_lowest": found.lowest,
         "kinetic_over_strain_before_peak": before, "kinetic_over_strain_after_peak": after,
         "quasi_static_limit": run.parameter("quasi_static_limit", 0.05), "diameter": diameter,
     }

@@ -15,9 +15,9 @@ Definitions (the paper, section 3, and docs/reports.md):
   ``prominence`` x the peak force) together with a burst of broken bonds (at
   least ``min_burst`` bonds break between shortly before that peak and the
   bottom of the drop, and the drop happens within a few rows). Without a broken-bond count only the drop is checked.
-- **crack length**: the extent of the largest cluster of broken-bond
-  midpoints (two midpoints closer than ``link`` belong to the same cluster):
-  the largest distance between two of its midpoints (:func:`crack`).
+- **crack length**: the total length of the crack network, the minimum
+  spanning tree of the broken-bond midpoints without its edges longer than
+  ``link`` (:func:`crack`; also the extent of the largest cluster).
 - **quasi-static check**: the largest kinetic over strain energy before and
   after the peak, over the rows whose strain energy is at least ``floor``
   (10 %) of its largest value (:func:`kinetic_over_strain`).
@@ -296,21 +296,26 @@ def linear_fit(position, value, stop: int | None = None, tolerance: float = 0.02
 
 @dataclass(frozen=True)
 class Crack:
-    """The crack: the largest cluster of broken-bond midpoints.
+    """The cracks traced by the broken-bond midpoints.
 
     Attributes
     ----------
     length
-        Largest distance between two midpoints of the cluster [mm] (0 for fewer than two).
+        Total length of the crack network [mm]: the minimum spanning tree of the midpoints, without its
+        edges longer than ``link`` (so the branches of a V-shaped crack add up whether or not they meet,
+        and a stray break far from the crack adds nothing).
+    extent
+        Largest distance between two midpoints of the largest cluster [mm] (0 for fewer than two).
     breaks
-        Broken bonds in the cluster.
+        Broken bonds in the largest cluster.
     clusters
-        Number of clusters of all broken bonds (a stray break far from the crack is its own).
+        Number of clusters of the broken bonds (midpoints linked when closer than ``link``).
     lowest
-        Lowest y of a midpoint of the cluster [mm] (how deep the crack reaches below the punch).
+        Lowest y of a midpoint of the largest cluster [mm] (how deep the crack reaches).
     """
 
     length: float
+    extent: float
     breaks: int
     clusters: int
     lowest: float | None
@@ -320,34 +325,36 @@ class Crack:
 
 
 def crack(points, link: float) -> Crack:
-    """The crack of a set of broken-bond midpoints (``breaks.txt`` x, y[, z]).
+    """The cracks of a set of broken-bond midpoints (``breaks.txt`` x, y[, z]).
 
     Parameters
     ----------
     points
         Midpoints [mm], shape (n, 2) or (n, 3).
     link
-        Two midpoints closer than this [mm] are in the same cluster. Neighbouring broken bonds of one
+        Two midpoints closer than this [mm] are on the same crack. Neighbouring broken bonds of one
         crack are less than a particle diameter apart; the post-peak study uses two mean diameters.
 
-    >>> crack([[0, 0], [1, 0], [2, 0], [10, 0]], link=1.5).length
-    2.0
+    >>> c = crack([[0, 0], [1, 0], [2, 0], [10, 0]], link=1.5)
+    >>> c.length, c.extent, c.breaks, c.clusters
+    (2.0, 2.0, 3, 2)
     """
     from scipy.sparse import coo_matrix  # noqa: PLC0415
-    from scipy.sparse.csgraph import connected_components  # noqa: PLC0415
+    from scipy.sparse.csgraph import connected_components, minimum_spanning_tree  # noqa: PLC0415
     from scipy.spatial import cKDTree  # noqa: PLC0415
+    from scipy.spatial.distance import pdist  # noqa: PLC0415
     p = np.asarray(points, dtype=float).reshape(len(points), -1) if len(points) else np.zeros((0, 2))
     if len(p) == 0:
-        return Crack(0.0, 0, 0, None)
+        return Crack(0.0, 0.0, 0, 0, None)
     pairs = cKDTree(p).query_pairs(link, output_type="ndarray")
-    graph = coo_matrix((np.ones(len(pairs)), (pairs[:, 0], pairs[:, 1])), shape=(len(p), len(p)))
+    lengths = np.linalg.norm(p[pairs[:, 0]] - p[pairs[:, 1]], axis=1) if len(pairs) else np.zeros(0)
+    # coincident midpoints (length 0) would be dropped by the sparse graph: give them a tiny length
+    graph = coo_matrix((np.maximum(lengths, 1e-12 * link), (pairs[:, 0], pairs[:, 1])), shape=(len(p), len(p)))
     count, label = connected_components(graph, directed=False)
+    tree = minimum_spanning_tree(graph.tocsr())
     largest = p[label == int(np.bincount(label).argmax())]
-    length = 0.0
-    if len(largest) > 1:
-        from scipy.spatial.distance import pdist  # noqa: PLC0415
-        length = float(pdist(largest).max())
-    return Crack(length, int(len(largest)), int(count), float(largest[:, 1].min()))
+    extent = float(pdist(largest).max()) if len(largest) > 1 else 0.0
+    return Crack(float(tree.sum()), extent, int(len(largest)), int(count), float(largest[:, 1].min()))
 
 
 def kinetic_over_strain(kinetic, strain, peak: int, floor: float = 0.1) -> tuple[float | None, float | None]:
