@@ -141,7 +141,7 @@ def agreement(gentle: dict, default: dict, picture: float | None = None) -> list
         rows.append({"observable": key, "default": x, "gentle": y, "difference": difference,
                      "tolerance": allowed, "agrees": bool(difference <= allowed)})
     if picture is not None:
-        rows.append({"observable": "picture_moved", "default": picture, "gentle": 0.0, "difference": picture,
+        rows.append({"observable": "picture_moved", "default": picture, "gentle": None, "difference": picture,
                      "tolerance": TOLERANCE, "agrees": bool(picture <= TOLERANCE)})
     for key in ("kinetic_over_strain_before_peak", "kinetic_over_strain_after_peak"):
         limit = default["quasi_static_limit"]
@@ -169,6 +169,8 @@ def markdown(table: pd.DataFrame) -> str:
             return "-"
         if key in COUNTS:
             return f"{value:.0f}"
+        if key == "picture_moved":
+            return f"{100 * value:.1f} % moved"
         if key == "peak_force":
             return f"{value / 1000:.2f} N"
         if key == "stiffness":
@@ -180,8 +182,14 @@ def markdown(table: pd.DataFrame) -> str:
              "|---|---|---|---|---|---|---|---|"]
     for _, r in table.iterrows():
         diff = "-" if r["difference"] is None or r["difference"] != r["difference"] else f"{100 * r['difference']:.1f} %"
-        tol = "-" if r["tolerance"] is None else (f"{100 * r['tolerance']:.0f} %" if r["observable"] != "kinetic_over_strain_before_peak"
-                                                  and not r["observable"].startswith("kinetic") else f"<= {r['tolerance']:g}")
+        if r["tolerance"] is None:
+            tol = "-"
+        elif r["observable"].startswith("kinetic"):
+            tol = f"<= {r['tolerance']:g}"
+        elif r["observable"] in COUNTS:
+            tol = f"{100 * r['tolerance']:.1f} % ({COUNT_TOLERANCE} bonds)"
+        else:
+            tol = f"{100 * r['tolerance']:.0f} %"
         lines.append(f"| {r['material']} | {r['lowest_mode_damping']:g} | {r['observable']} | "
                      f"{fmt(r['default'], r['observable'])} | {fmt(r['gentle'], r['observable'])} | {diff} | {tol} | "
                      f"{'yes' if r['agrees'] else '**no**'} |")

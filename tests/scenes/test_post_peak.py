@@ -102,11 +102,11 @@ def post_peak():
         sys.path.remove(str(WORKFLOWS))
 
 
-#: The cheap case of the step-budget check: the 2D puncture at 4 mm (298 discs), high gel, seed 1, at
-#: 25 000 and 100 000 steps for the 40 mm stroke (mass scales 4x apart, as between the default 150 000
-#: and 600 000 at 2 mm; docs/reports.md, "The post-peak remedy", has the 2 mm numbers)
-CHEAP = dict(resolution=4.0, seed=1)
-BUDGETS = (25000, 100000)
+#: The cheap case of the step-budget check: a 30 x 40 mm 2D puncture at 4 mm (75 discs), high gel, seed 1,
+#: 75 000 and 300 000 steps for its 20 mm stroke (mass scales 4x apart, as between the default 150 000 and
+#: 600 000 at 2 mm; about 35 s for the three runs; docs/reports.md, "The post-peak remedy", has the 2 mm numbers)
+CHEAP = dict(resolution=4.0, width=30.0, height=40.0, seed=1)
+BUDGETS = (75000, 300000)
 
 
 @pytest.fixture(scope="module")
@@ -119,6 +119,10 @@ def cheap_runs(tmp_path_factory, post_peak):
             lmpgel.run("puncture", "high", out=folder, progress=False, step_budget=budget,
                        lowest_mode_damping=zeta, **CHEAP)
             runs[zeta, budget] = post_peak.observables(folder)
+    a, b = (Path(runs[1.0, budget]["folder"]) for budget in BUDGETS)
+    frames = post_peak.last_common_frames(a, b)
+    runs["picture"] = moved_apart(frames[0]["positions"], frames[1]["positions"],
+                                  post_peak.MOVED * runs[1.0, BUDGETS[0]]["diameter"])
     return runs
 
 
@@ -137,10 +141,15 @@ def test_pre_peak_numbers_do_not_move_with_the_step_budget(cheap_runs, post_peak
         assert rows[key]["agrees"], f"{key}: {rows[key]}"
 
 
+@pytest.mark.xfail(strict=True, reason="DESIGN decision 10 is not met after the peak: measured at 75 000 / 300 000 "
+                   "steps, strain energy left 0.032 / 0.027 of its peak (17 %), crack length 36.6 / 25.8 mm, bonds "
+                   "broken 15 / 14 and the picture (2.7 % of the particles moved) agree; at 2 mm see docs/reports.md, 'The post-peak remedy'")
 def test_post_peak_observables_agree_between_step_budgets(cheap_runs, post_peak):
     # DESIGN decision 10, after the peak: strain energy left, bonds broken, crack length within 5 %
-    # (counts 5 % or 3 bonds) between the cheap budget and four times it
-    rows = {r["observable"]: r for r in post_peak.agreement(cheap_runs[1.0, BUDGETS[1]], cheap_runs[1.0, BUDGETS[0]])}
-    failed = {key: (rows[key]["default"], rows[key]["gentle"]) for key in post_peak.POST_PEAK if not rows[key]["agrees"]}
-    if failed:
-        pytest.xfail(f"post-peak observables differ between {BUDGETS[0]} and {BUDGETS[1]} steps (default, 4x): {failed}")
+    # (counts 5 % or 3 bonds), and the after-fracture picture (at most 5 % of the particles half a diameter
+    # apart in the last common dump) between the cheap budget and four times it
+    rows = {r["observable"]: r for r in post_peak.agreement(cheap_runs[1.0, BUDGETS[1]], cheap_runs[1.0, BUDGETS[0]],
+                                                            cheap_runs["picture"])}
+    failed = {key: (rows[key]["default"], rows[key]["gentle"]) for key in post_peak.POST_PEAK + ("picture_moved",)
+              if not rows[key]["agrees"]}
+    assert not failed, f"post-peak observables at {BUDGETS[0]} / {BUDGETS[1]} steps: {failed}"
