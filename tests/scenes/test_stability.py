@@ -28,28 +28,38 @@ MODULI = [1.0, 1e3, 1e5]     # 2D modulus per 1 mm thickness [kPa]
 SETTINGS = dict(resolution=6.0, step_budget=12000, output_interval=0.5, dump_interval=10.0, restart_interval=0.0)
 
 
-@pytest.fixture(scope="module")
-def runs(tmp_path_factory):
+#: How each run ends, with the post-peak drag (lowest_mode_damping 1, the default) and without it (0).
+#: Measured: without the drag the first burst of breaks (16 bonds, at 14.5 mm) throws the coarse sample
+#: apart and the force falls to 0 (stop: fracture); with it the sample stays together under the punch and
+#: carries the load to the end of the stroke (22 bonds broken, force still 93 % of its highest: stroke).
+ENDS = {0.0: "fracture", 1.0: "stroke"}
+
+
+@pytest.fixture(scope="module", params=sorted(ENDS), ids=lambda z: f"lowest_mode_damping={z:g}")
+def runs(tmp_path_factory, request):
     root = tmp_path_factory.mktemp("stability")
     results = {}
     for modulus in MODULI:
         kn = modulus / math.sqrt(3)           # [mN/mm]: E t = sqrt(3) K_n [mN/mm] = E [kPa] x 1 mm
         gel = material("high", kn=kn, ks=kn, n_bond=kn * 1.0, s_bond=kn * 1.0)
-        results[modulus] = (kn, lmpgel.run("puncture", gel, out=root / f"E{modulus:g}", progress=False, **SETTINGS))
-    return results
+        results[modulus] = (kn, lmpgel.run("puncture", gel, out=root / f"E{modulus:g}", progress=False,
+                                           lowest_mode_damping=request.param, **SETTINGS))
+    return request.param, results
 
 
-def test_every_modulus_runs_to_fracture_without_blowing_up(runs):
+def test_every_modulus_runs_to_its_end_without_blowing_up(runs):
+    zeta, runs = runs
     for modulus, (kn, result) in runs.items():
         series = result.series
-        assert result.reason == "fracture", f"{modulus} kPa: {result.reason}"
+        assert result.reason == ENDS[zeta], f"{modulus} kPa: {result.reason}"
+        assert result.summary["broken_tension"] + result.summary["broken_shear"] >= 16
         assert np.isfinite(series.to_numpy(dtype=float)).all(), f"{modulus} kPa: non-finite output"
         # an instability creates energy: the kinetic energy would outgrow the work the punch put in
         assert (series.kinetic_energy <= series.work).all(), f"{modulus} kPa: kinetic energy exceeds the work done"
 
 
 def test_the_run_is_the_same_at_every_modulus_once_forces_are_scaled(runs):
-    (kn0, first), *others = runs.values()
+    (kn0, first), *others = runs[1].values()
     for kn, result in others:
         assert result.summary["steps"] == first.summary["steps"]
         assert result.summary["peak_force"] / kn == pytest.approx(first.summary["peak_force"] / kn0, rel=1e-9)
