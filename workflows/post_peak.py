@@ -198,7 +198,7 @@ def markdown(table: pd.DataFrame) -> str:
 
 def main(argv=None) -> int:
     args = parse(argv)
-    out = Path(args.out)
+    out = Path(args.out).resolve()        # the runner needs an absolute run folder (a relative one is resolved twice)
     scene_values, material_values = split_settings(args.scene, args.set)
     common = dict(scene_values, seed=args.seed)
     if args.resolution is not None:
