@@ -246,6 +246,16 @@ def lowest_mode(sample: Sample, mat: Material, thickness: float = 1.0, supported
     inv_sqrt = 1.0 / np.sqrt(np.column_stack([np.repeat(m[:, None], ntr, axis=1),
                                               np.repeat(inertia[:, None], per - ntr, axis=1)]).ravel())
     stiffness, damping = _bond_matrices(sample, mat)
+    if dim == 3:
+        # the bond has no twisting stiffness (DESIGN physics 1), so a particle with one bond, or with
+        # collinear ones, spins freely about it: zero modes of single particles, not of the sample. For
+        # this estimate only, give the relative spin about n the bending stiffness K_n l_k^2 / 4
+        i, j = sample.bonds[:, 0], sample.bonds[:, 1]
+        d = sample.positions[j] - sample.positions[i]
+        n_hat = d / np.linalg.norm(d, axis=1)[:, None]
+        b_t = np.concatenate([np.zeros((len(i), 3)), -n_hat, np.zeros((len(i), 3)), n_hat], axis=1)
+        k_t = mat.kn * (mat["lambda"] * np.minimum(sample.radii[i], sample.radii[j])) ** 2
+        stiffness = stiffness + np.einsum("bi,bj->bij", b_t, b_t) * k_t[:, None, None]
     dofs = np.concatenate([sample.bonds[:, :1] * per + np.arange(per), sample.bonds[:, 1:] * per + np.arange(per)],
                           axis=1)
     rows = np.repeat(dofs[:, :, None], 2 * per, axis=2).ravel()
@@ -281,13 +291,27 @@ def lowest_mode(sample: Sample, mat: Material, thickness: float = 1.0, supported
     anchored = supported | fixed
     if not anchored.any():
         raise ValueError("lowest_mode: no particle is supported or fixed (a free packing has zero modes)")
-    keep = np.isin(label, np.unique(label[anchored])) & ~fixed
+    sizes = np.bincount(label)
+    sample_cluster = max(np.unique(label[anchored]), key=lambda c: sizes[c])   # the sample, not loose debris
+    keep = (label == sample_cluster) & ~fixed
     index = (np.nonzero(keep)[0][:, None] * per + np.arange(per)).ravel()
     k_matrix, c_matrix = (a.tocsr()[index][:, index].tocsc() for a in matrices)
     start = np.ones(k_matrix.shape[0])              # deterministic start vector
-    value, vector = eigsh(k_matrix, k=1, sigma=0.0, which="LM", v0=start)
-    phi = vector[:, 0]
-    omega = float(np.sqrt(value[0]))
+    # shift-invert just below zero (K - sigma I is positive definite even where a mechanism is left)
+    # and take the lowest eigenvalue above round-off
+    scale = float(np.abs(k_matrix.diagonal()).max())
+    for count in (3, 24, 96):                     # more if mechanisms are left (coarse 3D packings)
+        count = min(count, k_matrix.shape[0] - 1)
+        values, vectors = eigsh(k_matrix, k=count, sigma=-1e-9 * scale, which="LM", v0=start)
+        order = np.argsort(values)
+        values, vectors = values[order], vectors[:, order]
+        real = np.nonzero(values > 1e-9 * scale)[0]
+        if real.size:
+            break
+    else:
+        raise ValueError(f"lowest_mode: the {count} lowest modes of the packing are all zero modes")
+    value, phi = values[real[0]], vectors[:, real[0]]
+    omega = float(np.sqrt(value))
     ratio = float(phi @ (c_matrix @ phi) / (phi @ phi)) / (2.0 * omega)
     return LowestMode(omega=omega, damping_ratio=ratio)
 
