@@ -26,6 +26,20 @@ Density scaling multiplies every mass and moment of inertia by f >= 1: the
 limit grows like f (overdamped) to sqrt(f) (undamped). It leaves statics
 untouched and slows the inertial response, so every run reports the
 quasi-static check (kinetic over strain energy) beside the factor used.
+
+What density scaling does to the slowest modes is the other half of the
+remedy. Stiffness-proportional dashpots give a mode of frequency omega the
+damping ratio eta omega / 2; scaling the masses by f divides every omega,
+and so every damping ratio, by sqrt(f). The real gel's lowest mode is
+overdamped (ratio about 5-12); with f = 4e5 it rings at a ratio near 0.01,
+and after the peak the released energy throws the pieces apart.
+:func:`lowest_mode` finds that mode (frequency and the dashpots' damping
+ratio, unscaled) and :func:`drag_rate` the mass-proportional drag
+``F = -m_scaled v / tau`` that gives it a chosen damping ratio at any mass
+scale (docs/scenes.md, "The post-peak remedy"). Such a drag damps a mode of
+frequency omega by ``1 / (2 tau omega)``: every slower mode (a broken-off
+piece's rigid motion included) more, faster ones less, where the dashpots
+take over.
 """
 
 from __future__ import annotations
@@ -34,6 +48,7 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 from scipy import sparse
+from scipy.sparse.csgraph import connected_components
 from scipy.sparse.linalg import eigsh
 
 from .materials import Material
@@ -55,9 +70,9 @@ class Stability:
     lambda_k: float
     lambda_c: float
 
-    def limit(self, mass_scale: float = 1.0) -> float:
-        """Stable time step [s] with masses multiplied by ``mass_scale``."""
-        k, c = self.lambda_k / mass_scale, self.lambda_c / mass_scale
+    def limit(self, mass_scale: float = 1.0, drag: float = 0.0) -> float:
+        """Stable time step [s] with masses multiplied by ``mass_scale`` (and a mass-proportional ``drag`` [1/s])."""
+        k, c = self.lambda_k / mass_scale, self.lambda_c / mass_scale + drag   # the drag adds 1/tau to M^-1 C
         return 4.0 / (c + np.sqrt(c * c + 4.0 * k))      # root of k dt^2 + 2 c dt = 4, cancellation free
 
     def undamped_limit(self, mass_scale: float = 1.0) -> float:
@@ -194,3 +209,132 @@ def _largest_eigenvalue(matrix) -> float:
         return float(value) * 1.001
     except Exception:   # no convergence: Gershgorin bound, always safe
         return float(np.abs(matrix).sum(axis=1).max())
+
+
+@dataclass(frozen=True)
+class LowestMode:
+    """The slowest mode of the supported packing (unscaled masses).
+
+    Attributes
+    ----------
+    omega
+        Angular frequency [1/s].
+    damping_ratio
+        Its damping ratio from the bond dashpots (eq 3) and contact damping,
+        ``phi^T C phi / (2 omega phi^T M phi)`` [-] (divided by sqrt(f) under density scaling).
+    """
+
+    omega: float
+    damping_ratio: float
+
+    def as_dict(self):
+        return asdict(self)
+
+
+def lowest_mode(sample: Sample, mat: Material, thickness: float = 1.0, supported=None, fixed=None) -> LowestMode:
+    """The slowest mode of the linearised packing on its supports.
+
+    Parameters
+    ----------
+    sample, mat, thickness
+        As for :func:`stability`.
+    supported
+        Boolean mask of the particles that rest on a wall (puncture: the substrate): each gets the
+        wall's normal and tangential springs.
+    fixed
+        Boolean mask of particles held rigidly (tensile clamps): their degrees of freedom are removed.
+
+    Particles in no bonded cluster that touches a support are left out (a loose particle is not a
+    mode of the sample). Shift-invert Lanczos on the same stiffness and damping matrices as
+    :func:`stability`.
+    """
+    dim = sample.dim
+    per, ntr = (3, 2) if dim == 2 else (6, 3)
+    n = sample.n_particles
+    supported = np.zeros(n, bool) if supported is None else np.asarray(supported, bool)
+    fixed = np.zeros(n, bool) if fixed is None else np.asarray(fixed, bool)
+    m, inertia = masses(sample, mat.density, thickness)
+    inv_sqrt = 1.0 / np.sqrt(np.column_stack([np.repeat(m[:, None], ntr, axis=1),
+                                              np.repeat(inertia[:, None], per - ntr, axis=1)]).ravel())
+    stiffness, damping = _bond_matrices(sample, mat)
+    if dim == 3:
+        # the bond has no twisting stiffness (DESIGN physics 1), so a particle with one bond, or with
+        # collinear ones, spins freely about it: zero modes of single particles, not of the sample. For
+        # this estimate only, give the relative spin about n the bending stiffness K_n l_k^2 / 4
+        i, j = sample.bonds[:, 0], sample.bonds[:, 1]
+        d = sample.positions[j] - sample.positions[i]
+        n_hat = d / np.linalg.norm(d, axis=1)[:, None]
+        b_t = np.concatenate([np.zeros((len(i), 3)), -n_hat, np.zeros((len(i), 3)), n_hat], axis=1)
+        k_t = mat.kn * (mat["lambda"] * np.minimum(sample.radii[i], sample.radii[j])) ** 2
+        stiffness = stiffness + np.einsum("bi,bj->bij", b_t, b_t) * k_t[:, None, None]
+    dofs = np.concatenate([sample.bonds[:, :1] * per + np.arange(per), sample.bonds[:, 1:] * per + np.arange(per)],
+                          axis=1)
+    rows = np.repeat(dofs[:, :, None], 2 * per, axis=2).ravel()
+    cols = np.repeat(dofs[:, None, :], 2 * per, axis=1).ravel()
+    # wall contacts under the supported particles (the substrate is the plane y = 0): a normal spring
+    # on y, and tangential springs acting at the contact point, r below the centre, so that they
+    # resist the particle's spin too (contact-point velocity v_x + r w_z, and in 3D v_z - r w_x)
+    wall = mat.wall
+    rad = sample.radii
+    vectors = [(1, None, 1.0)]                     # (translation axis, rotation axis, arm sign)
+    vectors += [(0, ntr + (0 if dim == 2 else 2), 1.0)] + ([(2, ntr, -1.0)] if dim == 3 else [])
+    wall_rows, wall_cols, wall_k, wall_c = [], [], [], []
+    for k, (axis, spin, sign) in enumerate(vectors):
+        law_k, law_c = (wall["k_n"], wall["eta_n"]) if k == 0 else (wall["k_t"], wall["x_gammat"] * wall["eta_n"])
+        for p in np.nonzero(supported)[0]:
+            b = {p * per + axis: 1.0}
+            if spin is not None:
+                b[p * per + spin] = sign * rad[p]
+            for a, x in b.items():
+                for c, y in b.items():
+                    wall_rows.append(a)
+                    wall_cols.append(c)
+                    wall_k.append(law_k * x * y)
+                    wall_c.append(law_c * x * y)
+    matrices = []
+    for local, extra in ((stiffness, wall_k), (damping, wall_c)):
+        full = sparse.coo_matrix((np.concatenate([local.ravel(), extra]),
+                                  (np.concatenate([rows, wall_rows]).astype(int),
+                                   np.concatenate([cols, wall_cols]).astype(int))), shape=(n * per, n * per)).tocsr()
+        matrices.append(sparse.diags(inv_sqrt) @ full @ sparse.diags(inv_sqrt))
+    graph = sparse.coo_matrix((np.ones(sample.n_bonds), (sample.bonds[:, 0], sample.bonds[:, 1])), shape=(n, n))
+    _, label = connected_components(graph, directed=False)
+    anchored = supported | fixed
+    if not anchored.any():
+        raise ValueError("lowest_mode: no particle is supported or fixed (a free packing has zero modes)")
+    sizes = np.bincount(label)
+    sample_cluster = max(np.unique(label[anchored]), key=lambda c: sizes[c])   # the sample, not loose debris
+    keep = (label == sample_cluster) & ~fixed
+    index = (np.nonzero(keep)[0][:, None] * per + np.arange(per)).ravel()
+    k_matrix, c_matrix = (a.tocsr()[index][:, index].tocsc() for a in matrices)
+    start = np.ones(k_matrix.shape[0])              # deterministic start vector
+    # shift-invert just below zero (K - sigma I is positive definite even where a mechanism is left)
+    # and take the lowest eigenvalue above round-off
+    scale = float(np.abs(k_matrix.diagonal()).max())
+    for count in (3, 24, 96):                     # more if mechanisms are left (coarse 3D packings)
+        count = min(count, k_matrix.shape[0] - 1)
+        values, vectors = eigsh(k_matrix, k=count, sigma=-1e-9 * scale, which="LM", v0=start)
+        order = np.argsort(values)
+        values, vectors = values[order], vectors[:, order]
+        real = np.nonzero(values > 1e-9 * scale)[0]
+        if real.size:
+            break
+    else:
+        raise ValueError(f"lowest_mode: the {count} lowest modes of the packing are all zero modes")
+    value, phi = values[real[0]], vectors[:, real[0]]
+    omega = float(np.sqrt(value))
+    ratio = float(phi @ (c_matrix @ phi) / (phi @ phi)) / (2.0 * omega)
+    return LowestMode(omega=omega, damping_ratio=ratio)
+
+
+def drag_rate(mode: LowestMode, mass_scale: float, target: float) -> float:
+    """Mass-proportional drag rate 1/tau [1/s] that brings the lowest mode's damping ratio to ``target``.
+
+    With masses scaled by f the mode's frequency is ``omega / sqrt(f)`` and the dashpots' share of its
+    damping ratio ``damping_ratio / sqrt(f)``; a drag ``F = -m_scaled v / tau`` adds ``1 / (2 tau omega_f)``.
+    The drag makes up the difference (none where the dashpots already reach ``target``: unscaled,
+    the real gel's lowest mode needs none).
+    """
+    omega_f = mode.omega / np.sqrt(mass_scale)
+    missing = target - mode.damping_ratio / np.sqrt(mass_scale)
+    return float(2.0 * omega_f * missing) if missing > 0 else 0.0

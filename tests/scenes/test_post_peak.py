@@ -1,0 +1,155 @@
+"""The post-peak remedy: a mass-proportional drag giving the lowest mode of the scaled packing a chosen
+damping ratio (lmpgel.timestep.lowest_mode, drag_rate; docs/scenes.md, "The post-peak remedy"), and the
+check of DESIGN decision 10 on it: the post-peak observables agree between two step budgets."""
+
+import math
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import lmpgel
+from lmpgel.analysis.fracture import crack, kinetic_over_strain, moved_apart
+from lmpgel.parameters import ParameterError
+from lmpgel.samples import Sample
+from lmpgel.scenes import scene
+from lmpgel.timestep import LowestMode, drag_rate, lowest_mode
+from lmpgel.materials import material
+
+WORKFLOWS = Path(__file__).resolve().parents[2] / "workflows"
+
+
+def test_drag_makes_up_the_damping_ratio_the_scaled_dashpots_lack():
+    mode = LowestMode(omega=1000.0, damping_ratio=5.0)
+    f = 1e4                                   # omega_f = 10 rad/s, dashpots' ratio 0.05
+    drag = drag_rate(mode, f, target=1.0)
+    assert drag == pytest.approx(2 * 10.0 * 0.95, rel=1e-12)
+    # the ratio the mode then has: dashpots + drag / (2 omega_f) = the target
+    assert 5.0 / math.sqrt(f) + drag / (2 * 10.0) == pytest.approx(1.0, rel=1e-12)
+    # the real gel (no scaling) and mild scaling need none: the dashpots alone overdamp the mode
+    assert drag_rate(mode, 1.0, 1.0) == 0.0 and drag_rate(mode, 25.0, 1.0) == 0.0
+
+
+def test_lowest_mode_of_a_supported_pair_and_loose_particles():
+    # two equal discs side by side on the substrate, bonded. Translating both up together stretches no
+    # bond: it is a mode with omega^2 = k_wall / m exactly, so the lowest mode is at most that; the
+    # wall's tangential springs act at the contact points, so rolling is resisted and no mode is zero.
+    # A third disc with no bond and no support is not a mode of the sample and changes nothing.
+    mat = material("high")
+    r = 1.0
+    pair = Sample(dim=2, positions=np.array([[0.0, r, 0.0], [2 * r, r, 0.0]]), radii=np.array([r, r]),
+                  bonds=np.array([[0, 1]]))
+    mode = lowest_mode(pair, mat, supported=np.array([True, True]))
+    m = mat.density * math.pi * r * r
+    assert 0 < mode.omega <= math.sqrt(mat.wall["k_n"] / m) * (1 + 1e-9)
+    assert mode.damping_ratio > 0
+    loose = Sample(dim=2, positions=np.array([[0.0, r, 0.0], [2 * r, r, 0.0], [9.0, 9.0, 0.0]]),
+                   radii=np.array([r, r, r]), bonds=np.array([[0, 1]]))
+    again = lowest_mode(loose, mat, supported=np.array([True, True, False]))
+    assert again.omega == pytest.approx(mode.omega, rel=1e-9)
+    assert again.damping_ratio == pytest.approx(mode.damping_ratio, rel=1e-6)
+
+
+def test_remedy_rendered_as_a_drag_on_the_integrated_particles():
+    s = scene("puncture", "high", resolution=6.0, width=30.0, stroke=20.0)
+    t = s.timestep
+    assert t["drag_rate"] > 0 and t["lowest_mode_damping"] == pytest.approx(1.0, rel=1e-9)
+    script = s.render()
+    line = next(k for k in script.splitlines() if k.startswith("fix") and " langevin " in k)
+    words = line.split()
+    assert words[1:3] == ["drag", "all"] and words[4:6] == ["0.0", "0.0"]      # 0 K: no random force
+    assert float(words[6]) == pytest.approx(1.0 / t["drag_rate"], rel=1e-9)
+    off = scene("puncture", "high", resolution=6.0, width=30.0, stroke=20.0, lowest_mode_damping=0)
+    assert off.timestep["drag_rate"] == 0.0 and " langevin " not in off.render()
+    tensile = scene("tensile", "high", resolution=4.0).render()
+    assert any(k.split()[:4] == ["fix", "drag", "free", "langevin"] for k in tensile.splitlines())   # not the clamps
+    with pytest.raises(ParameterError, match="lowest_mode_damping"):
+        scene("puncture", "high", lowest_mode_damping=-1)
+
+
+def test_crack_is_the_largest_cluster_of_broken_bonds():
+    branch = [[30.0 + 0.5 * k, 80.0 - 2.0 * k] for k in range(10)]         # 10 breaks, 2.06 mm apart
+    stray = [[5.0, 5.0]]
+    other = [[40.0 - 0.5 * k, 80.0 - 2.0 * k] for k in range(6)]           # a second branch, 10 mm away
+    found = crack(branch + other + stray, link=4.0)
+    assert found.breaks == 10 and found.clusters == 3
+    assert found.extent == pytest.approx(math.hypot(4.5, 18.0), rel=1e-12)
+    # the network: both branches' paths (9 and 5 steps of 2.06 mm), not the stray break
+    assert found.length == pytest.approx(14 * math.hypot(0.5, 2.0), rel=1e-12)
+    assert found.lowest == pytest.approx(62.0)
+    # two parallel branches 2 mm apart (closer than link) are one cluster; its tree takes one branch's path
+    # and the six 2 mm rungs between them
+    joined = crack(branch + [[30.0 + 0.5 * k + 2.0, 80.0 - 2.0 * k] for k in range(6)], link=2.5)
+    assert joined.clusters == 1 and joined.length == pytest.approx(9 * math.hypot(0.5, 2.0) + 5 * 2.0 + 2.0)
+    assert crack([], link=1.0).length == 0.0
+
+
+def test_kinetic_over_strain_before_and_after_the_peak_from_ten_percent_of_the_strain_energy():
+    strain = [0.0, 1.0, 50.0, 100.0, 20.0, 5.0]
+    kinetic = [3.0, 1.0, 1.0, 2.0, 10.0, 5.0]          # row 0 (start-up) and row 5 (below 10 %) do not count
+    assert kinetic_over_strain(kinetic, strain, peak=3) == (0.02, 0.5)
+    assert moved_apart([[0, 0], [1, 1]], [[0, 0.2], [1, 3]], distance=1.0) == 0.5
+
+
+@pytest.fixture(scope="module")
+def post_peak():
+    sys.path.insert(0, str(WORKFLOWS))
+    try:
+        import post_peak as workflow
+        yield workflow
+    finally:
+        sys.path.remove(str(WORKFLOWS))
+
+
+#: The cheap case of the step-budget check: a 30 x 40 mm 2D puncture at 4 mm (75 discs), high gel, seed 1,
+#: 75 000 and 300 000 steps for its 20 mm stroke (mass scales 4x apart, as between the default 150 000 and
+#: 600 000 at 2 mm; about 35 s for the three runs; docs/reports.md, "The post-peak remedy", has the 2 mm numbers)
+CHEAP = dict(resolution=4.0, width=30.0, height=40.0, seed=1)
+BUDGETS = (75000, 300000)
+
+
+@pytest.fixture(scope="module")
+def cheap_runs(tmp_path_factory, post_peak):
+    base = tmp_path_factory.mktemp("post-peak")
+    runs = {}
+    for zeta, budgets in ((1.0, BUDGETS), (0.0, BUDGETS[:1])):
+        for budget in budgets:
+            folder = base / f"z{zeta:g}-b{budget}"
+            lmpgel.run("puncture", "high", out=folder, progress=False, step_budget=budget,
+                       lowest_mode_damping=zeta, **CHEAP)
+            runs[zeta, budget] = post_peak.observables(folder)
+    a, b = (Path(runs[1.0, budget]["folder"]) for budget in BUDGETS)
+    frames = post_peak.last_common_frames(a, b)
+    runs["picture"] = moved_apart(frames[0]["positions"], frames[1]["positions"],
+                                  post_peak.MOVED * runs[1.0, BUDGETS[0]]["diameter"])
+    return runs
+
+
+def test_drag_damps_the_post_peak_ringing(cheap_runs):
+    # the same run without the drag rings after the peak (kinetic / strain energy near 1: the pieces fly);
+    # the drag must take most of that out. Measured at 4 mm: see the assertion message
+    with_drag, without = cheap_runs[1.0, BUDGETS[0]], cheap_runs[0.0, BUDGETS[0]]
+    ratio = (with_drag["kinetic_over_strain_after_peak"], without["kinetic_over_strain_after_peak"])
+    assert ratio[0] < 0.5 * ratio[1], f"kinetic / strain energy after the peak with / without the drag: {ratio}"
+
+
+def test_pre_peak_numbers_do_not_move_with_the_step_budget(cheap_runs, post_peak):
+    # DESIGN decision 10, before the peak: the remedy at the cheap budget and at four times it
+    rows = {r["observable"]: r for r in post_peak.agreement(cheap_runs[1.0, BUDGETS[1]], cheap_runs[1.0, BUDGETS[0]])}
+    for key in post_peak.PRE_PEAK:
+        assert rows[key]["agrees"], f"{key}: {rows[key]}"
+
+
+@pytest.mark.xfail(strict=True, reason="DESIGN decision 10 is not met after the peak: measured at 75 000 / 300 000 "
+                   "steps, strain energy left 0.032 / 0.027 of its peak (17 %), crack length 36.6 / 25.8 mm, bonds "
+                   "broken 15 / 14 and the picture (2.7 % of the particles moved) agree; at 2 mm see docs/reports.md, 'The post-peak remedy'")
+def test_post_peak_observables_agree_between_step_budgets(cheap_runs, post_peak):
+    # DESIGN decision 10, after the peak: strain energy left, bonds broken, crack length within 5 %
+    # (counts 5 % or 3 bonds), and the after-fracture picture (at most 5 % of the particles half a diameter
+    # apart in the last common dump) between the cheap budget and four times it
+    rows = {r["observable"]: r for r in post_peak.agreement(cheap_runs[1.0, BUDGETS[1]], cheap_runs[1.0, BUDGETS[0]],
+                                                            cheap_runs["picture"])}
+    failed = {key: (rows[key]["default"], rows[key]["gentle"]) for key in post_peak.POST_PEAK + ("picture_moved",)
+              if not rows[key]["agrees"]}
+    assert not failed, f"post-peak observables at {BUDGETS[0]} / {BUDGETS[1]} steps: {failed}"
