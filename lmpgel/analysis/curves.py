@@ -248,6 +248,8 @@ class EnergyBudget(Analysis):
     DISSIPATED = ("dissipated_dashpots", "dissipated_contacts", "dissipated_walls", "released_broken")
     SUPPLIED = ("arm_work", "contact_onset")
     TERMS = STORED + DISSIPATED
+    #: terms of runs that have them: the post-peak drag (``lowest_mode_damping`` > 0)
+    OPTIONAL = ("dissipated_drag",)
 
     def _conclude(self) -> None:
         r = self._results
@@ -261,9 +263,10 @@ class EnergyBudget(Analysis):
         integral = np.concatenate([[0.0], np.cumsum(0.5 * (f[1:] + f[:-1]) * np.diff(u))])[1:]
         budget = pd.DataFrame({"displacement": table["displacement"], "work": table["work"],
                                "work_trapz": integral})
-        for term in self.TERMS + self.SUPPLIED:
+        terms = self.TERMS + tuple(t for t in self.OPTIONAL if t in table)
+        for term in terms + self.SUPPLIED:
             budget[term] = table[term]
-        budget["sum"] = budget[list(self.TERMS)].sum(axis=1) - budget[list(self.SUPPLIED)].sum(axis=1)
+        budget["sum"] = budget[list(terms)].sum(axis=1) - budget[list(self.SUPPLIED)].sum(axis=1)
         budget["closure"] = budget["work"] - budget["sum"]
         r.table = budget
         scale = max(float(budget["work"].abs().max()), 1e-300)
@@ -273,8 +276,8 @@ class EnergyBudget(Analysis):
         k = int(np.argmax(force)) if len(force) else 0
         r.fracture_index = k
         r.closure_at_fracture = float(budget["closure"].iloc[k] / max(abs(float(budget["work"].iloc[k])), 1e-300))
-        r.at_fracture = {t: float(budget[t].iloc[k]) for t in ("work", *self.TERMS, *self.SUPPLIED, "closure")}
-        r.final = {t: float(budget[t].iloc[-1]) for t in ("work", "work_trapz", *self.TERMS, *self.SUPPLIED, "closure")}
+        r.at_fracture = {t: float(budget[t].iloc[k]) for t in ("work", *terms, *self.SUPPLIED, "closure")}
+        r.final = {t: float(budget[t].iloc[-1]) for t in ("work", "work_trapz", *terms, *self.SUPPLIED, "closure")}
 
     def plot(self, ax=None):
         ax = self._axes(ax)
@@ -282,8 +285,10 @@ class EnergyBudget(Analysis):
         names = {"bond_energy": "elastic: bonds", "contact_energy": "elastic: contacts",
                  "wall_energy": "elastic: walls", "kinetic_energy": "kinetic",
                  "dissipated_dashpots": "dissipated: dashpots", "dissipated_contacts": "dissipated: contacts",
-                 "dissipated_walls": "dissipated: walls", "released_broken": "released by breaking"}
-        ax.stackplot(b["displacement"], *[b[t].clip(lower=0) for t in self.TERMS], labels=list(names.values()),
+                 "dissipated_walls": "dissipated: walls", "released_broken": "released by breaking",
+                 "dissipated_drag": "dissipated: drag (post-peak remedy)"}
+        shown = [t for t in names if t in b]
+        ax.stackplot(b["displacement"], *[b[t].clip(lower=0) for t in shown], labels=[names[t] for t in shown],
                      alpha=0.8)
         ax.plot(b["displacement"], b["work"] + b["arm_work"] + b["contact_onset"], color="k", lw=1.5,
                 label="work of the loader + arm work + contact onset")

@@ -28,7 +28,7 @@ import pandas as pd
 COLUMN_UNITS = {
     "step": "-", "time": "s", "displacement": "mm", "force": "mN", "stress": "kPa", "strain": "-",
     "strain_energy": "uJ", "bond_energy": "uJ", "contact_energy": "uJ", "wall_energy": "uJ",
-    "kinetic_energy": "uJ", "dissipated_dashpots": "uJ", "dissipated_contacts": "uJ", "dissipated_walls": "uJ",
+    "kinetic_energy": "uJ", "dissipated_dashpots": "uJ", "dissipated_contacts": "uJ", "dissipated_walls": "uJ", "dissipated_drag": "uJ",
     "released_broken": "uJ", "arm_work": "uJ", "contact_onset": "uJ", "work": "uJ",
     "bonds_intact": "-", "broken_tension": "-", "broken_shear": "-",
 }
@@ -45,6 +45,7 @@ ENERGY_COLUMNS = {
     "dissipated_contacts": "dissipated by particle contacts (damping, sliding, energy of opened contacts), cumulative",
     "dissipated_walls": "dissipated by wall contacts (the same), cumulative",
     "released_broken": "elastic energy of bonds when they broke, cumulative",
+    "dissipated_drag": "taken out by the post-peak drag (lowest_mode_damping > 0 only), cumulative",
     "arm_work": "work the contact laws do on the particles beyond their own balance (torque arms), cumulative",
     "contact_onset": "elastic energy contacts hold when they start (a bond broken under compression), cumulative",
     "work": "work of the punch or clamps, summed from the power every step",

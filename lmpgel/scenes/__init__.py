@@ -59,8 +59,9 @@ COMMON: tuple[Parameter, ...] = (
     P("step_budget", "-", 150000, "steps the whole stroke may take when mass_scale is auto", kind=int, low=100, high=10**9),
     P("quasi_static_limit", "-", 0.05, "largest kinetic / strain energy before and after the peak for a quasi-static run",
       low=0.0, high=10.0, low_open=True),
-    P("lowest_mode_damping", "-", 1.0, "damping ratio of the sample's lowest mode under density scaling: a "
-      "mass-proportional drag adds what the scaled dashpots lack (0: no drag)", low=0.0, high=10.0),
+    P("lowest_mode_damping", "-", 0.0, "damping ratio of the sample's lowest mode under density scaling: a "
+      "mass-proportional drag adds what the scaled dashpots lack (0, the default: no drag; it fails "
+      "DESIGN decision 10 after the peak, docs/scenes.md)", low=0.0, high=10.0),
 )
 
 #: Why each scene range is what it is (docs/scenes.md shows these beside the ranges).
@@ -244,8 +245,10 @@ class Scene:
             remedy = "density scaling (auto: stroke within step_budget)" if scale > 1 else "none"
         # the post-peak half of the remedy: a mass-proportional drag that gives the lowest mode the
         # damping ratio lowest_mode_damping at this mass scale (docs/scenes.md, "The post-peak remedy")
-        mode = self.lowest_mode
-        drag = drag_rate(mode, scale, p.lowest_mode_damping) if p.lowest_mode_damping > 0 else 0.0
+        mode, drag = None, 0.0
+        if p.lowest_mode_damping > 0:
+            mode = self.lowest_mode
+            drag = drag_rate(mode, scale, p.lowest_mode_damping)
         limit = st.limit(scale, drag)
         if not (math.isfinite(scale) and math.isfinite(limit) and limit > 0 and scale <= 1e30):
             raise ParameterError(f"mass_scale = {scale:g}: no usable time step for this scene (stability limit "
@@ -260,16 +263,19 @@ class Scene:
             dt = p.timestep
         else:
             dt = p.safety * limit
-        return {
+        record = {
             "dt": dt, "limit": limit, "safety": dt / limit, "mass_scale": scale, "remedy": remedy,
             "limit_unscaled": st.limit(1.0), "undamped_limit_unscaled": st.undamped_limit(1.0),
             "damping_ratio_stiffest": st.damping_ratio(scale), "lambda_k": st.lambda_k, "lambda_c": st.lambda_c,
-            "lowest_mode_omega": mode.omega, "lowest_mode_omega_scaled": mode.omega / math.sqrt(scale),
-            "lowest_mode_damping_dashpots": mode.damping_ratio / math.sqrt(scale),
-            "lowest_mode_damping": mode.damping_ratio / math.sqrt(scale) + (
-                drag / (2 * mode.omega / math.sqrt(scale))),
             "drag_rate": drag, "drag_time": (1.0 / drag) if drag > 0 else None,
         }
+        if mode is not None:    # the lowest mode is computed only for the drag
+            record.update({
+                "lowest_mode_omega": mode.omega, "lowest_mode_omega_scaled": mode.omega / math.sqrt(scale),
+                "lowest_mode_damping_dashpots": mode.damping_ratio / math.sqrt(scale),
+                "lowest_mode_damping": mode.damping_ratio / math.sqrt(scale) + (
+                    drag / (2 * mode.omega / math.sqrt(scale)))})
+        return record
 
     def steps(self) -> dict:
         """Step counts of the output, dumps, restarts and the whole stroke."""
@@ -292,7 +298,8 @@ class Scene:
         return ["step", "time", "displacement", "force", "stress", "strain_energy", "bond_energy",
                 "contact_energy", "wall_energy", "kinetic_energy", "dissipated_dashpots",
                 "dissipated_contacts", "dissipated_walls", "released_broken", "arm_work", "contact_onset", "work",
-                "bonds_intact", "broken_tension", "broken_shear"]
+                "bonds_intact", "broken_tension", "broken_shear"] + (
+                    ["dissipated_drag"] if self.timestep["drag_rate"] > 0 else [])
 
     #: the scene's granular walls as ``fix gel/contact/energy`` names them: (wall fix ID,
     #: geometry), the same as the scene template's fix wall/gran[/region] commands

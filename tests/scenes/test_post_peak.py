@@ -52,7 +52,7 @@ def test_lowest_mode_of_a_supported_pair_and_loose_particles():
 
 
 def test_remedy_rendered_as_a_drag_on_the_integrated_particles():
-    s = scene("puncture", "high", resolution=6.0, width=30.0, stroke=20.0)
+    s = scene("puncture", "high", resolution=6.0, width=30.0, stroke=20.0, lowest_mode_damping=1.0)
     t = s.timestep
     assert t["drag_rate"] > 0 and t["lowest_mode_damping"] == pytest.approx(1.0, rel=1e-9)
     script = s.render()
@@ -62,7 +62,7 @@ def test_remedy_rendered_as_a_drag_on_the_integrated_particles():
     assert float(words[6]) == pytest.approx(1.0 / t["drag_rate"], rel=1e-9)
     off = scene("puncture", "high", resolution=6.0, width=30.0, stroke=20.0, lowest_mode_damping=0)
     assert off.timestep["drag_rate"] == 0.0 and " langevin " not in off.render()
-    tensile = scene("tensile", "high", resolution=4.0).render()
+    tensile = scene("tensile", "high", resolution=4.0, lowest_mode_damping=1.0).render()
     assert any(k.split()[:4] == ["fix", "drag", "free", "langevin"] for k in tensile.splitlines())   # not the clamps
     with pytest.raises(ParameterError, match="lowest_mode_damping"):
         scene("puncture", "high", lowest_mode_damping=-1)

@@ -28,7 +28,7 @@ MODULI = [1.0, 1e3, 1e5]     # 2D modulus per 1 mm thickness [kPa]
 SETTINGS = dict(resolution=6.0, step_budget=12000, output_interval=0.5, dump_interval=10.0, restart_interval=0.0)
 
 
-#: How each run ends, with the post-peak drag (lowest_mode_damping 1, the default) and without it (0).
+#: How each run ends, with the post-peak drag (lowest_mode_damping 1) and without it (0, the default).
 #: Measured: without the drag the first burst of breaks (16 bonds, at 14.5 mm) throws the coarse sample
 #: apart and the force falls to 0 (stop: fracture); with it the sample stays together under the punch and
 #: carries the load to the end of the stroke (22 bonds broken, force still 93 % of its highest: stroke).
