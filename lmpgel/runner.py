@@ -746,16 +746,28 @@ def run(scene: str = "puncture", material="high", *, out=None, nprocs: int = 1, 
         folder = prepare(built, out, force=force, templates=templates)
         if large:
             _announce_cost(folder, nprocs)
-        clock = _Clock(folder, 0, nprocs)
+    except KeyboardInterrupt:
+        raise Interrupted(folder) from None
+    return finished(folder, _execute_timed(folder, SCRIPT, 0, nprocs, progress), report)
+
+
+def _execute_timed(folder: Path, script: str, from_step: int, nprocs: int, progress: bool) -> dict:
+    """Run (or continue) a prepared folder's script with its wall-time clock; the summary of the run.
+
+    A LAMMPS failure marks the folder failed (and raises), Ctrl-C names the folder to resume; a run that
+    finishes is no longer failed.
+    """
+    try:
+        clock = _Clock(folder, from_step, nprocs)
         try:
-            outcome = execute(folder, SCRIPT, nprocs, progress, clock)
+            outcome = execute(folder, script, nprocs, progress, clock)
         except RunError as exc:
             raise _failed(folder, exc) from None
     except KeyboardInterrupt:
         raise Interrupted(folder) from None
-    summary = summarise(folder, outcome["reason"], clock.segment["wall_time"], nprocs, outcome["lammps_version"],
-                        segments=clock.segments)
-    return finished(folder, summary, report)
+    (folder / FAILED).unlink(missing_ok=True)
+    return summarise(folder, outcome["reason"], clock.segment["wall_time"], nprocs, outcome["lammps_version"],
+                     segments=clock.segments)
 
 
 def finished(folder: Path, summary: dict, report: bool) -> RunResult:
@@ -847,18 +859,7 @@ def resume(folder: str | Path, nprocs: int = 1, progress: bool = True, templates
         resume_info = {"restart_file": f"restart/restart.{step}.bin", "state": state, "step": step}
         atomic_write(folder / script, scene.render(user_templates=templates or template_folder(record),
                                                    resume=resume_info, versions=versions()))
-    try:
-        clock = _Clock(folder, step, nprocs)
-        try:
-            outcome = execute(folder, script, nprocs, progress, clock)
-        except RunError as exc:
-            raise _failed(folder, exc) from None
-    except KeyboardInterrupt:
-        raise Interrupted(folder) from None
-    (folder / FAILED).unlink(missing_ok=True)
-    summary = summarise(folder, outcome["reason"], clock.segment["wall_time"], nprocs, outcome["lammps_version"],
-                        segments=clock.segments)
-    return finished(folder, summary, report)
+    return finished(folder, _execute_timed(folder, script, step, nprocs, progress), report)
 
 
 if __name__ == "__main__":
