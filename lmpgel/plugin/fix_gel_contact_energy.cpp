@@ -750,19 +750,23 @@ void FixGelContactEnergy::list_to_atoms()
   const int *numneigh = list->numneigh;
   int **firstneigh = list->firstneigh;
 
+  // visit(i, j, list entry) for every touching pair of the list
+  auto each_touching = [&](auto visit) {
+    for (int ii = 0; ii < inum; ii++) {
+      const int i = ilist[ii];
+      const int *jlist = firstneigh[i];
+      const int off = first[i];
+      for (int jj = 0; jj < numneigh[i]; jj++)
+        if (ltouch[off + jj]) visit(i, jlist[jj] & NEIGHMASK, off + jj);
+    }
+  };
+
   // how many entries each atom will get
   for (int i = 0; i < nall; i++) npartner[i] = 0;
-  for (int ii = 0; ii < inum; ii++) {
-    const int i = ilist[ii];
-    const int *jlist = firstneigh[i];
-    const int off = first[i];
-    for (int jj = 0; jj < numneigh[i]; jj++) {
-      if (!ltouch[off + jj]) continue;
-      const int j = jlist[jj] & NEIGHMASK;
-      npartner[i]++;
-      if (j < nlocal || newton_pair) npartner[j]++;
-    }
-  }
+  each_touching([&](int i, int j, int) {
+    npartner[i]++;
+    if (j < nlocal || newton_pair) npartner[j]++;
+  });
   if (newton_pair) {
     commflag = COUNT;
     comm->reverse_comm_variable(this);
@@ -775,18 +779,11 @@ void FixGelContactEnergy::list_to_atoms()
   if (allmax > maxpartner) grow_partners(allmax + 4);
 
   for (int i = 0; i < nall; i++) npartner[i] = 0;
-  for (int ii = 0; ii < inum; ii++) {
-    const int i = ilist[ii];
-    const int *jlist = firstneigh[i];
-    const int off = first[i];
-    for (int jj = 0; jj < numneigh[i]; jj++) {
-      if (!ltouch[off + jj]) continue;
-      const int j = jlist[jj] & NEIGHMASK;
-      const double *h = &lhist[4 * (off + jj)];
-      add_partner(i, tag[j], h[0], h[1], h[2], h[3]);
-      if (j < nlocal || newton_pair) add_partner(j, tag[i], -h[0], -h[1], -h[2], h[3]);
-    }
-  }
+  each_touching([&](int i, int j, int entry) {
+    const double *h = &lhist[4 * entry];
+    add_partner(i, tag[j], h[0], h[1], h[2], h[3]);
+    if (j < nlocal || newton_pair) add_partner(j, tag[i], -h[0], -h[1], -h[2], h[3]);
+  });
   if (newton_pair) {
     commflag = ENTRIES;
     comm->reverse_comm_variable(this);
