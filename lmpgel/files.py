@@ -1,5 +1,8 @@
 """Writing files the way LAMMPS does: readers never see half a file, and the user's umask decides who may read it.
 
+Also the one number formatter (exact for what LAMMPS reads, a few significant
+digits for what people read) and the one JSON writer of lmpgel's files.
+
 ``tempfile.mkstemp`` and ``mkdtemp`` create private files (0600) and folders
 (0700) whatever the umask; a run folder is meant to be shared (a colleague on
 the same machine opens its report), so everything made here is given the mode
@@ -8,6 +11,7 @@ an ordinary ``open()`` / ``mkdir()`` would have: 0666 / 0777 minus the umask.
 
 from __future__ import annotations
 
+import json
 import os
 import tempfile
 from pathlib import Path
@@ -58,3 +62,33 @@ def make_staging_folder(parent: Path, name: str) -> Path:
     staging = Path(tempfile.mkdtemp(dir=parent, prefix=f".{name}."))
     os.chmod(staging, folder_mode())
     return staging
+
+
+def write_json(path: str | Path, data, fsync: bool = True) -> Path:
+    """``data`` as indented JSON, atomically; numbers numpy or pandas made are written as floats."""
+    return atomic_write(path, json.dumps(data, indent=2, default=jsonable) + "\n", fsync=fsync)
+
+
+def jsonable(value):
+    """What JSON cannot hold as it is: a number as a float, anything else as its text."""
+    try:
+        return float(value)
+    except (TypeError, ValueError):
+        return str(value)
+
+
+def number(value, digits: int | None = None) -> str:
+    """A number as text: integers plain; floats exactly (the shortest text that reads back to the same
+    double, for LAMMPS and data files) or, with ``digits``, to that many significant digits (for comments
+    and messages people read).
+
+    >>> number(0.1 + 0.2), number(0.1 + 0.2, 5), number(7), number(True), number(2.0e-5, 5)
+    ('0.30000000000000004', '0.3', '7', '1', '2e-05')
+    """
+    if isinstance(value, bool):
+        return str(int(value))
+    if isinstance(value, int):
+        return str(value)
+    if digits is None:
+        return repr(float(value))
+    return f"{float(value):.{digits}g}"

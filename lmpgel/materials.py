@@ -25,6 +25,7 @@ from pathlib import Path
 from typing import Mapping
 
 from . import gels
+from .files import number
 from .parameters import Parameter, ParameterError, ParameterSet, parameter_table, with_reasons
 
 P = Parameter
@@ -119,7 +120,7 @@ class Material(ParameterSet):
     def bond_coeff(self, bond_type: int = 1) -> str:
         """``bond_coeff`` arguments of ``bond_style gel`` (pinned order)."""
         v = self._values
-        return " ".join(_num(x) for x in (bond_type, v["kn"], v["ks"], v["n_bond"], v["s_bond"], v["eta_n"],
+        return " ".join(number(x) for x in (bond_type, v["kn"], v["ks"], v["n_bond"], v["s_bond"], v["eta_n"],
                                           v["eta_s"], v["friction_angle"], v["lambda"]))
 
     @property
@@ -140,8 +141,8 @@ class Material(ParameterSet):
         law = {"k_n": k_n, "eta_n": damping, "k_t": k_t,
                # tangential damping = x_gammat * eta_n = damping time x k_t
                "x_gammat": v[f"{prefix}_kt_ratio"], "mu": v[f"{prefix}_friction"]}
-        law["args"] = (f"hooke {_num(k_n)} {_num(damping)} tangential linear_history {_num(k_t)} "
-                       f"{_num(law['x_gammat'])} {_num(law['mu'])} damping velocity limit_damping")
+        law["args"] = (f"hooke {number(k_n)} {number(damping)} tangential linear_history {number(k_t)} "
+                       f"{number(law['x_gammat'])} {number(law['mu'])} damping velocity limit_damping")
         return law
 
     @property
@@ -156,12 +157,6 @@ class Material(ParameterSet):
                 for key in determined if self[prop] is not None else ():
                     described[key]["note"] = f"not used: determined by {prop} (the script's bond_coeff, docs/gels.md)"
         return described
-
-
-def _num(x) -> str:
-    if isinstance(x, int) and not isinstance(x, bool):
-        return str(x)
-    return repr(float(x))
 
 
 def read_material_file(path: str | Path) -> dict:

@@ -13,6 +13,8 @@ from pathlib import Path
 
 import jinja2
 
+from .files import number
+
 _HERE = Path(__file__).resolve().parent
 
 
@@ -27,15 +29,6 @@ def packaged_templates() -> Path:
 
 class TemplateError(RuntimeError):
     """A template that does not parse or render; the message starts with ``template:line``."""
-
-
-def num(value) -> str:
-    """A number as LAMMPS should read it: integers plain, floats round-tripping exactly."""
-    if isinstance(value, bool):
-        return str(int(value))
-    if isinstance(value, int):
-        return str(value)
-    return repr(float(value))
 
 
 def environment(user_templates: str | Path | None = None) -> jinja2.Environment:
@@ -55,7 +48,8 @@ def environment(user_templates: str | Path | None = None) -> jinja2.Environment:
         keep_trailing_newline=True,
         autoescape=False,
     )
-    env.filters["num"] = num
+    env.filters["num"] = number                                      # exact: what LAMMPS reads
+    env.filters["short"] = lambda value, digits=5: number(value, digits)   # comments: what people read
     return env
 
 

@@ -14,6 +14,8 @@ from pathlib import Path
 import numpy as np
 from scipy.spatial import cKDTree
 
+from .files import number
+
 #: Relative gap below which two particles count as touching when bonds are made.
 TOUCH_TOLERANCE = 1e-6
 
@@ -82,27 +84,22 @@ class Sample:
             "",
         ]
         for axis, (lo, hi) in zip("xyz", self.box):
-            lines.append(f"{_num(lo)} {_num(hi)} {axis}lo {axis}hi")
+            lines.append(f"{number(lo)} {number(hi)} {axis}lo {axis}hi")
         lines += ["", "Atoms # bpm/sphere", ""]
         for k in range(n):
             x, y, z = self.positions[k]
             values = (2 * self.radii[k], density[k], x, y, z)
-            lines.append(f"{k + 1} 0 {types[k]} " + " ".join(map(_num, values)))
+            lines.append(f"{k + 1} 0 {types[k]} " + " ".join(map(number, values)))
         if velocities is not None or omegas is not None:
             v = np.zeros((n, 3)) if velocities is None else velocities
             w = np.zeros((n, 3)) if omegas is None else omegas
             lines += ["", "Velocities", ""]
-            lines += [f"{k + 1} " + " ".join(map(_num, (*v[k], *w[k]))) for k in range(n)]
+            lines += [f"{k + 1} " + " ".join(map(number, (*v[k], *w[k]))) for k in range(n)]
         if self.n_bonds:
             lines += ["", "Bonds", ""]
             lines += [f"{m + 1} {bond_types[m]} {i + 1} {j + 1}" for m, (i, j) in enumerate(self.bonds)]
         path.write_text("\n".join(lines) + "\n")
         return path
-
-
-def _num(value) -> str:
-    """A float as the shortest text that reads back to the same double."""
-    return repr(float(value))
 
 
 def bounding_box(positions: np.ndarray, radii: np.ndarray, dim: int, margin: float = 0.0) -> np.ndarray:

@@ -140,14 +140,15 @@ def test_more_bad_input_is_refused_and_leaves_no_folder(tmp_path, capsys, argume
 def test_summary_prints_when_there_is_no_quasi_static_ratio(capsys):
     """Item 5: the CLI crashed after a successful run (n_bond = 1e-300: every bond broke at once) formatting
     a None ratio."""
+    from types import SimpleNamespace
+
     from lmpgel.cli import _summary
-    from lmpgel.runner import RunResult
     summary = {"reason": "fracture", "steps": 10, "wall_time": 1.0, "particles": 5, "bonds": 4, "peak_force": 0.0,
                "displacement_at_peak": 0.0, "bonds_intact": 0, "broken_tension": 4, "broken_shear": 0,
                "timestep": 1e-5, "remedy": "none", "mass_scale": 1.0,
                "quasi_static": {"max_kinetic_over_strain_energy_before_peak": None, "limit": 0.05, "ok": False,
                                 "max_kinetic_over_strain_energy_after_peak": None}}
-    _summary(RunResult(Path("r"), summary))
+    _summary(SimpleNamespace(folder=Path("r"), summary=summary))
     assert "n/a" in capsys.readouterr().out
 
 

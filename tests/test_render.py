@@ -4,6 +4,7 @@ hold only what their scene needs and run unchanged under ``lmp`` and ``mpiexec -
 
 from __future__ import annotations
 
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -11,9 +12,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from lmpgel import runner
+from lmpgel import execution
 from lmpgel.lammps import mpiexec, start
 from lmpgel.render import TemplateError, render
+from lmpgel.runfolder import prepare, series_rows
 from lmpgel.scenes import scene
 
 #: Coarse scenes: a few hundred particles, a short stroke in few steps.
@@ -25,10 +27,9 @@ BIN = Path(sys.executable).parent
 
 def run_zero(folder: Path) -> dict:
     """Execute the set-up of a run folder's script and ``run 0``; return a few global values."""
-    setup, body, _ = runner.split_script((folder / "in.lammps").read_text())
     lmp = start()
-    with runner._inside(folder):
-        lmp.commands_string("\n".join(setup))
+    with execution.inside(folder):
+        execution.set_up(lmp)
         lmp.command("run 0")
         values = {name: lmp.extract_variable(name) for name in ("force", "bonds_intact", "strain_energy")}
         values["atoms"] = lmp.get_natoms()
@@ -41,7 +42,7 @@ def run_zero(folder: Path) -> dict:
 @pytest.mark.parametrize("name", ["puncture", "tensile"])
 def test_every_scene_renders_and_runs_zero_steps(tmp_path, name, dim, preset):
     s = scene(name, preset, dim=dim, **COARSE[dim], **QUICK)
-    folder = runner.prepare(s, tmp_path / "run")
+    folder = prepare(s, tmp_path / "run")
     values = run_zero(folder)
     assert values["atoms"] == s.sample.n_particles
     assert values["bonds_intact"] == s.sample.n_bonds
@@ -62,6 +63,10 @@ def test_scripts_hold_only_what_their_scene_needs():
         assert "special_bonds   lj 0 1 1 coul 1 1 1" in script     # one spring per pair
         comments = [line for line in script.splitlines() if line.lstrip().startswith("#")]
         assert len(comments) > 15, "a rendered script explains itself"
+        # numbers in comments are for people: at most 6 significant digits (issue 12, item 5), where
+        # commands keep the exact values
+        numbers = [n for line in script.splitlines() for n in re.findall(r"\d+\.\d+", line.partition("#")[2])]
+        assert numbers and max(len(n.replace(".", "").lstrip("0")) for n in numbers) <= 6, numbers
         assert "{{" not in script and "{%" not in script
 
 
@@ -91,12 +96,12 @@ def test_template_errors_name_template_and_line(tmp_path):
 @pytest.mark.parametrize("nprocs", [1, 2])
 def test_rendered_script_runs_unchanged_with_lmp(tmp_path, nprocs):
     s = scene("puncture", **COARSE[2], **QUICK)
-    folder = runner.prepare(s, tmp_path / "run")
+    folder = prepare(s, tmp_path / "run")
     command, environment = mpiexec([str(BIN / "lmp"), "-in", "in.lammps", "-nocite"], nprocs)
     done = subprocess.run(command, cwd=folder, env=environment, capture_output=True, text=True, timeout=300)
     assert done.returncode == 0, done.stdout[-2000:] + done.stderr[-2000:]
     assert "lmpgel: stopped:" in done.stdout
-    header, rows = runner.read_series_rows(folder)
+    header, rows = series_rows(folder)
     assert header == s.columns() and len(rows) >= 3
     assert (folder / "breaks.txt").exists() and (folder / "restart" / "final.bin").exists()
 
@@ -108,11 +113,10 @@ def test_reported_rotational_energy_uses_the_integrators_inertia(tmp_path, dim):
     alone would report 2/5), 1/5 m r^2 w^2 for spheres. Tolerance 1e-12: the same products in
     another order."""
     s = scene("puncture", "high", dim=dim, **COARSE[dim], **QUICK)
-    folder = runner.prepare(s, tmp_path / "run")
-    setup, _, _ = runner.split_script((folder / "in.lammps").read_text())
+    folder = prepare(s, tmp_path / "run")
     lmp = start()
-    with runner._inside(folder):
-        lmp.commands_string("\n".join(setup))
+    with execution.inside(folder):
+        execution.set_up(lmp)
         lmp.command("velocity all set 0.0 0.0 0.0")
         lmp.command("set group all omega 0.0 0.0 3.0" if dim == 2 else "set group all omega 1.0 2.0 2.0")
         lmp.command("run 0")

@@ -29,12 +29,12 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+import lmpgel
 from lmpgel.analysis.ensemble import wilson_interval
 from lmpgel.cli import split_settings
 from lmpgel.materials import material
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from paper_puncture import run_kept  # noqa: E402
 
 
 def parse(argv):
@@ -89,8 +89,8 @@ def main(argv=None) -> int:
     for group in args.values:
         gel = gel_at(group, args.resolution)
         for seed in range(1, args.seeds + 1):
-            folder = run_kept("puncture", gel, out / f"G{group:.4g}-s{seed}", args.nprocs, progress=False,
-                              resolution=args.resolution, seed=seed, **params)
+            folder = lmpgel.run("puncture", gel, out=out / f"G{group:.4g}-s{seed}", nprocs=args.nprocs, keep=True,
+                                progress=False, resolution=args.resolution, seed=seed, **params).folder
             s = json.loads((folder / "results.json").read_text())
             rows.append({"group": round(group, 4), "seed": seed, "initial_fracture": s["initial_fracture_force"] is not None,
                          "largest_fall_before_peak": s.get("largest_fall_before_peak", np.nan),

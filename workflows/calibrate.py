@@ -34,6 +34,7 @@ from pathlib import Path
 
 import pandas as pd
 
+import lmpgel
 from lmpgel.analysis import FractureAnalysis, fracture_point, linear_fit
 from lmpgel.cli import split_settings
 from lmpgel.materials import Material, material
@@ -41,7 +42,6 @@ from lmpgel.report import report
 from lmpgel.report.experiment import read_experiment
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from paper_puncture import run_kept  # noqa: E402
 
 FEATURES = ("slope", "peak", "position")
 
@@ -105,7 +105,7 @@ def main(argv=None) -> int:
     rows = []
     for k in range(1, args.iterations + 1):
         gel = scaled(start, a, b)
-        folder = run_kept(args.scene, gel, out / f"iter-{k}", args.nprocs, **params)
+        folder = lmpgel.run(args.scene, gel, out=out / f"iter-{k}", nprocs=args.nprocs, keep=True, **params).folder
         got = simulated(folder, experiment)
         error = {f: got[f] / measured[f] - 1 for f in FEATURES}
         rows.append({"iteration": k, "a": a, "b": b, **{p: gel[p] for p in ("kn", "ks", "n_bond", "s_bond")},

@@ -29,7 +29,7 @@ from lmpgel.analysis.extensometer import moduli
 from lmpgel.analysis.readers import read_breaks, read_data_file
 from lmpgel.gels import KINDS, bond_geometry
 from lmpgel.materials import material
-from lmpgel.runner import RunResult
+from lmpgel.runfolder import RunFolder
 from lmpgel.scenes import scene
 
 from lmpgel.calibrate import ELASTIC_RANGE, ELASTIC_STEPS, ELASTIC_STRAIN, FRACTURE_STEPS  # noqa: E402
@@ -54,9 +54,7 @@ def parse_gel(text: str) -> dict:
 
 
 def _run(folder: Path, name, gel, **params):
-    if (folder / "results.json").exists():
-        return RunResult.load(folder)
-    return lmpgel.run(name, gel, out=folder, force=True, progress=False, report=False, restart_interval=0.0, **params)
+    return lmpgel.run(name, gel, out=folder, keep=True, progress=False, report=False, restart_interval=0.0, **params)
 
 
 def tensile(out: Path, gel, dim: int, packing: str, resolution: float) -> dict:
@@ -100,7 +98,7 @@ def fracture_energy(folder: Path, dim: int, thickness: float) -> tuple[float, in
     ri = np.array([radius[i] for i in ids_i])
     rj = np.array([radius[j] for j in ids_j])
     area, _ = bond_geometry(ri, rj, dim, thickness)
-    series = RunResult.load(folder).series
+    series = RunFolder(folder).series
     released = float(series["released_broken"].iloc[-1])      # uJ
     return released / float(area.sum()), len(breaks)        # uJ / mm^2 = 1e-6 J / 1e-6 m^2 = J/m^2
 

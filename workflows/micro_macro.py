@@ -33,7 +33,6 @@ import pandas as pd
 import lmpgel
 from lmpgel.analysis.extensometer import moduli
 from lmpgel.materials import material
-from lmpgel.runner import RunResult
 
 KINDS = {"hexagonal-2d": ("hexagonal", 2), "random-2d": ("random", 2), "fcc-3d": ("hexagonal", 3),
          "random-3d": ("random", 3)}
@@ -47,9 +46,7 @@ FRACTURE_STEPS = 25000
 
 
 def _run(folder: Path, gel, packing: str, dim: int, resolution: float, **params):
-    if (folder / "results.json").exists():
-        return RunResult.load(folder)
-    return lmpgel.run("tensile", gel, out=folder, force=True, progress=False, report=False, packing=packing,
+    return lmpgel.run("tensile", gel, out=folder, keep=True, progress=False, report=False, packing=packing,
                       dim=dim, resolution=resolution, restart_interval=0.0, **params)
 
 

@@ -18,7 +18,6 @@ from __future__ import annotations
 import argparse
 import json
 import sys
-import time
 from pathlib import Path
 
 import lmpgel
@@ -26,7 +25,6 @@ from lmpgel.analysis import paper_findings
 from lmpgel.cli import split_settings
 from lmpgel.materials import Material, material
 from lmpgel.report import report
-from lmpgel.runner import RunResult, spec_of
 from lmpgel.scenes import scene as make_scene
 
 
@@ -47,7 +45,8 @@ def parse(argv, scene: str, default_out: str):
 
 def run_gels(scene: str, args) -> list[Path]:
     """Both gels (and every seed of an ensemble): their run folders."""
-    return [run_kept(scene, gel, folder, args.nprocs, **params) for gel, folder, params in plan(scene, args)]
+    return [lmpgel.run(scene, gel, out=folder, nprocs=args.nprocs, keep=True, **params).folder
+            for gel, folder, params in plan(scene, args)]
 
 
 def plan(scene: str, args) -> list[tuple[Material, Path, dict]]:
@@ -69,35 +68,6 @@ def plan(scene: str, args) -> list[tuple[Material, Path, dict]]:
                          f"add --set packing=random")
     return [(gel, Path(args.out) / f"{gel.name}-s{seed}", dict(params, seed=seed))
             for gel in gels for seed in range(1, args.seeds + 1)]
-
-
-def run_kept(scene: str, gel: Material, folder: Path, nprocs: int, progress: bool = True, **params) -> Path:
-    """One run into ``folder``, or the finished run of the same case already there (delete it to rerun); the
-    other workflows' runs too. ``params`` are scene parameters. A finished run of another case is refused,
-    not overwritten."""
-    built = make_scene(scene, gel, **params)
-    kept = RunResult.load(folder)
-    if kept.reason:
-        differences = case_differences(kept.parameters["spec"], spec_of(built))
-        if differences:
-            raise SystemExit(f"{folder} holds a finished run of another case ({'; '.join(differences)}): "
-                             f"delete it or choose another --out")
-        print(f"{scene} {folder.name}: {folder} is finished; kept")
-        return folder
-    started = time.perf_counter()
-    result = lmpgel.run(built, out=folder, nprocs=nprocs, force=True, progress=progress)
-    print(f"{scene} {folder.name}: {result.reason} in {time.perf_counter() - started:.0f} s", flush=True)
-    return folder
-
-
-def case_differences(there: dict, asked: dict) -> list[str]:
-    """What differs between a run folder's scene spec and the one asked for ("wall_friction 0.5 there, 0.1
-    asked")."""
-    asked = json.loads(json.dumps(asked))          # as parameters.json stores it (tuples become lists)
-    if there["scene"] != asked["scene"]:
-        return [f"scene {there['scene']} there, {asked['scene']} asked"]
-    return [f"{key} {there[group].get(key)!r} there, {value!r} asked" for group in ("material", "params")
-            for key, value in asked[group].items() if there[group].get(key) != value]
 
 
 def main(argv=None, scene: str = "puncture", default_out: str = "runs/paper-puncture") -> int:

@@ -42,13 +42,13 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+import lmpgel
 from lmpgel.analysis import FractureAnalysis, Morphology, RunFolder
 from lmpgel.analysis.fracture import crack, kinetic_over_strain, moved_apart
 from lmpgel.cli import split_settings
 from lmpgel.materials import material
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from paper_puncture import run_kept  # noqa: E402
 
 #: Relative tolerance of every observable, and the absolute one of bond counts (DESIGN decision 10 as
 #: issue 10 puts it: within 5 %, counts within 5 % or 3 bonds)
@@ -213,8 +213,8 @@ def main(argv=None) -> int:
             folders = {}
             for budget in (small, large):
                 folder = out / f"{gel.name}-z{zeta:g}-b{budget}"
-                run_kept(args.scene, gel, folder, args.nprocs, progress=False, step_budget=budget,
-                         lowest_mode_damping=zeta, **common)
+                lmpgel.run(args.scene, gel, out=folder, nprocs=args.nprocs, keep=True, progress=False,
+                           step_budget=budget, lowest_mode_damping=zeta, **common)
                 folders[budget] = folder
                 runs.append(observables(folder))
             default, gentle = runs[-2], runs[-1]

@@ -20,13 +20,13 @@ import argparse
 import sys
 from pathlib import Path
 
+import lmpgel
 from lmpgel.analysis import speed_against_error
 from lmpgel.cli import split_settings
 from lmpgel.materials import material
 from lmpgel.report.figures import save, speed_error
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from paper_puncture import run_kept  # noqa: E402
 
 BUDGETS = (37500, 75000, 150000, 300000, 1200000)
 
@@ -68,8 +68,8 @@ def main(argv=None) -> int:
         raise SystemExit("--set step_budget / mass_scale / timestep: the budgets are this workflow's variable")
     gel = material(args.material, **overrides)
     out = Path(args.out)
-    folders = [run_kept(args.scene, gel, out / f"budget-{budget}", args.nprocs, progress=False,
-                        **params, step_budget=budget) for budget in sorted(set(args.budgets))]
+    folders = [lmpgel.run(args.scene, gel, out=out / f"budget-{budget}", nprocs=args.nprocs, keep=True, progress=False,
+                          **params, step_budget=budget).folder for budget in sorted(set(args.budgets))]
     table = speed_against_error(folders)
     table.to_csv(out / "speed_accuracy.csv", index=False)
     save(speed_error(table, args.scene), out, "speed_accuracy")

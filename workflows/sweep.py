@@ -23,12 +23,12 @@ import argparse
 import sys
 from pathlib import Path
 
+import lmpgel
 from lmpgel.analysis import sweep_tables
 from lmpgel.report.figures import SWEEP_PANELS, save, sweep
-from lmpgel.runner import RunResult
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from paper_puncture import plan, run_kept  # noqa: E402
+from paper_puncture import plan  # noqa: E402
 
 
 def parse(argv):
@@ -113,7 +113,7 @@ def markdown(findings) -> str:
 
 def main(argv=None) -> int:
     args = parse(argv)
-    summaries = {value: [RunResult.load(run_kept(args.scene, gel, folder, args.nprocs, **params)).summary
+    summaries = {value: [lmpgel.run(args.scene, gel, out=folder, nprocs=args.nprocs, keep=True, **params).summary
                          for gel, folder, params in runs] for value, runs in plans(args).items()}
     properties, findings = sweep_tables(args.parameter, summaries)
     properties.to_csv(args.out / "sweep.csv", index=False)

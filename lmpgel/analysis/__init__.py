@@ -1,4 +1,4 @@
-"""Analysis of run folders: readers, load curves, fracture points, broken bonds, energy budget, morphology,
+"""Analysis of run folders: readers, load curves, fracture points, broken bonds, energy budget, the quasi-static check, morphology,
 ensembles of runs (statistics over seeds, the paper's findings, parameter sweeps), and speed against error.
 
 Analysis reads run folders and never runs LAMMPS. Each analysis follows the
@@ -18,12 +18,15 @@ from .ensemble import Finding, ensemble_table, paper_findings, sweep_tables
 from .fracture import (FracturePoint, InitialFracture, LinearFit, fracture_point, initial_fracture,
                        largest_fall_before_peak, linear_fit)
 from .morphology import Morphology
-from .readers import COLUMN_UNITS, RunFolder, RunReadError, read_breaks, read_dump, read_timeseries
+from .properties import QuasiStatic, properties
+from .readers import COLUMN_UNITS, read_breaks, read_dump, read_timeseries
+from ..runfolder import RunFolder, RunReadError
 
 __all__ = [
     "Analysis", "BrokenBonds", "COLUMN_UNITS", "EnergyBudget", "Finding", "FractureAnalysis", "FracturePoint",
-    "InitialFracture", "LinearFit", "Morphology", "NotComputedError", "Results", "RunFolder", "RunReadError",
+    "InitialFracture", "LinearFit", "Morphology", "NotComputedError", "QuasiStatic", "Results", "RunFolder",
+    "RunReadError",
     "SUMMARY_UNITS", "curve_error", "ensemble_table", "fracture_point", "initial_fracture",
-    "largest_fall_before_peak", "linear_fit", "paper_findings", "read_breaks", "read_dump", "read_timeseries",
+    "largest_fall_before_peak", "linear_fit", "paper_findings", "properties", "read_breaks", "read_dump", "read_timeseries",
     "speed_against_error", "sweep_tables",
 ]

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from .readers import RunFolder
+from ..runfolder import RunFolder
 
 
 class Results(dict):

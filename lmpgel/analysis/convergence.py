@@ -21,7 +21,7 @@ import numpy as np
 import pandas as pd
 
 from .curves import FractureAnalysis
-from .readers import RunFolder
+from ..runfolder import RunFolder
 
 #: The fracture properties compared, per scene (keys of :meth:`FractureAnalysis.summary`).
 QUANTITIES = {

@@ -17,12 +17,13 @@ from .fracture import MIN_BREAKS, fracture_point, initial_fracture, largest_fall
 #: Units of the keys of :meth:`FractureAnalysis.summary` (and of ``results.json``).
 SUMMARY_UNITS = {
     "scene": "-", "material": "-", "dim": "-", "packing": "-", "resolution": "mm", "seed": "-",
-    "peak_force": "mN", "peak_stress": "kPa", "fracture_distance": "mm", "fracture_strain": "-", "modulus": "kPa",
+    "peak_force": "mN", "peak_stress": "kPa", "displacement_at_peak": "mm", "strain_at_peak": "-",
+    "fracture_distance": "mm", "fracture_strain": "-", "modulus": "kPa",
     "initial_fracture_force": "mN", "initial_fracture_distance": "mm", "largest_fall_before_peak": "-",
     "strain_energy_at_fracture": "uJ", "strain_energy_after_fracture": "uJ", "strain_energy_final": "uJ",
     "bond_energy_at_fracture": "uJ", "bond_energy_after_fracture": "uJ", "bond_energy_final": "uJ",
     "energy_closure_at_fracture": "-",
-    "broken_tension": "-", "broken_shear": "-", "fractured": "-", "unloaded": "-",
+    "broken_tension": "-", "broken_shear": "-", "bonds_intact": "-", "steps": "-", "fractured": "-", "unloaded": "-",
     "stiffness": "mN/mm", "modulus_fit_strain": "-", "stiffness_fit_displacement": "mm", "tensile_strength": "kPa",
     "energy_closure_error": "-", "partial": "-", "rows": "-", "last_displacement": "mm",
 }
@@ -112,6 +113,7 @@ class FractureAnalysis(Analysis):
             r.fit = linear_fit(curve["displacement"], curve["force"], stop=fp.index, tolerance=self.tolerance)
         r.broken_tension = int(table["broken_tension"].iloc[-1])
         r.broken_shear = int(table["broken_shear"].iloc[-1])
+        r.bonds_intact = int(table["bonds_intact"].iloc[-1])
 
     def summary(self) -> dict:
         """The flat fracture properties of ``results.json`` (units: :data:`SUMMARY_UNITS`).
@@ -127,6 +129,8 @@ class FractureAnalysis(Analysis):
             "scene": r.scene, "material": r.material, "dim": r.dim,
             "packing": r.packing, "resolution": r.resolution, "seed": r.seed,
             "peak_force": fp.value, "peak_stress": float(table["stress"].iloc[fp.index]),
+            "displacement_at_peak": float(table["displacement"].iloc[fp.index]),
+            "strain_at_peak": float(table["strain"].iloc[fp.index]) if "strain" in table else None,
             "fracture_distance": fp.position if fp.fractured else None,
             "fracture_strain": (r.fracture_strain if fp.fractured else None) if self.tensile else None,
             "modulus": fit.slope if self.tensile else None,
@@ -140,6 +144,7 @@ class FractureAnalysis(Analysis):
             "bond_energy_after_fracture": r.bond_energy_after_fracture,
             "bond_energy_final": r.bond_energy_final,
             "broken_tension": r.broken_tension, "broken_shear": r.broken_shear,
+            "bonds_intact": r.bonds_intact, "steps": int(table["step"].iloc[-1]),
             "fractured": fp.fractured, "unloaded": fp.unloaded,
             "stiffness": None if self.tensile else fit.slope,
             "modulus_fit_strain": list(fit.x_range) if self.tensile else None,

@@ -1,28 +1,27 @@
-"""Reading run folders: the time series (pandas), bond breaks, the sample and the particle dumps (MDAnalysis).
+"""The file formats of a run folder: the time series (pandas), bond breaks, the sample and the particle dumps
+(MDAnalysis). :class:`lmpgel.runfolder.RunFolder` reads a folder through them.
 
-A run folder (see :mod:`lmpgel.runner`) holds ``parameters.json``,
+A run folder (see :mod:`lmpgel.runfolder`) holds ``parameters.json``,
 ``timeseries.csv`` (or only ``series.txt`` while a run is going or after it
 was killed), ``breaks.txt`` (written when a run finishes), ``sample.data``
 and ``dumps/particles.<step>.lammpstrj``. Every reader names the file it
 could not use; a partial run (stopped or killed) is read up to its last
 complete record.
 
->>> run = RunFolder("runs/puncture-high-2d-1234abcd")      # doctest: +SKIP
->>> run.series[["displacement", "force"]].tail()          # doctest: +SKIP
->>> u = run.universe()                                    # doctest: +SKIP
->>> u.trajectory.ts.data["c_nbond"]                       # extra dump columns are kept
+>>> table, info = read_timeseries("runs/puncture-high-2d-1234abcd")      # doctest: +SKIP
+>>> table[["displacement", "force"]].tail(), info["truncated"]             # doctest: +SKIP
 """
 
 from __future__ import annotations
 
-import json
 import re
 import warnings
-from functools import cached_property
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
+
+from ..runfolder import RunReadError, read_series
 
 #: Units of the time-series columns (docs/units.md: mm, kg, s, mN; stress kPa; energy uJ).
 COLUMN_UNITS = {
@@ -56,10 +55,6 @@ REQUIRED = ("step", "displacement", "force", "stress", "strain_energy", "bonds_i
 MODES = {1: "tension", 2: "shear"}
 
 
-class RunReadError(RuntimeError):
-    """A run folder, or one of its files, cannot be read; the message names the file."""
-
-
 def read_timeseries(folder: str | Path) -> tuple[pd.DataFrame, dict]:
     """The complete rows of a run's time series and how they were read (``table.attrs["units"]``: their units).
 
@@ -82,9 +77,9 @@ def read_timeseries(folder: str | Path) -> tuple[pd.DataFrame, dict]:
     folder = Path(folder)
     csv, txt = folder / "timeseries.csv", folder / "series.txt"
     candidates = []
-    for path, sep in ((csv, ","), (txt, r"\s+")):
+    for path in (csv, txt):
         if path.exists():
-            candidates.append(_read_table(path, sep))
+            candidates.append(_read_table(path))
     if not candidates:
         raise RunReadError(f"{folder}: no time series (neither {csv.name} nor {txt.name} exists); "
                            f"is this an lmpgel run folder that has started?")
@@ -99,25 +94,9 @@ def read_timeseries(folder: str | Path) -> tuple[pd.DataFrame, dict]:
     return table, info
 
 
-def _read_table(path: Path, sep: str) -> tuple[pd.DataFrame, dict]:
-    lines = path.read_text().splitlines()
-    if not lines or not lines[0].strip():
-        raise RunReadError(f"{path}: empty file, no header line")
-    header = lines[0].replace(",", " ").split()
-    rows, truncated = [], False
-    for k, line in enumerate(lines[1:]):
-        words = line.replace(",", " ").split()
-        try:
-            values = [float(w) for w in words]
-        except ValueError:
-            values = None
-        if values is None or len(values) != len(header):
-            if k == len(lines) - 2:      # the last line: a record being written when the run stopped
-                truncated = True
-                break
-            raise RunReadError(f"{path}: line {k + 2} is malformed ({len(words)} fields, {len(header)} expected)")
-        rows.append(values)
-    table = pd.DataFrame(rows, columns=header)
+def _read_table(path: Path) -> tuple[pd.DataFrame, dict]:
+    header, rows, truncated = read_series(path)
+    table = pd.DataFrame(np.array(rows, dtype=float).reshape(len(rows), len(header)), columns=header)
     for column in ("step", "bonds_intact", "broken_tension", "broken_shear"):
         if column in table:
             table[column] = table[column].astype(np.int64)
@@ -213,178 +192,23 @@ def read_dump(path: str | Path) -> dict:
     return {"step": step, "origin": lo, "columns": columns}
 
 
-class RunFolder:
-    """A run folder, read lazily. Every property names the file it failed on.
-
-    Parameters
-    ----------
-    folder
-        The run folder (made by :func:`lmpgel.run` / ``lmpgel run``).
-    """
-
-    def __init__(self, folder: str | Path):
-        self.folder = Path(folder)
-        if not self.folder.is_dir():
-            raise RunReadError(f"{self.folder}: no such run folder")
-        if not (self.folder / "parameters.json").exists():
-            raise RunReadError(f"{self.folder / 'parameters.json'}: missing; {self.folder} is not an lmpgel run "
-                               f"folder")
-
-    def __repr__(self):
-        return f"RunFolder({str(self.folder)!r})"
-
-    @cached_property
-    def record(self) -> dict:
-        """``parameters.json``."""
-        path = self.folder / "parameters.json"
-        try:
-            return json.loads(path.read_text())
-        except json.JSONDecodeError as exc:
-            raise RunReadError(f"{path}: not valid JSON ({exc})") from None
-
-    def parameter(self, name: str, default=None):
-        """The resolved value of a scene parameter (``dim``, ``resolution``, ``punch_width`` ...)."""
-        entry = self.record.get("parameters", {}).get(name)
-        if isinstance(entry, dict) and "value" in entry:
-            return entry["value"]
-        return self.record.get("spec", {}).get("params", {}).get(name, default)
-
-    @property
-    def scene(self) -> str:
-        return self.record["scene"]
-
-    @property
-    def material(self) -> str:
-        return self.record.get("spec", {}).get("material", {}).get("name", "?")
-
-    @property
-    def dim(self) -> int:
-        return int(self.parameter("dim", 2))
-
-    @property
-    def label(self) -> str:
-        """A short label for legends: ``high``, ``low`` (with the folder name if needed)."""
-        return self.material
-
-    @cached_property
-    def _series(self):
-        return read_timeseries(self.folder)
-
-    @property
-    def series(self) -> pd.DataFrame:
-        """The complete rows of the time series (units: :data:`COLUMN_UNITS`)."""
-        return self._series[0]
-
-    @property
-    def series_info(self) -> dict:
-        return self._series[1]
-
-    @cached_property
-    def summary(self) -> dict:
-        """The runner's ``results.json`` (empty for a run that has not finished)."""
-        path = self.folder / "results.json"
-        if not path.exists():
-            return {}
-        try:
-            return json.loads(path.read_text())
-        except json.JSONDecodeError as exc:
-            raise RunReadError(f"{path}: not valid JSON ({exc})") from None
-
-    @property
-    def finished(self) -> bool:
-        return bool(self.summary.get("reason"))
-
-    @property
-    def stop_reason(self) -> str:
-        return self.summary.get("reason") or "partial (no results.json: the run was stopped or is running)"
-
-    @cached_property
-    def breaks(self) -> pd.DataFrame | None:
-        """Bond breaks (``breaks.txt``) or ``None`` if the run did not write them."""
-        return read_breaks(self.folder)
-
-    @cached_property
-    def sample(self) -> dict:
-        """Atoms and the initial bonds of ``sample.data``."""
-        return read_data_file(self.folder / "sample.data")
-
-    @property
-    def dumps(self) -> list[Path]:
-        return dump_files(self.folder)
-
-    def frame(self, index: int) -> dict:
-        """Dump ``index`` (Python indexing over :attr:`dumps`) as a dict (step, origin, columns)."""
-        files = self.dumps
-        if not files:
-            raise RunReadError(f"{self.folder / 'dumps'}: no particle dumps")
-        return read_dump(files[index])
-
-    def frames(self) -> list[dict]:
-        """Every complete dump, in step order (a truncated last dump of a killed run is left out)."""
-        frames, files = [], self.dumps
-        for k, path in enumerate(files):
-            try:
-                frames.append(read_dump(path))
-            except RunReadError:
-                if k == len(files) - 1:
-                    break
-                raise
-        return frames
-
-    def universe(self):
-        """An MDAnalysis Universe over ``sample.data`` (topology, bonds) and the dumps (trajectory).
-
-        ``u.atoms.radii`` are the particle radii [mm] and ``u.atoms.masses``
-        the masses [kg] LAMMPS integrated (with the run's ``mass_scale``;
-        divide by ``record["timestep"]["mass_scale"]`` for the gel's own; 2D
-        discs stand for the sample ``thickness``). Extra per-atom dump columns
-        (``radius``, ``c_nbond``, ``v_ux`` ...) are kept in
-        ``u.trajectory.ts.data``. Note that MDAnalysis shifts dump
-        coordinates so that the box starts at the origin; :meth:`frame`
-        keeps LAMMPS's own coordinates.
-        """
-        import MDAnalysis as mda  # noqa: PLC0415
-        files = [str(p) for p in self.dumps]
-        if not files:
-            raise RunReadError(f"{self.folder / 'dumps'}: no particle dumps")
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore")
-            # sample.data is atom_style bpm/sphere: id molecule type diameter density x y z
-            u = mda.Universe(str(self.folder / "sample.data"), files if len(files) > 1 else files[0],
-                             format="LAMMPSDUMP", atom_style="id resid type diameter density x y z",
-                             additional_columns=True, lammps_coordinate_convention="unscaled")
-        radii = self.sample["radius"]
-        u.add_TopologyAttr("radii", radii)
-        masses = self.masses()
-        if hasattr(u.atoms, "masses"):
-            u.atoms.masses = masses
-        else:
-            u.add_TopologyAttr("masses", masses)
-        return u
-
-    def masses(self) -> np.ndarray:
-        """Mass [kg] of every particle (id order) as LAMMPS integrated it: gel density x area x thickness
-        (2D discs) or x volume (3D spheres), times the run's mass scale."""
-        r = self.sample["radius"]
-        density = self.record["material"]["density"]["value"]
-        scale = self.record["timestep"]["mass_scale"]
-        if self.dim == 2:
-            return density * float(self.parameter("thickness", 1.0)) * np.pi * r**2 * scale
-        return density * 4.0 / 3.0 * np.pi * r**3 * scale
-
-    # -- derived quantities ---------------------------------------------------
-    def displacement_at_step(self, step: int) -> float:
-        """The loading displacement [mm] at ``step`` (linear in time: constant speed)."""
-        table = self.series
-        return float(np.interp(step, [0, *table["step"]], [0.0, *table["displacement"]]))
-
-    def broken_by(self, step: int) -> np.ndarray:
-        """Initial bonds (rows of ``sample['bonds']``) broken at or before ``step``; needs ``breaks.txt``."""
-        bonds = self.sample["bonds"]
-        broken = np.zeros(len(bonds), dtype=bool)
-        if self.breaks is None or bonds.size == 0:
-            return broken
-        done = self.breaks[self.breaks["step"] <= step]
-        key = bonds[:, 0] * (bonds.max() + 1) + bonds[:, 1]
-        gone = np.minimum(done["id_i"], done["id_j"]) * (bonds.max() + 1) + np.maximum(done["id_i"], done["id_j"])
-        return np.isin(key, gone.to_numpy())
+def universe(folder: str | Path, dumps: list[Path], radii: np.ndarray, masses: np.ndarray):
+    """An MDAnalysis Universe over ``sample.data`` and ``dumps``, with the particles' radii and masses
+    (:meth:`lmpgel.runfolder.RunFolder.universe`)."""
+    import MDAnalysis as mda  # noqa: PLC0415
+    folder = Path(folder)
+    files = [str(p) for p in dumps]
+    if not files:
+        raise RunReadError(f"{folder / 'dumps'}: no particle dumps")
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        # sample.data is atom_style bpm/sphere: id molecule type diameter density x y z
+        u = mda.Universe(str(folder / "sample.data"), files if len(files) > 1 else files[0],
+                         format="LAMMPSDUMP", atom_style="id resid type diameter density x y z",
+                         additional_columns=True, lammps_coordinate_convention="unscaled")
+    u.add_TopologyAttr("radii", radii)
+    if hasattr(u.atoms, "masses"):
+        u.atoms.masses = masses
+    else:
+        u.add_TopologyAttr("masses", masses)
+    return u

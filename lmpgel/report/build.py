@@ -10,41 +10,31 @@ Layout of the output folder (``out``; default: the run folder for one run,
     findings.json          the paper's findings checked on the runs of the presets (where they apply)
     figures/<name>.png     every figure, also as .svg
 
-Each finished run folder's ``results.json`` (the runner's summary) is
-updated in place, atomically, with the flat keys of
-:data:`lmpgel.analysis.SUMMARY_UNITS` and ``units``; the runner's own keys
-are kept. A run that has not finished (killed, or still running) has no
-``results.json``, and a report never makes one there (it would read as
-"finished" to ``lmpgel resume``): its flat properties go to
-``results.partial.json`` instead.
+Each run folder's ``results.json`` gets the run's properties
+(:func:`lmpgel.analysis.properties`) merged in through its one writer,
+:meth:`lmpgel.runfolder.RunFolder.write_results`: the runner's own keys are
+kept, and a run that has not finished (killed, or still running) gets
+``results.partial.json`` instead (a ``results.json`` would read as
+"finished" to ``lmpgel resume``).
 """
 
 from __future__ import annotations
 
-import json
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import pandas as pd
 
 from ..analysis import (BrokenBonds, EnergyBudget, FractureAnalysis, Morphology, RunFolder, SUMMARY_UNITS,
-                        ensemble_table, paper_findings)
-from ..files import atomic_write
+                        ensemble_table, paper_findings, properties)
+from ..files import atomic_write, write_json
+from ..runfolder import PARTIAL_RESULTS, RESULTS
 from . import figures
 from .experiment import Experiment, ExperimentError, read_experiment
 
 
 def _atomic_write(path: Path, text: str) -> None:
     atomic_write(path, text, fsync=False)
-
-
-def _json(data) -> str:
-    def default(value):
-        try:
-            return float(value)
-        except (TypeError, ValueError):
-            return str(value)
-    return json.dumps(data, indent=2, default=default) + "\n"
 
 
 @dataclass
@@ -89,53 +79,15 @@ def analyse(folder) -> RunReport:
         notes.append(f"the load fell by {100 * fp.drop:.0f} % after its peak, but only {fp.breaks} bond(s) had "
                      f"broken by then: the sample slid, tipped over or buckled away (no fracture; see the "
                      f"morphology; frictionless walls, wall_friction = 0, let a sample slip out from under the punch).")
-    return RunReport(run, fa, bb, eb, morph, _flat(fa, eb), warnings=notes)
-
-
-def _flat(fa: FractureAnalysis, eb: EnergyBudget | None) -> dict:
-    summary = fa.summary()
-    summary["energy_closure_error"] = eb.results.closure_error if eb is not None else None
-    summary["energy_closure_at_fracture"] = eb.results.closure_at_fracture if eb is not None else None
-    summary["units"] = {k: SUMMARY_UNITS.get(k, "-") for k in summary}
-    return summary
+    return RunReport(run, fa, bb, eb, morph, properties(run, fa, eb), warnings=notes)
 
 
 def _results_name(folder: Path) -> str:
     """``results.json``, except in an lmpgel run folder that has not finished: ``results.partial.json``."""
     folder = Path(folder)
     if (folder / "parameters.json").exists() and not RunFolder(folder).finished:
-        return "results.partial.json"
-    return "results.json"
-
-
-def write_results(item: RunReport) -> Path:
-    """Merge the flat fracture properties into the run folder's ``results.json`` (atomically).
-
-    A run that has not finished gets ``results.partial.json`` instead: only the
-    runner writes ``results.json``, the mark of a finished run.
-    """
-    name = _results_name(item.run.folder)
-    path = item.run.folder / name
-    current = {}
-    if name == "results.json" and path.exists():
-        try:
-            current = json.loads(path.read_text())
-        except json.JSONDecodeError:
-            current = {}
-    current.update(item.summary)
-    _atomic_write(path, _json(current))
-    return path
-
-
-def merge_fracture_properties(folder) -> Path:
-    """The flat fracture properties of a run (no figures) merged into its ``results.json``."""
-    run = RunFolder(folder)
-    fa = FractureAnalysis(run).run()
-    try:
-        eb = EnergyBudget(run).run()
-    except KeyError:
-        eb = None
-    return write_results(RunReport(run, fa, BrokenBonds(run), eb, None, _flat(fa, eb)))
+        return PARTIAL_RESULTS
+    return RESULTS
 
 
 def _fig(item_figs: dict, key: str, fig, folder: Path, name: str, caption: str) -> None:
@@ -220,7 +172,7 @@ def report(folders, out=None, experiment: str | Path | Experiment | None = None,
     rows = []
     for item, name in zip(items, names):
         if write_run_results:
-            write_results(item)
+            item.run.write_results(item.summary)
         rows.append({"run": name, "folder": str(item.run.folder), "reason": item.run.stop_reason,
                      **{k: v for k, v in item.summary.items() if k != "units"}})
     table = pd.DataFrame(rows)
@@ -233,16 +185,16 @@ def report(folders, out=None, experiment: str | Path | Experiment | None = None,
         flat = [dict(i.summary, folder=str(i.run.folder)) for i in items]
     same = len(items) == 1 and out.resolve() == items[0].run.folder.resolve()
     if not (same and write_run_results):        # else the run's merged results.json is the one
-        _atomic_write(out / _results_name(out), _json(flat))
+        write_json(out / _results_name(out), flat, fsync=False)
     if comparisons:
-        _atomic_write(out / "comparison.json", _json(comparisons))
+        write_json(out / "comparison.json", comparisons, fsync=False)
     summaries = [i.summary for i in items]
     ensemble = ensemble_table(summaries) if len(items) > 1 else None
     if ensemble is not None:
         _atomic_write(out / "ensemble.csv", ensemble.to_csv(index=False))
     findings = paper_findings(summaries)
     if findings:
-        _atomic_write(out / "findings.json", _json([dict(vars(f), reproduced=f.reproduced) for f in findings]))
+        write_json(out / "findings.json", [dict(vars(f), reproduced=f.reproduced) for f in findings], fsync=False)
 
     from .html import render_html  # noqa: PLC0415
     html = render_html(items, names, shared, out, comparisons, measured, units_row, ensemble, findings)

@@ -10,6 +10,7 @@ import pandas as pd
 from jinja2 import Environment, PackageLoader, StrictUndefined, select_autoescape
 
 from .. import __version__
+from ..files import number
 
 
 def _env() -> Environment:
@@ -73,10 +74,8 @@ def _num(value, digits: int = 4) -> str:
         return "yes" if value else "no"
     if isinstance(value, (list, tuple)):
         return " – ".join(_num(v, digits) for v in value)
-    if isinstance(value, (int,)):
-        return str(value)
     try:
-        return f"{float(value):.{digits}g}"
+        return number(value, digits)
     except (TypeError, ValueError):
         return html.escape(str(value))
 

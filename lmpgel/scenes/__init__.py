@@ -23,6 +23,7 @@ from ..gels import BondLaw, bond_law
 from ..materials import Material, material as make_material
 from ..packings import SHAPES, coordination, packing
 from ..parameters import Parameter, ParameterError, ParameterSet, with_reasons
+from ..runfolder import CHUNK_SCRIPT, FINISH_SCRIPT
 from ..samples import Sample
 from ..timestep import LowestMode, Stability, drag_rate, lowest_mode, stability
 
@@ -327,7 +328,7 @@ class Scene:
             "loader": "punch", "columns": self.columns(), "contact_walls": list(self.contact_walls),
             "stop": {"fraction": p.stop_fraction, "displacement": p.stop_displacement, "min_breaks": MIN_BREAKS},
             "state": (resume or {}).get("state", {"peak": 0.0, "since": -1.0, "work": 0.0}),
-            "resume": resume, **self.steps(),
+            "resume": resume, "chunk_script": CHUNK_SCRIPT, "finish_script": FINISH_SCRIPT, **self.steps(),
         }
 
     def title(self) -> str:
@@ -337,9 +338,11 @@ class Scene:
     def template(self) -> str:
         return f"{self.name}.lammps.j2"
 
-    def render(self, user_templates=None, resume: dict | None = None, versions: dict | None = None) -> str:
+    def render(self, user_templates=None, resume: dict | None = None, versions: dict | None = None,
+               template: str | None = None) -> str:
+        """The scene's main script, or another ``template`` (a part of the run loop) with the same context."""
         from ..render import render  # noqa: PLC0415
-        return render(self.template, self.context(resume, versions), user_templates)
+        return render(template or self.template, self.context(resume, versions), user_templates)
 
     def size_text(self) -> str:
         p = self.params

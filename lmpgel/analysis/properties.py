@@ -1,0 +1,62 @@
+"""The properties of a run that ``results.json`` holds beside the runner's record: the fracture properties,
+the energy closure and the quasi-static check.
+
+>>> from lmpgel.analysis import QuasiStatic, properties
+>>> QuasiStatic("runs/tensile-low-2d-1234abcd").run().summary()["ok"]     # doctest: +SKIP
+>>> properties("runs/tensile-low-2d-1234abcd")["modulus"]                  # doctest: +SKIP
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .base import Analysis
+from .curves import SUMMARY_UNITS, EnergyBudget, FractureAnalysis
+from .fracture import kinetic_over_strain
+
+
+class QuasiStatic(Analysis):
+    """Whether a run was quasi-static: its largest kinetic over strain energy before the peak force, judged
+    against the scene's ``quasi_static_limit``; after the peak it is reported, not judged (a scaled mass rings
+    there where the real gel is overdamped: docs/scenes.md, "Time step and the dashpot remedy").
+
+    Rows count from 10 % of the largest strain energy on (the punch or clamps start at full speed: the
+    start-up transient is not part of the check; :func:`~lmpgel.analysis.fracture.kinetic_over_strain`).
+
+    Results: ``before``, ``after`` (``None`` where no row counts), ``limit``, ``ok``.
+    """
+
+    def _conclude(self) -> None:
+        r, table = self._results, self.run_folder.series
+        peak = int(np.argmax(table["force"].to_numpy()))
+        r.before, r.after = kinetic_over_strain(table["kinetic_energy"], table["strain_energy"], peak)
+        r.limit = self.run_folder.parameter("quasi_static_limit")
+        r.ok = r.before is not None and r.before <= r.limit
+
+    def summary(self) -> dict:
+        """The ``quasi_static`` entry of ``results.json``."""
+        r = self.results
+        return {"max_kinetic_over_strain_energy_before_peak": r.before, "limit": r.limit, "ok": r.ok,
+                "max_kinetic_over_strain_energy_after_peak": r.after}
+
+
+def properties(run, fracture: FractureAnalysis | None = None, budget: EnergyBudget | None = None) -> dict:
+    """The flat properties of a run for ``results.json`` (units: their ``units`` entry).
+
+    ``fracture`` and ``budget`` are analyses of ``run`` already computed (the
+    report has them); the others are computed here. A run made before the
+    energy terms were measured has no budget: its closure is ``None``.
+    """
+    fracture = fracture or FractureAnalysis(run).run()
+    run = fracture.run_folder
+    if budget is None:
+        try:
+            budget = EnergyBudget(run).run()
+        except KeyError:
+            budget = None
+    values = fracture.summary()
+    values["energy_closure_error"] = budget.results.closure_error if budget is not None else None
+    values["energy_closure_at_fracture"] = budget.results.closure_at_fracture if budget is not None else None
+    values["quasi_static"] = QuasiStatic(run).run().summary()
+    values["units"] = {k: SUMMARY_UNITS.get(k, "-") for k in values}
+    return values

@@ -1,0 +1,242 @@
+"""Executing a prepared run folder: serially in this process or under MPI, chunk by chunk, with progress.
+
+The scripts of a run folder (:mod:`lmpgel.runfolder`) make the contract:
+the main script (``in.lammps``, or ``in.resume.<step>.lammps``) sets the
+system up and then loops over ``in.chunk.lammps`` (one output interval)
+until the variable ``stopped`` is no longer ``running``, then includes
+``in.finish.lammps``. Its first command of the loop section,
+``variable driver index lammps``, lets the runner define ``driver`` as
+``python`` first: the script then stops after its set-up, and the runner
+includes the chunk file itself, one chunk at a time, so that a progress bar
+can follow it. The stop rule is the script's own (LAMMPS variables), so
+``lmp -in in.lammps`` runs and stops the same way.
+
+MPI runs start ``mpiexec -n N python -m lmpgel.execution <run> <script>``,
+which runs the same code on every rank and reports progress to this process
+on its standard output.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+import time
+from contextlib import contextmanager
+from pathlib import Path
+
+from .files import write_json
+from .runfolder import CHUNK_SCRIPT, FINISH_SCRIPT, SCRIPT, RunError, series_rows, write_csv
+
+PROGRESS_TAG = "@@lmpgel-progress"
+DONE_TAG = "@@lmpgel-done"
+#: Variables every scene block defines (templates/base.lammps.j2), besides one per time-series column:
+#: the loop prints and tests them, and the runner reports the first two.
+SCENE_VARIABLES = ("displacement", "force", "stress", "power")
+#: Variables of the run loop (templates/parts/run.j2) the runner reads.
+LOOP_VARIABLES = ("max_steps", "stopped")
+
+
+@contextmanager
+def inside(folder: Path):
+    """Work in ``folder`` (LAMMPS reads and writes the run's files relative to it)."""
+    previous = os.getcwd()
+    os.chdir(folder)
+    try:
+        yield
+    finally:
+        os.chdir(previous)
+
+
+def set_up(lmp, script: str = SCRIPT) -> None:
+    """Run the set-up of a main script in the current folder: everything before its loop.
+
+    Missing contract variables (:data:`SCENE_VARIABLES`, one per series column,
+    :data:`LOOP_VARIABLES`) are refused here, naming them, before any step runs.
+    """
+    lmp.command("variable driver index python")
+    lmp.file(script)
+    header, _ = series_rows(".")
+    needed = (*SCENE_VARIABLES, *(c for c in header if c != "step"), *LOOP_VARIABLES)
+    defined = set(lmp.available_ids("variable"))
+    missing = [name for name in dict.fromkeys(needed) if name not in defined]
+    if missing:
+        raise RunError(f"{script}: the set-up defines no variable {', '.join(missing)}; every scene block defines "
+                       f"{', '.join(SCENE_VARIABLES)} and one variable per time-series column, the run loop "
+                       f"(parts/run.j2) {', '.join(LOOP_VARIABLES)} (templates/base.lammps.j2)")
+
+
+def run_script(folder: Path, script: str, report=None) -> dict:
+    """Run ``script`` of ``folder`` in this process (on every rank under MPI).
+
+    ``report(step, max_steps, displacement, force)`` is called after every
+    chunk on rank 0. Returns the stop reason and LAMMPS version.
+    """
+    from .lammps import start  # noqa: PLC0415
+    folder = Path(folder).resolve()
+    lmp = start()
+    rank = lmp.extract_setting("world_rank")
+    with inside(folder):
+        try:
+            lmp.command("log log.lammps append")
+            set_up(lmp, script)
+            max_steps = int(lmp.extract_variable("max_steps"))
+            while True:
+                lmp.file(CHUNK_SCRIPT)
+                stopped = lmp.extract_variable("stopped")
+                # on every rank: a variable may be collective (tensile's force is fcm(), an MPI_Allreduce
+                # on every evaluation), and rank 0 alone would wait in it for ever
+                status = (int(lmp.get_thermo("step")), max_steps, lmp.extract_variable("displacement"),
+                          lmp.extract_variable("force"))
+                if rank == 0:
+                    write_csv(folder)
+                    if report:
+                        report(*status)
+                if stopped != "running":
+                    break
+            lmp.file(FINISH_SCRIPT)
+        except RunError:
+            raise
+        except Exception as exc:
+            raise RunError(f"LAMMPS stopped in {folder}: {exc}\n{last_error(folder)}") from None
+        finally:
+            version = lmp.version()
+            lmp.close()
+    if rank == 0:
+        write_csv(folder)
+    return {"reason": stopped, "lammps_version": str(version), "rank": rank}
+
+
+def last_error(folder: Path) -> str:
+    """The last ``ERROR`` line of the run's log (else its last lines)."""
+    log = Path(folder) / "log.lammps"
+    if not log.exists():
+        return ""
+    lines = log.read_text().splitlines()
+    errors = [line for line in lines if line.startswith("ERROR")]
+    return errors[-1] if errors else "\n".join(lines[-5:])
+
+
+class Progress:
+    """Progress of a run: a tqdm bar on a terminal; elsewhere (a batch log, CI) a line every few percent."""
+
+    def __init__(self, enabled: bool, label: str, stream=None, every: float = 5.0):
+        self.bar, self.enabled, self.label = None, enabled, label
+        self.stream = stream
+        self.every, self.next_percent = every, every
+
+    def _tty(self, stream) -> bool:
+        try:
+            return stream.isatty()
+        except (AttributeError, ValueError):
+            return False
+
+    def __call__(self, step, max_steps, displacement, force):
+        if not self.enabled:
+            return
+        stream = self.stream or sys.stderr
+        if not self._tty(stream):
+            percent = 100.0 * step / max(max_steps, 1)
+            if percent + 1e-9 >= self.next_percent or step >= max_steps:
+                print(f"{self.label}: {percent:3.0f} % (step {step} of {max_steps}) u={displacement:.3f} mm "
+                      f"F={force:.4g} mN", file=stream, flush=True)
+                while self.next_percent <= percent + 1e-9:
+                    self.next_percent += self.every
+            return
+        if self.bar is None:
+            from tqdm import tqdm  # noqa: PLC0415
+            self.bar = tqdm(total=max_steps, unit="step", desc=self.label, dynamic_ncols=True, file=stream)
+        self.bar.update(step - self.bar.n)
+        self.bar.set_postfix_str(f"u={displacement:.3f} mm F={force:.4g} mN", refresh=False)
+
+    def close(self):
+        if self.bar is not None:
+            self.bar.close()
+
+
+class Clock:
+    """Wall time of a run folder over all its starts and resumes (``runtime.json``, saved every few seconds).
+
+    A killed run keeps the wall time it had spent (to within ``every`` seconds),
+    so that a resumed run's ``results.json`` counts the whole run.
+    """
+
+    def __init__(self, folder: Path, from_step: int, nprocs: int, every: float = 2.0):
+        # absolute: LAMMPS runs in the run folder (the process changes directory)
+        self.path, self.every = Path(folder).resolve() / "runtime.json", every
+        try:
+            self.segments = list(json.loads(self.path.read_text())["segments"])
+        except (OSError, ValueError, KeyError, TypeError):
+            self.segments = []
+        self.segment = {"from_step": from_step, "to_step": from_step, "wall_time": 0.0, "nprocs": nprocs}
+        self.segments.append(self.segment)
+        self.started, self.saved = time.perf_counter(), 0.0
+        self.save()
+
+    def tick(self, step: int) -> None:
+        self.segment["to_step"] = int(step)
+        self.segment["wall_time"] = time.perf_counter() - self.started
+        if self.segment["wall_time"] - self.saved >= self.every:
+            self.save()
+
+    def save(self) -> None:
+        self.segment["wall_time"] = time.perf_counter() - self.started
+        self.saved = self.segment["wall_time"]
+        write_json(self.path, {"segments": self.segments}, fsync=False)
+
+
+def execute(folder: str | Path, script: str = SCRIPT, nprocs: int = 1, progress: bool = True,
+            clock: Clock | None = None) -> dict:
+    """Run a prepared folder's script, serially in this process or under ``mpiexec -n nprocs``."""
+    folder = Path(folder)
+    bar = Progress(progress, folder.name)
+
+    def report(step, max_steps, displacement, force):
+        if clock is not None:
+            clock.tick(step)
+        bar(step, max_steps, displacement, force)
+    try:
+        if nprocs <= 1:
+            return run_script(folder, script, report)
+        return _run_mpi(folder, script, nprocs, report)
+    finally:
+        bar.close()
+        if clock is not None:
+            clock.save()
+
+
+def _run_mpi(folder: Path, script: str, nprocs: int, report) -> dict:
+    from .lammps import mpiexec  # noqa: PLC0415
+    try:
+        command, environment = mpiexec([sys.executable, "-m", "lmpgel.execution", str(folder.resolve()), script],
+                                       nprocs)
+    except RuntimeError as exc:
+        raise RunError(str(exc)) from None
+    process = subprocess.Popen(command, env=environment, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    result = None
+    for line in process.stdout:
+        words = line.split()
+        if words[:1] == [PROGRESS_TAG]:
+            report(int(words[1]), int(words[2]), float(words[3]), float(words[4]))
+        elif words[:1] == [DONE_TAG]:
+            result = json.loads(line.split(None, 1)[1])
+    stderr = process.stderr.read()
+    if process.wait() != 0 or result is None:
+        raise RunError(f"{' '.join(command)} failed ({process.returncode}):\n{stderr[-3000:]}\n{last_error(folder)}")
+    return result
+
+
+def _child(argv: list[str]) -> int:
+    """Entry of the MPI ranks: ``python -m lmpgel.execution FOLDER SCRIPT``."""
+    folder, script = Path(argv[0]), argv[1]
+    def report(step, max_steps, displacement, force):
+        print(PROGRESS_TAG, step, max_steps, repr(float(displacement)), repr(float(force)), flush=True)
+    result = run_script(folder, script, report)
+    if result["rank"] == 0:
+        print(DONE_TAG, json.dumps(result), flush=True)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(_child(sys.argv[1:]))

@@ -1,0 +1,129 @@
+"""Run folders: layout and the scripts in them, no overwriting of a user's files, the series parser, the one
+writer of results.json, keeping a finished run of the same case."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pandas as pd
+import pytest
+
+from lmpgel import runfolder
+from lmpgel.scenes import scene
+
+COARSE = {2: dict(resolution=6.0)}
+QUICK = dict(step_budget=3000, output_interval=0.5, dump_interval=4.0, restart_interval=4.0)
+
+
+def test_existing_folder_is_not_overwritten_without_force(tmp_path):
+    s = scene("tensile", **COARSE[2], **QUICK)
+    folder = runfolder.prepare(s, tmp_path / "run")
+    marker = folder / "notes.txt"
+    marker.write_text("mine")
+    with pytest.raises(FileExistsError, match="--force"):
+        runfolder.prepare(s, folder)
+    assert marker.exists()
+    # --force replaces a run folder only while it holds nothing but lmpgel's files (issue 11, item 1)
+    with pytest.raises(runfolder.RunFolderError, match="notes.txt"):
+        runfolder.prepare(s, folder, force=True)
+    assert marker.read_text() == "mine"
+    marker.unlink()
+    (folder / "in.lammps").write_text("# edited")
+    runfolder.prepare(s, folder, force=True)
+    assert (folder / "in.lammps").read_text() != "# edited"
+
+
+
+def test_series_reader_drops_a_half_written_row_and_csv_is_atomic(tmp_path):
+    (tmp_path / "series.txt").write_text("step force\n10 1.5\n20 2.5\n30 3.")
+    header, rows = runfolder.series_rows(tmp_path)
+    assert header == ["step", "force"] and rows == [["10", "1.5"], ["20", "2.5"], ["30", "3."]]
+    assert runfolder.read_series(tmp_path / "series.txt")[2] is False, "a complete last row"
+    (tmp_path / "series.txt").write_text("step force\n10 1.5\n20 2.5\n30")
+    assert runfolder.write_csv(tmp_path) == 2
+    assert pd.read_csv(tmp_path / "timeseries.csv").step.tolist() == [10, 20]
+    assert not list(tmp_path.glob(".*.tmp")), "no temporary file left behind"
+    # the same parser reads timeseries.csv (the analysis' reader); a bad row that is not the last is an error
+    assert runfolder.read_series(tmp_path / "timeseries.csv") == (["step", "force"], [["10", "1.5"], ["20", "2.5"]],
+                                                                  False)
+    (tmp_path / "series.txt").write_text("step force\n10 1.5\n20 x\n30 3.5\n")
+    with pytest.raises(runfolder.RunReadError, match="series.txt: line 3 is malformed"):
+        runfolder.series_rows(tmp_path)
+
+
+
+def test_force_replaces_only_lmpgel_run_folders(tmp_path, monkeypatch):
+    """Item 1: ``--force`` wiped a folder of the user's own files, and ``--out . --force`` emptied the cwd."""
+    s = scene("tensile", **COARSE[2], **QUICK)
+    mine = tmp_path / "mydata"
+    mine.mkdir()
+    (mine / "thesis.tex").write_text("years of work")
+    with pytest.raises(runfolder.RunFolderError, match=r"not made by lmpgel.*thesis\.tex"):
+        runfolder.prepare(s, mine, force=True)
+    assert (mine / "thesis.tex").read_text() == "years of work"
+    # a folder with a parameters.json that is not lmpgel's is not a run folder either
+    (mine / "parameters.json").write_text('{"learning_rate": 0.1}')
+    with pytest.raises(runfolder.RunFolderError, match="not made by lmpgel"):
+        runfolder.prepare(s, mine, force=True)
+    # the current directory, a parent of it and the home directory: never, with or without --force
+    work = tmp_path / "home" / "work"
+    work.mkdir(parents=True)
+    (work / "notes.txt").write_text("mine")
+    monkeypatch.chdir(work)
+    monkeypatch.setenv("HOME", str(tmp_path / "home"))
+    for target, what in ((".", "the current directory"), ("..", "the home directory"),
+                         (str(tmp_path), "a parent of the current directory"), ("~", "the home directory")):
+        for force in (False, True):
+            with pytest.raises(runfolder.RunFolderError, match=what):
+                runfolder.prepare(s, Path(target).expanduser() if target == "~" else target, force=force)
+    assert (work / "notes.txt").read_text() == "mine"
+    empty = tmp_path / "empty"
+    empty.mkdir()
+    monkeypatch.chdir(empty)
+    with pytest.raises(runfolder.RunFolderError, match="current directory"):
+        runfolder.prepare(s, ".")
+    assert empty.is_dir()
+
+
+
+def test_material_names_stay_inside_runs():
+    """Item 9: a material named with / or .. made run folders outside runs/."""
+    for name in ("../../etc/evil", "a/b", "..", "/abs"):
+        built = scene("tensile", material={"name": name}, resolution=6.0)
+        folder = runfolder.default_folder(built)
+        assert folder.parent == Path("runs") and "/" not in folder.name and not folder.name.startswith(".")
+
+
+
+def test_a_folder_holds_the_main_script_and_the_loop_files_it_includes(tmp_path):
+    """Item 5 of issue 12: the loop body is its own file, included by the main script and run by the runner."""
+    s = scene("tensile", **COARSE[2], **QUICK)
+    folder = runfolder.prepare(s, tmp_path / "run")
+    main = (folder / runfolder.SCRIPT).read_text().splitlines()
+    for name in (runfolder.CHUNK_SCRIPT, runfolder.FINISH_SCRIPT):
+        assert f"include         {name}" in main and (folder / name).exists()
+    chunk = (folder / runfolder.CHUNK_SCRIPT).read_text()
+    assert "jump" not in chunk and chunk.count("\nrun ") == 1
+    assert "write_restart   restart/final.bin" in (folder / runfolder.FINISH_SCRIPT).read_text()
+    assert not [p for p in folder.iterdir() if runfolder.foreign_entries(folder)], "every file is in the layout"
+
+
+def test_results_json_has_one_writer_and_a_finished_run_is_kept(tmp_path):
+    """results.json is written by RunFolder.write_results alone; a reason marks the run finished; before
+    that the values go to results.partial.json. A finished run of the same case is kept, of another refused."""
+    s = scene("tensile", **COARSE[2], **QUICK)
+    folder = runfolder.prepare(s, tmp_path / "run")
+    assert runfolder.finished_run(folder, s) is None and runfolder.finished_run(tmp_path / "none", s) is None
+    run = runfolder.RunFolder(folder)
+    run.write_results({"peak_force": 1.5})
+    assert not (folder / "results.json").exists() and not run.finished
+    assert json.loads((folder / "results.partial.json").read_text()) == {"peak_force": 1.5}
+    run.write_results({"reason": "fracture", "wall_time": 2.0})
+    run.write_results({"peak_force": 2.5})                               # merged: the runner's keys are kept
+    assert json.loads((folder / "results.json").read_text()) == {"reason": "fracture", "wall_time": 2.0,
+                                                                  "peak_force": 2.5} == run.summary
+    kept = runfolder.finished_run(folder, s)
+    assert kept.folder == folder and kept.reason == "fracture"
+    with pytest.raises(runfolder.RunFolderError, match="another case.*speed 2.0 there, 3.0 asked"):
+        runfolder.finished_run(folder, scene("tensile", **COARSE[2], **QUICK, speed=3.0))
