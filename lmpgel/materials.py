@@ -20,9 +20,13 @@ from __future__ import annotations
 
 import json
 import math
-import tomllib
 from pathlib import Path
 from typing import Mapping
+
+try:
+    import tomllib
+except ModuleNotFoundError:         # Python 3.10: the same parser as the tomli package (pyproject.toml)
+    import tomli as tomllib
 
 from . import gels
 from .files import number

@@ -4,6 +4,9 @@ from __future__ import annotations
 
 import doctest
 import json
+import subprocess
+import sys
+from pathlib import Path
 
 import pytest
 
@@ -45,6 +48,23 @@ def test_si_input_is_converted(tmp_path):
     assert m.n_bond == pytest.approx(3000.0)  # 3 N = 3000 mN
     assert m.density == pytest.approx(1.1e-6)  # kg/m^3 -> kg/mm^3
     assert m.s_bond == PRESETS["low"]["s_bond"]
+
+
+def test_toml_files_are_read_on_python_3_10_through_tomli(tmp_path):
+    """Issue 12, item 6: tomllib is new in Python 3.11, which pyproject.toml does not require; there the tomli
+    package (a dependency for Python < 3.11) reads TOML. Here tomllib is hidden and tomli is stood in for
+    by it, in a fresh interpreter."""
+    path = tmp_path / "gel.toml"
+    path.write_text('kn = 1234.0\ncriterion = "spring"\n')
+    code = ("import sys, tomllib; sys.modules['tomli'] = tomllib; sys.modules['tomllib'] = None\n"
+            "from lmpgel import materials\n"
+            f"m = materials.material({str(path)!r}); print(materials.tomllib.__name__, m.kn, m.criterion)")
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120,
+                          cwd=Path(__file__).resolve().parents[1])
+    assert done.returncode == 0, done.stderr[-2000:]
+    assert done.stdout.split() == ["tomllib", "1234.0", "spring"]      # the module stood in for tomli
+    project = (Path(__file__).resolve().parents[1] / "pyproject.toml").read_text()
+    assert "\"tomli>=1.1; python_version < '3.11'\"" in project and 'requires-python = ">=3.10"' in project
 
 
 def test_model_units_json_file(tmp_path):
