@@ -23,12 +23,12 @@ Not yet: ``--fracture-energy``, ``--curve`` (workflows/calibrate.py).
 from __future__ import annotations
 
 import argparse
-import json
 import re
 import tempfile
 import time
 from pathlib import Path
 
+from .files import write_json
 from .parameters import ParameterError
 
 #: The elastic pull: unbreakable bonds to clamp strain 0.04 in 10 000 steps (more below 2 mm), the modulus
@@ -134,8 +134,7 @@ def write(report: dict, out: Path) -> Path:
     lines += [f"{key} = {value!r}" for key, value in report["inputs"].items()]
     out.write_text("\n".join(lines) + "\n")
     fit = out.with_suffix(".fit.json")
-    fit.write_text(json.dumps(report, indent=2, default=float))
-    return fit
+    return write_json(fit, report)
 
 
 def add_parser(subparsers) -> argparse.ArgumentParser:

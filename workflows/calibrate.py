@@ -28,7 +28,6 @@ last iteration.
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 from pathlib import Path
 
@@ -37,6 +36,7 @@ import pandas as pd
 import lmpgel
 from lmpgel.analysis import FractureAnalysis, fracture_point, linear_fit
 from lmpgel.cli import split_settings
+from lmpgel.files import write_json
 from lmpgel.materials import Material, material
 from lmpgel.report import report
 from lmpgel.report.experiment import read_experiment
@@ -120,7 +120,7 @@ def main(argv=None) -> int:
         a *= step_a
         b *= measured[args.match] / got[args.match] / (step_a if args.match == "peak" else 1.0)
     pd.DataFrame(rows).to_csv(out / "calibration.csv", index=False)
-    (out / "calibrated.json").write_text(json.dumps({"name": "calibrated", **gel.as_dict()}, indent=2) + "\n")
+    write_json(out / "calibrated.json", {"name": "calibrated", **gel.as_dict()})
     html = report([folder], out=out / "report", experiment=args.experiment)
     other = "position" if args.match == "peak" else "peak"
     print(f"{'converged' if converged else 'NOT converged'} after {k} run(s): slope and {args.match} within "

@@ -14,6 +14,7 @@ import json
 from pathlib import Path
 
 import lmpgel
+from lmpgel.files import write_json
 
 CASES = [
     ("puncture", "random"), ("tensile", "hexagonal"), ("tensile", "random"), ("puncture", "hexagonal"),
@@ -41,7 +42,7 @@ def main() -> None:
                    "wall_time_s": s["wall_time"]}
             rows.append(row)
             print(json.dumps(row), flush=True)
-    (Path(args.out) / "summary.json").write_text(json.dumps(rows, indent=2) + "\n")
+    write_json(Path(args.out) / "summary.json", rows)
 
 
 if __name__ == "__main__":
