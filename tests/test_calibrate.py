@@ -1,4 +1,5 @@
-"""``lmpgel calibrate`` (lmpgel/calibrate.py): refinement by short tensile runs, refusals before any run."""
+"""``lmpgel calibrate`` (lmpgel/calibrate.py): refinement by short runs to targets or to a measured curve, the
+resolution for a fracture energy, refusals before any run."""
 
 from __future__ import annotations
 
@@ -40,7 +41,12 @@ def test_values_carry_units(text, kind, value):
     (["--modulus", "40kPa", "--fracture-strain", "0.5", "--strength", "20kPa"], "one of --fracture-strain"),
     (["--modulus", "40kPa", "--fracture-strain", "0.5", "--poisson", "0.45"], r"-0.0056 <= nu <= 0.274"),
     (["--modulus", "40kPa", "--fracture-strain", "5"], "beyond the measured table"),
-    (["--modulus", "40kPa", "--fracture-strain", "0.5", "--curve", "x.csv"], "--curve: not available yet"),
+    ([], "give --modulus .*, or --curve FILE.csv"),
+    (["--curve", "x.csv", "--strength", "20kPa"], "--strength with --curve"),
+    (["--modulus", "40kPa", "--fracture-strain", "0.5", "--set", "step_budget=1"], "--set: only with --curve"),
+    (["--modulus", "40kPa", "--fracture-strain", "0.5", "--fracture-energy", "0J/m2"],
+     "--fracture-energy = '0J/m2': a positive number in J/m\\^2"),
+    (["--curve", "x.csv", "--set", "kn=1"], "--set kn: material parameters; the calibration fits the material"),
 ])
 def test_infeasible_or_incomplete_targets_are_refused_before_any_run(tmp_path, capsys, argv, words):
     assert cli.main(["calibrate", *argv, "--work", str(tmp_path / "w"), "--out", str(tmp_path / "g.toml")]) == 2
@@ -51,3 +57,57 @@ def test_infeasible_or_incomplete_targets_are_refused_before_any_run(tmp_path, c
 def test_a_budget_below_one_round_is_refused():
     with pytest.raises(ParameterError, match="budget = 1"):
         calibrate.calibrate({"youngs_modulus": 40.0, "fracture_strain": 0.5}, budget=1)
+
+
+def _measured_curve(tmp_path, gel: dict, **params):
+    """A 'measurement': the stress-strain curve of a run of a known gel, as a CSV in % and kPa."""
+    import lmpgel
+    series = lmpgel.run("tensile", gel, out=tmp_path / "truth", progress=False, report=False, **params).series
+    path = tmp_path / "measured.csv"
+    path.write_text("# a known gel\nstrain [%], stress [kPa]\n"
+                    + "".join(f"{100 * e:.9g}, {s:.9g}\n" for e, s in zip(series.strain, series.stress)))
+    return path
+
+
+def test_a_measured_curve_gives_back_the_gel_that_made_it(tmp_path, capsys):
+    """The curve of E = 60 kPa, fracture strain 0.35 (hexagonal 2D, 4 mm, 10 000 steps: 2.4 s a run); the
+    calibration starts from the curve's own slope (55.3 kPa: the clamps' free faces make the tensile slope lower
+    than E) and strain at its peak, and must find the gel again. Measured: 2 runs, E 60.004, strain 0.3503,
+    slope +0.01 %, peak +0.22 %. Tolerance: the default 2 % on the fitted features; the inputs within 1 %
+    (the modulus is exactly linear, the peak to within the quasi-static run's dynamics)."""
+    cheap = dict(resolution=4.0, step_budget=10000)
+    measured = _measured_curve(tmp_path, {"name": "truth", "youngs_modulus": 60.0, "fracture_strain": 0.35}, **cheap)
+    out = tmp_path / "gel.toml"
+    assert cli.main(["calibrate", "--curve", str(measured), "--resolution", "4", "--set", "step_budget=10000",
+                     "--work", str(tmp_path / "work"), "--out", str(out)]) == 0
+    fit = json.loads(out.with_suffix(".fit.json").read_text())
+    assert fit["stopped_by"] == "tolerance" and fit["runs"] <= 3
+    assert fit["inputs"]["youngs_modulus"] == pytest.approx(60.0, rel=0.01)
+    assert fit["inputs"]["fracture_strain"] == pytest.approx(0.35, rel=0.01)
+    assert abs(fit["prediction"]["error"]) < 0.02, "the strain at the peak, predicted, comes out right too"
+    assert material(out)["youngs_modulus"] == pytest.approx(fit["inputs"]["youngs_modulus"], rel=1e-12)
+    assert "predicted position" in capsys.readouterr().out
+    # a strain curve cannot be compared with a scene that has no strain
+    assert cli.main(["calibrate", "--curve", str(measured), "--scene", "puncture", "--resolution", "6",
+                     "--set", "step_budget=3000", "--set", "stroke=20", "--budget", "1",
+                     "--work", str(tmp_path / "p"), "--out", str(tmp_path / "p.toml")]) == 2
+    assert "cannot be compared with this scene" in capsys.readouterr().err
+
+
+def test_the_resolution_for_a_fracture_energy_gives_it(tmp_path):
+    """Brittle bonds release s^2 k L / 2 per unit of broken cross-section, so the fracture energy grows with the
+    particle size: E = 60 kPa, strain 0.35 gives 6.80 J/m^2 at 4 mm; for 2 J/m^2 the calibration names 1.18 mm,
+    where a run measures 1.92 J/m^2 (-3.8 %; 6.80, 3.30, 1.92 J/m^2 at 4, 2, 1.18 mm: 1.70, 1.65, 1.64 J/m^2 per
+    mm). Tolerance 10 %: the law is proportional to within 4 % over that range; the rest is the packing."""
+    import lmpgel
+    from lmpgel.analysis.fracture_energy import fracture_energy
+    cheap = dict(resolution=4.0, step_budget=10000)
+    gel = {"name": "g", "youngs_modulus": 60.0, "fracture_strain": 0.35}
+    report = calibrate.calibrate_curve(_measured_curve(tmp_path, gel, **cheap), start=gel, budget=1,
+                                       work=tmp_path / "work", **cheap)
+    report = calibrate.with_fracture_energy(report, 2.0)
+    g = report["fracture_energy"]
+    assert g["reachable"] and g["measured"] == pytest.approx(6.80, rel=0.05)
+    lmpgel.run("tensile", gel, out=tmp_path / "fine", progress=False, report=False, step_budget=10000,
+               resolution=g["resolution_for_fracture_energy"])
+    assert fracture_energy(tmp_path / "fine").energy == pytest.approx(2.0, rel=0.10)

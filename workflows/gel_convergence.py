@@ -21,13 +21,12 @@ import sys
 import time
 from pathlib import Path
 
-import numpy as np
 import pandas as pd
 
 import lmpgel
 from lmpgel.analysis.extensometer import moduli
-from lmpgel.analysis.readers import read_breaks, read_data_file
-from lmpgel.gels import KINDS, bond_geometry
+from lmpgel.analysis.fracture_energy import fracture_energy
+from lmpgel.gels import KINDS
 from lmpgel.materials import material
 from lmpgel.runner import RunResult
 from lmpgel.scenes import scene
@@ -89,31 +88,15 @@ def tensile(out: Path, gel, dim: int, packing: str, resolution: float) -> dict:
             "wall_time": round(time.time() - start, 1)}
 
 
-def fracture_energy(folder: Path, dim: int, thickness: float) -> tuple[float, int]:
-    """Released elastic energy of broken bonds / their summed cross-sections [J/m^2], and the break count."""
-    breaks = read_breaks(folder)
-    if breaks is None or len(breaks) == 0:
-        return float("nan"), 0
-    data = read_data_file(folder / "sample.data")
-    radius = dict(zip(data["ids"].tolist(), data["radius"].tolist()))
-    ids_i, ids_j = breaks["id_i"].to_numpy(int), breaks["id_j"].to_numpy(int)
-    ri = np.array([radius[i] for i in ids_i])
-    rj = np.array([radius[j] for j in ids_j])
-    area, _ = bond_geometry(ri, rj, dim, thickness)
-    series = RunResult.load(folder).series
-    released = float(series["released_broken"].iloc[-1])      # uJ
-    return released / float(area.sum()), len(breaks)        # uJ / mm^2 = 1e-6 J / 1e-6 m^2 = J/m^2
-
-
 def puncture(out: Path, gel, resolution: float) -> dict:
     start = time.time()
     folder = out / f"puncture-random-2d-{resolution:g}mm"
     result = _run(folder, "puncture", gel, resolution=resolution)
     s = result.summary
-    energy, broken = fracture_energy(folder, 2, 1.0)
+    energy = fracture_energy(folder)
     return {"scene": "puncture", "dim": 2, "packing": "random", "resolution": resolution,
             "particles": s.get("particles"), "peak_force_N": s["peak_force"] / 1e3,
-            "fracture_distance": s["displacement_at_peak"], "broken_bonds": broken, "fracture_energy": energy,
+            "fracture_distance": s["displacement_at_peak"], "broken_bonds": energy.broken, "fracture_energy": energy.energy,
             "quasi_static": s["quasi_static"]["max_kinetic_over_strain_energy_before_peak"], "reason": result.reason,
             "wall_time": round(time.time() - start, 1)}
 

@@ -102,38 +102,6 @@ def test_sweep_checks_every_value_before_running_any(tmp_path):
         main(["wall_friction", "0.5", "0.5", "--out", str(tmp_path / "x")])
 
 
-def test_calibration_recovers_the_stiffness_and_strength_of_a_known_gel(tmp_path, capsys):
-    """The 'measurement' is a run of a gel with K_n x 1.5 and n_bond x 1.8 (a = 1.5, b = 1.2); starting from
-    the high preset the calibration must find them again (1.5 s per run at 4 mm)."""
-    import lmpgel
-    from lmpgel.materials import material
-    cheap = ["--set", "resolution=4", "--set", "step_budget=10000"]
-    truth = material("high", kn=13500.0, ks=13500.0, n_bond=16200.0, s_bond=16200.0)
-    series = lmpgel.run("tensile", truth, out=tmp_path / "truth", progress=False, report=False, resolution=4.0,
-                        step_budget=10000).series
-    measured = tmp_path / "measured.csv"
-    measured.write_text("# a known gel\nstrain [%], stress [MPa]\n"
-                        + "".join(f"{100 * e:.9g}, {s / 1000:.9g}\n" for e, s in zip(series.strain, series.stress)))
-    main = workflow("calibrate")["main"]
-    out = tmp_path / "cal"
-    assert main([str(measured), "--out", str(out)] + cheap) == 0
-    table = pd.read_csv(out / "calibration.csv")
-    last = table.iloc[-1]
-    assert len(table) <= 4 and abs(last.error_slope) <= 0.02 and abs(last.error_peak) <= 0.02
-    # the linear part scales exactly with K_n; the peak to within the quasi-static run's dynamics
-    assert last.kn == pytest.approx(13500.0, rel=0.02) and last.ks == last.kn
-    assert last.n_bond == pytest.approx(16200.0, rel=0.03) and last.s_bond == last.n_bond
-    assert abs(last.error_position) < 0.03, "the fracture strain, predicted, comes out right too"
-    assert material(out / "calibrated.json")["n_bond"] == pytest.approx(last.n_bond, rel=1e-12)
-    assert "converged after" in capsys.readouterr().out
-    assert (out / "report" / "report.html").exists()
-    with pytest.raises(SystemExit, match="these are what the calibration fits"):
-        main([str(measured), "--out", str(out), "--set", "kn=1"])
-    with pytest.raises(SystemExit, match="cannot be compared with this scene"):
-        main([str(measured), "--scene", "puncture", "--out", str(tmp_path / "p"), "--iterations", "1",
-              "--set", "resolution=6", "--set", "step_budget=4000", "--set", "stroke=30"])
-
-
 def test_bond_energy_map_accounts_for_all_of_the_strain_energy(paper_runs, tmp_path, capsys):
     folder = paper_runs["puncture", "high"]
     tool = workflow("bond_energy_map")
