@@ -106,7 +106,7 @@ def test_a_folder_holds_the_main_script_and_the_loop_files_it_includes(tmp_path)
     chunk = (folder / runfolder.CHUNK_SCRIPT).read_text()
     assert "jump" not in chunk and chunk.count("\nrun ") == 1
     assert "write_restart   restart/final.bin" in (folder / runfolder.FINISH_SCRIPT).read_text()
-    assert not [p for p in folder.iterdir() if runfolder.foreign_entries(folder)], "every file is in the layout"
+    assert runfolder.foreign_entries(folder) == [], "every file is in the layout"
 
 
 def test_results_json_has_one_writer_and_a_finished_run_is_kept(tmp_path):
