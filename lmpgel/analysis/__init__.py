@@ -1,5 +1,6 @@
-"""Analysis of run folders: readers, load curves, fracture points, broken bonds, energy budget, the quasi-static check, morphology,
-ensembles of runs (statistics over seeds, the paper's findings, parameter sweeps), and speed against error.
+"""Analysis of run folders: readers, load curves, fracture points, broken bonds, energy budget, the quasi-static
+check, morphology, ensembles of runs (statistics over seeds, the paper's findings, parameter sweeps), and speed
+against error.
 
 Analysis reads run folders and never runs LAMMPS. Each analysis follows the
 prepare / per-frame / conclude life cycle (:class:`~lmpgel.analysis.base.Analysis`):
@@ -25,8 +26,7 @@ from ..runfolder import RunFolder, RunReadError
 __all__ = [
     "Analysis", "BrokenBonds", "COLUMN_UNITS", "EnergyBudget", "Finding", "FractureAnalysis", "FracturePoint",
     "InitialFracture", "LinearFit", "Morphology", "NotComputedError", "QuasiStatic", "Results", "RunFolder",
-    "RunReadError",
-    "SUMMARY_UNITS", "curve_error", "ensemble_table", "fracture_point", "initial_fracture",
-    "largest_fall_before_peak", "linear_fit", "paper_findings", "properties", "read_breaks", "read_dump", "read_timeseries",
-    "speed_against_error", "sweep_tables",
+    "RunReadError", "SUMMARY_UNITS", "curve_error", "ensemble_table", "fracture_point", "initial_fracture",
+    "largest_fall_before_peak", "linear_fit", "paper_findings", "properties", "read_breaks", "read_dump",
+    "read_timeseries", "speed_against_error", "sweep_tables",
 ]

@@ -173,8 +173,9 @@ def report(folders, out=None, experiment: str | Path | Experiment | None = None,
     for item, name in zip(items, names):
         if write_run_results:
             item.run.write_results(item.summary)
+        # one column per scalar property (units and the quasi-static check are mappings)
         rows.append({"run": name, "folder": str(item.run.folder), "reason": item.run.stop_reason,
-                     **{k: v for k, v in item.summary.items() if k != "units"}})
+                     **{k: v for k, v in item.summary.items() if not isinstance(v, dict)}})
     table = pd.DataFrame(rows)
     units_row = {k: SUMMARY_UNITS.get(k, "") for k in table.columns}
     csv_text = table.to_csv(index=False)
