@@ -8,6 +8,8 @@ from pathlib import Path
 import pandas as pd
 import pytest
 
+from lmpgel.runfolder import RunFolderError
+
 WORKFLOWS = Path(__file__).resolve().parents[2] / "workflows"
 CHEAP = ["--resolution", "6", "--set", "step_budget=4000", "--set", "stroke=30", "--set", "output_interval=0.5"]
 
@@ -31,11 +33,11 @@ def test_puncture_workflow_with_seeds_and_a_material_override(tmp_path, capsys):
         assert record["material"]["criterion"]["value"] == "spring", "the override reached both gels"
     ensemble = pd.read_csv(out / "report" / "ensemble.csv")
     assert sorted(ensemble["material"]) == ["high", "low"] and set(ensemble["runs"]) == {2}
-    printed = capsys.readouterr().out
-    assert "(2 of 2), puncture: high cross-link breaks at a larger force" in printed
-    # a second call keeps the finished runs
+    printed = capsys.readouterr()
+    assert "(2 of 2), puncture: high cross-link breaks at a larger force" in printed.out
+    # a second call keeps the finished runs (lmpgel.run(keep=True) says so on stderr)
     assert main(CHEAP + ["--seeds", "2", "--set", "criterion=spring", "--out", str(out)]) == 0
-    assert printed.count("is finished; kept") == 0 and capsys.readouterr().out.count("is finished; kept") == 4
+    assert printed.err.count("; kept") == 0 and capsys.readouterr().err.count("a finished run of this case") == 4
 
 
 def test_seeds_need_a_random_packing(tmp_path):
@@ -72,7 +74,7 @@ def test_sweep_workflow_runs_every_value_and_counts_the_findings_at_each(tmp_pat
     high = summaries["0.5", "high"]
     assert f"| 0.5 | high | {high['peak_force'] / 1000:.4g} | " in printed, "one run: the mean is its peak force"
     # a finished run of another case is refused, not overwritten or silently kept
-    with pytest.raises(SystemExit, match=r"another case \(wall_friction 0.0 there, 0.5 asked\)"):
+    with pytest.raises(RunFolderError, match=r"another case \(wall_friction 0.0 there, 0.5 asked\)"):
         workflow("paper_puncture")["main"](CHEAP + ["--out", str(out / "wall_friction-0")])
 
 
