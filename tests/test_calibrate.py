@@ -14,16 +14,17 @@ from lmpgel.parameters import ParameterError
 
 
 def test_calibration_at_4mm_hits_the_targets_within_the_tolerance(tmp_path):
-    """E = 40 kPa, fracture strain 0.5 at 4 mm (hexagonal 2D, 319 discs): the table alone gives the modulus
-    (+0.02 %) but a fracture strain 6.4 % high there (docs/gels.md, convergence), so one correction round is
-    needed; measured: 2 rounds, 4 runs, residuals below 0.1 %. Tolerance: the default 2 %."""
+    """E = 40 kPa, fracture strain 0.5 at 4 mm (hexagonal 2D, 319 discs). The table (measured at 2 mm) alone
+    gives E -0.0003 % and the fracture strain -0.21 % there (docs/gels.md, convergence), so a tolerance of 0.1 %
+    is asked to make the correction work: measured 2 rounds, 4 runs, fracture strain -0.06 %."""
     out = tmp_path / "gel.toml"
     assert cli.main(["calibrate", "--modulus", "40kPa", "--fracture-strain", "50%", "--resolution", "4",
-                     "--work", str(tmp_path / "work"), "--out", str(out)]) == 0
+                     "--tolerance", "0.001", "--work", str(tmp_path / "work"), "--out", str(out)]) == 0
     fit = json.loads(out.with_suffix(".fit.json").read_text())
     assert fit["stopped_by"] == "tolerance" and fit["runs"] <= 8
-    assert all(abs(r) <= 0.02 for r in fit["residuals"].values())
-    assert fit["rounds"][0]["residuals"]["fracture_strain"] > 0.02           # the table alone is off at 4 mm
+    assert all(abs(r) <= 0.001 for r in fit["residuals"].values())
+    first = fit["rounds"][0]["residuals"]
+    assert abs(first["youngs_modulus"]) < 0.001 and 0.001 < abs(first["fracture_strain"]) < 0.02   # the table alone
     gel = material(out)                                                       # a usable material file
     assert gel.is_measured and gel["youngs_modulus"] == pytest.approx(fit["inputs"]["youngs_modulus"])
 

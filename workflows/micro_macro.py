@@ -33,6 +33,7 @@ import pandas as pd
 import lmpgel
 from lmpgel.analysis.extensometer import moduli
 from lmpgel.materials import material
+from lmpgel.scenes import scene
 from lmpgel.runner import RunResult
 
 KINDS = {"hexagonal-2d": ("hexagonal", 2), "random-2d": ("random", 2), "fcc-3d": ("hexagonal", 3),
@@ -53,8 +54,9 @@ def _run(folder: Path, gel, packing: str, dim: int, resolution: float, **params)
                       dim=dim, resolution=resolution, restart_interval=0.0, **params)
 
 
-def gauge_length(resolution: float) -> float:
-    return 80.0 - 2 * max(5.0, 2 * resolution)
+def gauge_length(gel, packing: str, dim: int, resolution: float) -> float:
+    """The tensile scene's gauge length (between the innermost clamped particle centres) for this sample."""
+    return scene("tensile", gel, packing=packing, dim=dim, resolution=resolution).gauge_length
 
 
 def elastic(out: Path, packing: str, dim: int, alpha: float, resolution: float | None = None) -> dict:
@@ -63,7 +65,7 @@ def elastic(out: Path, packing: str, dim: int, alpha: float, resolution: float |
     gel = material({"name": f"k{alpha:g}-elastic", "bond_scale": "radii", "kn": KN, "ks": alpha * KN,
                     "n_bond": 100 * KN, "s_bond": 100 * KN})
     folder = out / f"{packing}-{dim}d-{resolution:g}mm-alpha{alpha:g}-elastic"
-    stroke = ELASTIC_STRAIN * gauge_length(resolution)
+    stroke = ELASTIC_STRAIN * gauge_length(gel, packing, dim, resolution)
     start = time.time()
     result = _run(folder, gel, packing, dim, resolution, stroke=stroke, step_budget=ELASTIC_STEPS,
                   output_interval=stroke / 40, dump_interval=stroke / 20, stop_displacement=0.5 * stroke)
@@ -84,7 +86,7 @@ def fracture(out: Path, packing: str, dim: int, alpha: float, s: float, resoluti
     start = time.time()
     # 4 x the break strain, at most strain 1 (the scene's default stroke) up to s = 0.5 and 2 beyond
     # (hexagonal lattices with s = 1 stretch past strain 1)
-    stroke = min(1.0 if s <= 0.5 else 2.0, 4 * s) * gauge_length(resolution)
+    stroke = min(1.0 if s <= 0.5 else 2.0, 4 * s) * gauge_length(gel, packing, dim, resolution)
     result = _run(folder, gel, packing, dim, resolution, stroke=stroke,
                   step_budget=FRACTURE_STEPS, dump_interval=10.0)
     summary = result.summary

@@ -6,7 +6,11 @@ clamp separation speed each, without rotation; every other particle is
 integrated. The force is the pull of the sample on the clamps (the sum of
 the forces on each clamp's particles, averaged over the two); stress is
 that force over the initial cross-section, strain the clamp separation
-over the initial gauge length (the distance between the clamp zones).
+over the initial gauge length: the distance between the centres of the
+innermost clamped particles, where the rigid clamps end and the bonds that
+stretch begin (the clamp zones' nominal edges would leave out up to a
+particle row at each end: +8 % strain at 4 mm in the hexagonal lattice,
+docs/gels.md).
 There are no walls.
 """
 
@@ -25,7 +29,7 @@ class Tensile(Scene):
     default_shape = "block"
     has_walls = False
     #: The hexagonal lattice reproduces the paper's tensile fracture strains at 2 mm
-    #: (low 0.40, high 0.62 measured; a random packing breaks at 0.18 / 0.26): docs/scenes.md
+    #: (low 0.40, high 0.61 measured; a random packing breaks at 0.18 / 0.26): docs/scenes.md
     defaults = {"packing": "hexagonal"}
     PARAMETERS = (
         Parameter("clamp_length", "mm", None, "length of each clamped end zone (auto: the larger of 5 mm "
@@ -41,13 +45,16 @@ class Tensile(Scene):
 
     @property
     def gauge_length(self) -> float:
-        return self.params.height - 2 * self.clamp_length
+        """The initial distance between the innermost clamped particle centres [mm]."""
+        y, fixed = self.sample.positions[:, 1], self.supports()["fixed"]
+        lower = fixed & (y <= self.clamp_length)
+        return float(y[fixed & ~lower].min() - y[lower].max())
 
     def _check(self) -> None:
-        if self.gauge_length < 2 * self.resolution:
-            raise ParameterError(f"clamp_length = {self.clamp_length:g} mm leaves a gauge length of "
-                                 f"{self.gauge_length:g} mm, less than two particles "
-                                 f"(height {self.params.height:g} mm)")
+        free = self.params.height - 2 * self.clamp_length
+        if free < 2 * self.resolution:
+            raise ParameterError(f"clamp_length = {self.clamp_length:g} mm leaves {free:g} mm between the clamps, "
+                                 f"less than two particles (height {self.params.height:g} mm)")
         super()._check()
 
     def supports(self) -> dict:

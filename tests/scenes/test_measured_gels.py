@@ -20,7 +20,7 @@ GEL = {"youngs_modulus": 40.0, "fracture_strain": 0.5}
 ELASTIC_STRAIN, ELASTIC_STEPS, ELASTIC_RANGE = 0.04, 10000, (0.01, 0.04)
 
 
-def elastic_modulus(tmp_path, resolution: float) -> float:
+def elastic_moduli(tmp_path, resolution: float) -> dict:
     built = scene("tensile", material(GEL), resolution=resolution)
     bonds = built.bonds.bonds
     unbreakable = material({**bonds.as_dict(), "n_bond": 100 * bonds.kn, "s_bond": 100 * bonds.kn})
@@ -28,7 +28,7 @@ def elastic_modulus(tmp_path, resolution: float) -> float:
     result = lmpgel.run("tensile", unbreakable, out=tmp_path / f"E-{resolution:g}", progress=False, report=False,
                         resolution=resolution, stroke=stroke, step_budget=ELASTIC_STEPS, output_interval=stroke / 40,
                         dump_interval=stroke / 20, stop_displacement=0.5 * stroke, restart_interval=0.0)
-    return moduli(result.folder, ELASTIC_RANGE)["youngs_modulus"]
+    return moduli(result.folder, ELASTIC_RANGE)
 
 
 def test_the_tensile_modulus_is_the_asked_one_at_two_resolutions(tmp_path):
@@ -37,8 +37,12 @@ def test_the_tensile_modulus_is_the_asked_one_at_two_resolutions(tmp_path):
     Tolerance 5 % (the issue's bound) on each, 1 % between the two: the table was measured at 2 mm and the
     mapping corrects for the free faces ((1 - d/W), docs/gels.md); measured +0.02 % at both (without the
     correction -3.4 % and -1.7 %).
+    The clamp strain measures the material's strain at every resolution: the clamp modulus over the extensometer's
+    is the same at both within 1 % (1.020 at 4 and 2 mm; over the clamp zones' nominal edges it was 1.10 at 4 mm).
     """
-    e4, e3 = elastic_modulus(tmp_path, 4.0), elastic_modulus(tmp_path, 3.0)
+    m4, m3 = elastic_moduli(tmp_path, 4.0), elastic_moduli(tmp_path, 3.0)
+    e4, e3 = m4["youngs_modulus"], m3["youngs_modulus"]
+    assert m4["clamp_modulus"] / e4 == pytest.approx(m3["clamp_modulus"] / e3, rel=0.01)
     assert e4 == pytest.approx(40.0, rel=0.05)
     assert e3 == pytest.approx(40.0, rel=0.05)
     assert e4 == pytest.approx(e3, rel=0.01)
@@ -66,3 +70,25 @@ def test_the_high_preset_and_its_measured_equivalent_give_the_same_tensile_curve
     np.testing.assert_allclose(b.stress[:peak + 1], a.stress[:peak + 1], rtol=1e-6, atol=1e-9 * a.stress.max())
     assert mapped.summary["peak_stress"] == pytest.approx(preset.summary["peak_stress"], rel=1e-6)
     assert mapped.summary["strain_at_peak"] == pytest.approx(preset.summary["strain_at_peak"], rel=1e-6)
+
+
+def _fracture(tmp_path, resolution: float):
+    built = scene("tensile", material(GEL), resolution=resolution)
+    return lmpgel.run("tensile", GEL, out=tmp_path / f"F-{resolution:g}", progress=False, report=False,
+                      resolution=resolution, stroke=1.5 * GEL["fracture_strain"] * built.gauge_length,
+                      step_budget=25000, dump_interval=10.0, restart_interval=0.0).summary
+
+
+def test_the_fracture_strain_and_strength_are_the_asked_ones_at_two_resolutions(tmp_path):
+    """Fracture strain 0.5 asked (E = 40 kPa); the clamp strain at the peak at 4 mm (319 discs) and 3 mm.
+
+    Tolerance 5 % (the issue's bound) on each and 2 % between the two. The strain is over the distance between
+    the innermost clamped particle centres: over the clamp zones' nominal edges, as before, it was 0.532 / 0.507 /
+    0.498 at 4 / 3 / 2 mm (+6.4 % at 4 mm), over the clamped centres 0.4914 / 0.4914 / 0.4911 with the old table.
+    """
+    f4, f3 = _fracture(tmp_path, 4.0), _fracture(tmp_path, 3.0)
+    strength = scene("tensile", material(GEL), resolution=4.0).bonds.origin["expected_tensile_strength"]
+    for summary in (f4, f3):
+        assert summary["strain_at_peak"] == pytest.approx(0.5, rel=0.05)
+        assert summary["peak_stress"] == pytest.approx(strength, rel=0.05)
+    assert f4["strain_at_peak"] == pytest.approx(f3["strain_at_peak"], rel=0.02)

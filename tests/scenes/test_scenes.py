@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
 import pytest
 
 from lmpgel.parameters import ParameterError
@@ -28,7 +29,12 @@ def test_tensile_gauge_and_cross_section():
     s = scene("tensile", **COARSE)
     g = s.geometry()
     assert s.clamp_length == 12.0                    # two particle diameters (> 5 mm)
-    assert g["gauge_length"] == pytest.approx(80.0 - 24.0)
+    # between the innermost clamped rows of the hexagonal lattice (rows 3 sqrt(3) mm apart, from y = 3 mm): the
+    # lower clamp's last row is at 8.20 mm, the upper one's first at 70.55 mm, so 62.35 mm where the clamp zones'
+    # edges are 56 mm apart
+    y = np.unique(np.round(s.sample.positions[:, 1], 9))
+    lower, upper = y[y <= 12.0].max(), y[y >= 80.0 - 12.0].min()
+    assert g["gauge_length"] == pytest.approx(upper - lower) and 80.0 - 24.0 < g["gauge_length"] < 80.0 - 24.0 + 12.0
     assert g["cross_section"] == pytest.approx(60.0 * s.params.thickness)
     assert "strain" in s.columns()
     s3 = scene("tensile", dim=3, resolution=8.0, width=40.0, height=50.0, depth=30.0)
@@ -61,7 +67,7 @@ def test_requested_time_step_above_the_limit_is_refused():
     ("puncture", dict(resolution=40.0), "do not fit"),
     ("puncture", dict(speed=-2.0), "speed"),
     ("puncture", dict(stroke=90.0), "through the sample"),
-    ("tensile", dict(clamp_length=39.0), "gauge length"),
+    ("tensile", dict(clamp_length=39.0), "between the clamps"),
     ("tensile", dict(dim=4), "dim"),
     ("tensile", dict(punch_width=5.0), "unknown tensile parameter"),
 ])
