@@ -120,7 +120,10 @@ def _summary(result) -> None:
           f"{_g(s.get('wall_time'), '.1f')} s{resumed}; {s.get('particles')} particles, {s.get('bonds')} bonds")
     if "peak_force" in s:
         qs = s["quasi_static"]
-        print(f"  peak force {_g(s['peak_force'], '.6g')} mN at {_g(s['displacement_at_peak'], '.4g')} mm; "
+        at_strain = f" (stress {_g(s['peak_stress'], '.4g')} kPa at strain {_g(s['strain_at_peak'], '.4g')})" \
+            if s.get("strain_at_peak") is not None else ""
+        print(f"  peak force {_g(s['peak_force'] / 1000 if s['peak_force'] is not None else None, '.4g')} N at "
+              f"{_g(s['displacement_at_peak'], '.4g')} mm{at_strain}; "
               f"bonds intact {s['bonds_intact']} (broken: {s['broken_tension']} tension, {s['broken_shear']} shear)")
         ratio = qs.get("max_kinetic_over_strain_energy_before_peak")
         verdict = ("ok" if qs["ok"] else "NOT quasi-static") if ratio is not None else \
