@@ -301,18 +301,24 @@ def check_out(folder: Path, force: bool = False) -> None:
         raise RunFolderError(f"{where}: cannot create a folder in {str(ancestor)!r} ({exc.strerror})") from None
 
 
+def resume_script(step: int) -> str:
+    """The main script of a resume from the restart file of ``step``."""
+    return f"in.resume.{step}.lammps"
+
+
 def scripts(scene, templates=None, resume: dict | None = None, versions_: dict | None = None) -> dict[str, str]:
     """The rendered scripts of a run by file name: the main script, and the loop body and finish it includes.
 
-    A resume renders its own main script (``in.resume.<step>.lammps``: set-up
-    from the restart file, the same loop) and reuses the run's loop body and finish.
+    A resume's main script is ``in.resume.<step>.lammps`` (the set-up from the
+    restart file, then the same loop); its loop files are rendered again (the
+    same text, or the loop of today's templates for a folder made before the
+    loop had files of its own).
     """
     versions_ = versions_ or versions()
-    main = scene.render(user_templates=templates, resume=resume, versions=versions_)
-    if resume:
-        return {f"in.resume.{resume['step']}.lammps": main}
-    return {SCRIPT: main, **{name: scene.render(user_templates=templates, versions=versions_, template=part)
-                             for name, part in ((CHUNK_SCRIPT, "parts/chunk.j2"), (FINISH_SCRIPT, "parts/finish.j2"))}}
+    main = resume_script(resume["step"]) if resume else SCRIPT
+    return {main: scene.render(user_templates=templates, resume=resume, versions=versions_),
+            **{name: scene.render(user_templates=templates, versions=versions_, template=part)
+               for name, part in ((CHUNK_SCRIPT, "parts/chunk.j2"), (FINISH_SCRIPT, "parts/finish.j2"))}}
 
 
 def prepare(scene, out: str | Path | None = None, force: bool = False, templates=None) -> Path:

@@ -279,6 +279,7 @@ def resume(folder: str | Path, nprocs: int = 1, progress: bool = True, templates
         kept = [r for r in rows if int(float(r[0])) <= step]
         atomic_write(folder / SERIES, "\n".join(" ".join(r) for r in [header] + kept) + "\n")
         resume_info = {"restart_file": f"restart/restart.{step}.bin", "state": state, "step": step}
-        (script, text), = runfolder.scripts(scene, templates or template_folder(done.record), resume_info).items()
-        atomic_write(folder / script, text)
+        for name, text in runfolder.scripts(scene, templates or template_folder(done.record), resume_info).items():
+            atomic_write(folder / name, text)
+        script = runfolder.resume_script(step)
     return _execute_and_record(folder, script, step, nprocs, progress, report)
