@@ -362,8 +362,9 @@ def kinetic_over_strain(kinetic, strain, peak: int, floor: float = 0.1) -> tuple
 
     Only rows whose strain energy is at least ``floor`` of its largest value count: the punch or clamps
     start at full speed (a start-up transient), and after a complete fracture little strain energy is
-    left to compare with. ``None`` where no row counts. The runner's ``quasi_static`` check is the same
-    rule (docs/scenes.md); both halves are judged against ``quasi_static_limit``.
+    left to compare with. ``None`` where no row counts. The ``quasi_static`` check of ``results.json``
+    (:class:`~lmpgel.analysis.QuasiStatic`, docs/scenes.md) is this rule about the peak force: the ratio
+    before it is judged against ``quasi_static_limit``, the one after it reported.
 
     >>> kinetic_over_strain([0, 1, 1, 5, 0], [0, 10, 20, 10, 1], peak=2)
     (0.1, 0.5)
