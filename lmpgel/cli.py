@@ -2,10 +2,13 @@
 
 ::
 
-    lmpgel run [puncture|tensile] [--material high|low|FILE] [--dim 2|3] [--resolution MM]
+    lmpgel run [SCENE] [--material high|low|FILE] [--dim 2|3] [--resolution MM]
                [--np N] [--out DIR] [--set key=value ...] [--templates DIR] [--force] [--quiet] [--no-report]
     lmpgel resume DIR [--np N] [--quiet] [--no-report]
-    lmpgel parameters [puncture|tensile]      every key --set accepts, with unit, default and range
+    lmpgel parameters [SCENE]      every key --set accepts, with unit, default and range
+
+SCENE is one of the registered scenes (lmpgel.scenes.scene_names(): compression,
+puncture, tensile; default puncture).
     lmpgel report RUN_DIR [RUN_DIR ...] [--experiment FILE.csv] [--out DIR]
     lmpgel calibrate --modulus 40kPa --fracture-strain 0.5 [...] --out gel.toml   (lmpgel/calibrate.py)
     lmpgel --version
@@ -27,11 +30,13 @@ from .report import cli as report_cli
 
 
 def _parser() -> argparse.ArgumentParser:
+    from .scenes import scene_names  # noqa: PLC0415
+    scenes = scene_names()
     parser = argparse.ArgumentParser(prog="lmpgel", description="Hydrogel fracture tests (bonded DEM on LAMMPS).")
     parser.add_argument("--version", action="version", version=f"lmpgel {__version__}")
     commands = parser.add_subparsers(dest="command", required=True)
     run = commands.add_parser("run", help="render and run a scene in a new run folder")
-    run.add_argument("scene", nargs="?", default="puncture", choices=("puncture", "tensile"))
+    run.add_argument("scene", nargs="?", default="puncture", choices=scenes)
     run.add_argument("--material", default="high", help="high, low (the paper's presets) or a TOML/JSON file")
     run.add_argument("--dim", type=int, choices=(2, 3), help="2 (default) or 3")
     run.add_argument("--resolution", help="mean particle diameter [mm] (default: 2 in 2D, 6 in 3D)")
@@ -51,7 +56,7 @@ def _parser() -> argparse.ArgumentParser:
     resume.add_argument("--quiet", action="store_true")
     resume.add_argument("--no-report", action="store_true")
     params = commands.add_parser("parameters", help="list the parameters of a scene and of materials")
-    params.add_argument("scene", nargs="?", default="puncture", choices=("puncture", "tensile"))
+    params.add_argument("scene", nargs="?", default="puncture", choices=scenes)
     report_cli.add_parser(commands)
     calibrate.add_parser(commands)
     return parser

@@ -91,9 +91,10 @@ def write_units(folder: Path, columns: list[str]) -> Path:
 
     ``pd.read_csv("timeseries.units.csv").iloc[0]`` maps each column to its unit.
     """
-    from .analysis.readers import COLUMN_UNITS  # noqa: PLC0415
+    from .analysis.readers import column_units  # noqa: PLC0415
+    units = column_units(folder)          # the scene's profile in parameters.json
     return atomic_write(Path(folder) / "timeseries.units.csv",
-                        ",".join(columns) + "\n" + ",".join(COLUMN_UNITS.get(c, "") for c in columns) + "\n")
+                        ",".join(columns) + "\n" + ",".join(units.get(c, "") for c in columns) + "\n")
 
 
 def write_csv(folder: Path) -> int:
@@ -280,7 +281,7 @@ def prepare(scene, out: str | Path | None = None, force: bool = False, templates
     record = {
         "scene": scene.name, "title": scene.title(), "spec": spec_of(scene),
         "material": scene.material.describe(), "parameters": scene.parameters(),
-        "timestep": scene.timestep, "steps": scene.steps(),
+        "timestep": scene.timestep, "steps": scene.steps(), **scene.record(),   # profile and geometry
         "sample": {"particles": sample.n_particles, "bonds": sample.n_bonds,
                    "description": scene.sample_description()},
         "templates": ({"path": str(Path(templates).resolve()), "sha256": templates_digest(templates)}
@@ -344,9 +345,9 @@ class RunResult:
         """The time series as a pandas DataFrame; ``.attrs["units"]`` maps each column to its unit
         (also in ``timeseries.units.csv``; docs/scenes.md)."""
         import pandas as pd  # noqa: PLC0415
-        from .analysis.readers import COLUMN_UNITS  # noqa: PLC0415
-        table = pd.read_csv(self.folder / "timeseries.csv")
-        table.attrs["units"] = {c: COLUMN_UNITS.get(c, "") for c in table.columns}
+        from .analysis.readers import column_units  # noqa: PLC0415
+        table, units = pd.read_csv(self.folder / "timeseries.csv"), column_units(self.folder)
+        table.attrs["units"] = {c: units.get(c, "") for c in table.columns}
         return table
 
     @property

@@ -39,6 +39,7 @@ from lmpgel.cli import split_settings
 from lmpgel.materials import Material, material
 from lmpgel.report import report
 from lmpgel.report.experiment import read_experiment
+from lmpgel.scenes import scene_names
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from paper_puncture import run_kept  # noqa: E402
@@ -49,7 +50,7 @@ FEATURES = ("slope", "peak", "position")
 def parse(argv):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("experiment", help="measured curve CSV (displacement or strain, force or stress)")
-    parser.add_argument("--scene", choices=("puncture", "tensile"), default="tensile")
+    parser.add_argument("--scene", choices=scene_names(), default="tensile")
     parser.add_argument("--material", default="high", help="starting material: high, low or a material file")
     parser.add_argument("--match", choices=("peak", "position"), default="peak",
                         help="what n_bond and s_bond are fitted to: the peak value (default) or its position")

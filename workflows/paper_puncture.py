@@ -22,7 +22,8 @@ import time
 from pathlib import Path
 
 import lmpgel
-from lmpgel.analysis import paper_findings
+from lmpgel.analysis import RunFolder, paper_findings
+from lmpgel.analysis.curves import fracture_key
 from lmpgel.cli import split_settings
 from lmpgel.materials import Material, material
 from lmpgel.report import report
@@ -106,8 +107,9 @@ def main(argv=None, scene: str = "puncture", default_out: str = "runs/paper-punc
     html = report(folders, out=Path(args.out) / "report", experiment=args.experiment)
     summaries = [json.loads((folder / "results.json").read_text()) for folder in folders]
     for folder, s in zip(folders, summaries):
-        extra = (f", fracture strain {s['fracture_strain']}, modulus {s['modulus']:.4g} kPa" if scene == "tensile"
-                 else f", fracture distance {s['fracture_distance']} mm")
+        profile = RunFolder(folder).profile
+        where, fit = fracture_key(profile), profile["fit"]
+        extra = f", {where.replace('_', ' ')} {s[where]}, {fit['name']} {s[fit['name']]:.4g} {fit['unit']}"
         print(f"{folder.name}: peak force {s['peak_force'] / 1000:.4g} N, peak stress {s['peak_stress']:.4g} kPa"
               f"{extra}; strain energy at fracture {s['strain_energy_at_fracture']:.4g} uJ, lowest after "
               f"{s['strain_energy_after_fracture']:.4g} uJ")

@@ -46,6 +46,7 @@ from lmpgel.analysis import FractureAnalysis, Morphology, RunFolder
 from lmpgel.analysis.fracture import crack, kinetic_over_strain, moved_apart
 from lmpgel.cli import split_settings
 from lmpgel.materials import material
+from lmpgel.scenes import scene_names
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from paper_puncture import run_kept  # noqa: E402
@@ -64,7 +65,7 @@ COUNTS = ("broken",)
 
 def parse(argv):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--scene", choices=("puncture", "tensile"), default="puncture")
+    parser.add_argument("--scene", choices=scene_names(), default="puncture")
     parser.add_argument("--materials", nargs="+", default=["high", "low"], help="gels (presets or files)")
     parser.add_argument("--resolution", type=float, default=None, help="mean particle diameter [mm] (default: the scene's)")
     parser.add_argument("--seed", type=int, default=1)
@@ -100,7 +101,7 @@ def observables(folder) -> dict:
         "mass_scale": done["mass_scale"], "drag_time": record.get("drag_time"), "steps": done["steps"],
         "wall_time": done["wall_time"], "stop": done["reason"], "last_displacement": summary["last_displacement"],
         "peak_force": summary["peak_force"], "fracture_distance": r.fracture.position,
-        "stiffness": summary["stiffness"] if summary["stiffness"] is not None else summary["modulus"],
+        "stiffness": summary[run.profile["fit"]["name"]],      # the scene's initial fit: stiffness or modulus
         "strain_energy_left": r.strain_energy_after_fracture / r.strain_energy_peak,
         "broken": summary["broken_tension"] + summary["broken_shear"],
         "broken_tension": summary["broken_tension"], "broken_shear": summary["broken_shear"],

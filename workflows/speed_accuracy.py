@@ -24,6 +24,7 @@ from lmpgel.analysis import speed_against_error
 from lmpgel.cli import split_settings
 from lmpgel.materials import material
 from lmpgel.report.figures import save, speed_error
+from lmpgel.scenes import scene_names
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from paper_puncture import run_kept  # noqa: E402
@@ -33,7 +34,7 @@ BUDGETS = (37500, 75000, 150000, 300000, 1200000)
 
 def parse(argv):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--scene", choices=("puncture", "tensile"), default="puncture")
+    parser.add_argument("--scene", choices=scene_names(), default="puncture")
     parser.add_argument("--material", default="high", help="high, low or a material file")
     parser.add_argument("--budgets", type=int, nargs="+", default=list(BUDGETS), metavar="N",
                         help=f"step budgets (default {' '.join(map(str, BUDGETS))}; the largest is the reference)")

@@ -1,6 +1,6 @@
 """One parameter at several values: both gels (and seeds) at each, their fracture properties and the paper's findings.
 
-    python workflows/sweep.py PARAMETER VALUE [VALUE ...] [--scene puncture|tensile] [--seeds K]
+    python workflows/sweep.py PARAMETER VALUE [VALUE ...] [--scene SCENE] [--seeds K]
                               [--resolution MM] [--dim 2|3] [--np N] [--out DIR] [--set key=value ...]
 
 For the parameters the paper does not give (wall and particle friction, the
@@ -24,8 +24,10 @@ import sys
 from pathlib import Path
 
 from lmpgel.analysis import sweep_tables
-from lmpgel.report.figures import SWEEP_PANELS, save, sweep
+from lmpgel.analysis import RunFolder
+from lmpgel.report.figures import save, sweep, sweep_panels
 from lmpgel.runner import RunResult
+from lmpgel.scenes import scene_names
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from paper_puncture import plan, run_kept  # noqa: E402
@@ -35,7 +37,7 @@ def parse(argv):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("parameter", help="any 'lmpgel run --set' key (lmpgel parameters lists them)")
     parser.add_argument("values", nargs="+", metavar="VALUE")
-    parser.add_argument("--scene", choices=("puncture", "tensile"), default="puncture")
+    parser.add_argument("--scene", choices=scene_names(), default="puncture")
     parser.add_argument("--seeds", type=int, default=1, metavar="K",
                         help="packing seeds 1..K of each gel at each value (random packings only; default 1)")
     parser.add_argument("--resolution", type=float, help="mean particle diameter [mm] (scene default)")
@@ -76,10 +78,10 @@ def point(args, value: str) -> argparse.Namespace:
     return argparse.Namespace(**{**vars(args), **swept, "out": args.out / f"{args.parameter}-{value}"})
 
 
-def property_markdown(properties, scene: str) -> str:
+def property_markdown(properties, profile: dict) -> str:
     """Per value and gel: mean ± sd of the fracture properties (over how many runs fractured), the strain
     energy left after fracture (mean, min-max) and the runs with an initial fracture."""
-    columns = SWEEP_PANELS[scene]          # the figure's panels: (column, heading with unit, scale)
+    columns = sweep_panels(profile)          # the figure's panels: (column, heading with unit, scale)
     lines = [f"| {properties['parameter'].iloc[0]} | gel | " + " | ".join(h for _, h, _ in columns)
              + " | strain energy left (min-max) | initial fracture |", "|---" * (4 + len(columns)) + "|"]
     for row in properties.to_dict("records"):
@@ -113,13 +115,15 @@ def markdown(findings) -> str:
 
 def main(argv=None) -> int:
     args = parse(argv)
-    summaries = {value: [RunResult.load(run_kept(args.scene, gel, folder, args.nprocs, **params)).summary
-                         for gel, folder, params in runs] for value, runs in plans(args).items()}
+    folders = {value: [run_kept(args.scene, gel, folder, args.nprocs, **params) for gel, folder, params in runs]
+               for value, runs in plans(args).items()}
+    summaries = {value: [RunResult.load(folder).summary for folder in runs] for value, runs in folders.items()}
+    profile = RunFolder(next(iter(folders.values()))[0]).profile
     properties, findings = sweep_tables(args.parameter, summaries)
     properties.to_csv(args.out / "sweep.csv", index=False)
     findings.to_csv(args.out / "sweep_findings.csv", index=False)
-    save(sweep(properties, args.scene), args.out, "sweep")
-    print(property_markdown(properties, args.scene), markdown(findings), sep="\n\n")
+    save(sweep(properties, profile), args.out, "sweep")
+    print(property_markdown(properties, profile), markdown(findings), sep="\n\n")
     print(f"tables: {args.out / 'sweep.csv'}, {args.out / 'sweep_findings.csv'}; figure: {args.out / 'sweep.png'}")
     return 0
 

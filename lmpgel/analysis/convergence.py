@@ -20,14 +20,14 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from .curves import FractureAnalysis
+from .curves import FractureAnalysis, fracture_key
 from .readers import RunFolder
 
-#: The fracture properties compared, per scene (keys of :meth:`FractureAnalysis.summary`).
-QUANTITIES = {
-    "puncture": ("peak_force", "fracture_distance", "stiffness", "strain_energy_at_fracture"),
-    "tensile": ("peak_force", "fracture_strain", "modulus", "strain_energy_at_fracture"),
-}
+
+def quantities(profile: dict) -> tuple[str, ...]:
+    """The fracture properties compared (keys of :meth:`FractureAnalysis.summary`): the peak force, where
+    the fracture point is, the profile's fit and the strain energy at fracture."""
+    return ("peak_force", fracture_key(profile), profile["fit"]["name"], "strain_energy_at_fracture")
 #: Scene parameters that are numerics, free to differ between the runs of one case; every other
 #: scene parameter and every material parameter must be equal.
 NUMERICS = ("step_budget", "mass_scale", "timestep", "safety", "output_interval", "dump_interval",
@@ -64,7 +64,7 @@ def speed_against_error(folders, reference: str | Path | None = None) -> pd.Data
     DataFrame
         ``run``, ``reference`` (bool), ``step_budget``, ``mass_scale``, ``timestep`` [s], ``steps``,
         ``wall_time`` [s], ``kinetic_over_strain`` (before the peak), then per quantity of
-        :data:`QUANTITIES` its value and ``error_<quantity>`` = (value - reference) / reference,
+        :func:`quantities` (of the runs' profile) its value and ``error_<quantity>`` = (value - reference) / reference,
         and ``curve_error`` (:func:`curve_error`). Rows ordered by steps.
     """
     runs = [RunFolder(f) for f in folders]
@@ -78,7 +78,7 @@ def speed_against_error(folders, reference: str | Path | None = None) -> pd.Data
     steps = [run.summary["steps"] for run in runs]
     ref = (int(np.argmax(steps)) if reference is None
            else [run.folder.resolve() for run in runs].index(Path(reference).resolve()))
-    quantities = QUANTITIES[runs[0].scene]
+    compared = quantities(runs[0].profile)
     ref_summary, ref_curve = analyses[ref].summary(), analyses[ref].results.curve
     stop = analyses[ref].results.fracture.position
     rows = []
@@ -88,7 +88,7 @@ def speed_against_error(folders, reference: str | Path | None = None) -> pd.Data
                "step_budget": run.parameter("step_budget"), "mass_scale": done["mass_scale"],
                "timestep": done["timestep"], "steps": done["steps"], "wall_time": done["wall_time"],
                "kinetic_over_strain": done["quasi_static"]["max_kinetic_over_strain_energy_before_peak"]}
-        for name in quantities:
+        for name in compared:
             value, exact = summary[name], ref_summary[name]
             row[name] = value
             row[f"error_{name}"] = (value - exact) / exact if value is not None and exact else None

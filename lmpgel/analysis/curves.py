@@ -12,7 +12,8 @@ import numpy as np
 import pandas as pd
 
 from .base import Analysis
-from .fracture import MIN_BREAKS, fracture_point, initial_fracture, largest_fall_before_peak, linear_fit
+from .fracture import (MIN_BREAKS, FracturePoint, first_peak, fracture_point, initial_fracture,
+                       largest_fall_before_peak, linear_fit)
 
 #: Units of the keys of :meth:`FractureAnalysis.summary` (and of ``results.json``).
 SUMMARY_UNITS = {
@@ -26,10 +27,33 @@ SUMMARY_UNITS = {
     "stiffness": "mN/mm", "modulus_fit_strain": "-", "stiffness_fit_displacement": "mm", "tensile_strength": "kPa",
     "energy_closure_error": "-", "partial": "-", "rows": "-", "last_displacement": "mm",
 }
+#: Units of the keys of a further point of a profile (``puncture_force`` ...), by suffix.
+POINT_UNITS = {"force": "mN", "stress": "kPa", "distance": "mm", "strain": "-"}
+
+
+def summary_units(profile: dict) -> dict:
+    """:data:`SUMMARY_UNITS` with the keys the run's profile adds (its fit, further points, strength)."""
+    fit = profile["fit"]
+    units = {**SUMMARY_UNITS, fit["name"]: fit["unit"], f"{fit['name']}_fit_{fit['x']}": profile["columns"][fit["x"]]}
+    for point in profile["points"][1:]:
+        units.update({f"{point['name']}_{k}": u for k, u in POINT_UNITS.items()})
+    if profile.get("strength"):
+        units[profile["strength"]] = "kPa"
+    return units
+
+
+def fracture_key(profile: dict) -> str:
+    """The summary key of where the fracture point is: ``fracture_strain`` where the curve's x is a strain,
+    else ``fracture_distance``."""
+    return "fracture_strain" if profile["x"] == "strain" else "fracture_distance"
 
 
 class FractureAnalysis(Analysis):
-    """Fracture point, initial fracture, strain energy at and after fracture; tensile modulus.
+    """Fracture point (and the profile's further points), initial fracture, strain energy at and after
+    fracture; the profile's initial fit (modulus or stiffness).
+
+    What the scene's load curve is (x quantity, fit, which points apply) is the run's profile
+    (``parameters.json``, :attr:`RunFolder.profile`), never the scene's name.
 
     Parameters
     ----------
@@ -38,8 +62,9 @@ class FractureAnalysis(Analysis):
     drop
         Fall of the force after its peak, as a fraction of the peak, that counts as fracture.
     prominence, min_burst
-        Initial-fracture detection (:func:`~lmpgel.analysis.fracture.initial_fracture`); ``min_burst``
-        is also the fewest bonds broken by the bottom of the final fall for a fracture.
+        Initial-fracture and first-peak detection (:func:`~lmpgel.analysis.fracture.initial_fracture`,
+        :func:`~lmpgel.analysis.fracture.first_peak`); ``min_burst`` is also the fewest bonds broken by
+        the bottom of the final fall for a fracture (default: the run's ``min_breaks``).
     tolerance
         Linear-fit tolerance of the modulus (:func:`~lmpgel.analysis.fracture.linear_fit`).
 
@@ -47,9 +72,13 @@ class FractureAnalysis(Analysis):
     -------
     curve
         DataFrame: displacement [mm], force [mN], stress [kPa], strain_energy [uJ], broken [-]
-        (and strain [-] in tension).
+        (and the scene's own columns, e.g. strain [-]).
     fracture
-        :class:`~lmpgel.analysis.fracture.FracturePoint` of the force-displacement curve.
+        :class:`~lmpgel.analysis.fracture.FracturePoint` of the force-displacement curve: the
+        profile's first point.
+    points
+        ``{name: FracturePoint or None}`` of every point of the profile (3D puncture: ``fracture``,
+        the paper's, and ``puncture``, the first peak with a fall and a burst of breaks).
     initial
         :class:`~lmpgel.analysis.fracture.InitialFracture` or ``None``.
     largest_fall_before_peak
@@ -62,33 +91,48 @@ class FractureAnalysis(Analysis):
         [uJ]: the same for the bonds alone (``ebond``; ``None`` for runs made before the
         contact energies were measured, whose ``strain_energy`` is the bonds alone).
     fit
-        :class:`~lmpgel.analysis.fracture.LinearFit`: stress-strain (tensile, slope = modulus [kPa])
-        or force-displacement (puncture, slope = stiffness [mN/mm]).
+        :class:`~lmpgel.analysis.fracture.LinearFit` of the profile's fit: e.g. stress-strain (slope =
+        modulus [kPa]) or force-displacement (slope = stiffness [mN/mm]).
     """
 
-    def __init__(self, run, drop: float = 0.3, prominence: float = 0.08, min_burst: int = MIN_BREAKS,
+    def __init__(self, run, drop: float = 0.3, prominence: float = 0.08, min_burst: int | None = None,
                  tolerance: float = 0.02):
         super().__init__(run)
+        if min_burst is None:
+            min_burst = int(self.run_folder.parameter("min_breaks", MIN_BREAKS))
         self.drop, self.prominence, self.min_burst, self.tolerance = drop, prominence, min_burst, tolerance
 
     @property
-    def tensile(self) -> bool:
-        return self.run_folder.scene == "tensile"
+    def profile(self) -> dict:
+        return self.run_folder.profile
+
+    def point(self, rule: str, curve: pd.DataFrame) -> FracturePoint | None:
+        """The point of ``rule`` (:class:`lmpgel.scenes.profile.Point`) on the force-displacement curve."""
+        if rule == "paper":
+            return fracture_point(curve["displacement"], curve["force"], self.drop, curve["broken"], self.min_burst)
+        if rule == "first_peak":
+            return first_peak(curve["displacement"], curve["force"], curve["broken"], self.prominence,
+                              self.min_burst)
+        raise ValueError(f"{self.run_folder.folder}: unknown fracture-point rule {rule!r} in its profile "
+                         f"(paper, first_peak)")
 
     def _conclude(self) -> None:
-        r, run = self._results, self.run_folder
+        r, run, profile = self._results, self.run_folder, self.profile
         table = run.series
-        curve = pd.DataFrame({c: table[c] for c in ("step", "displacement", "force", "stress", "strain_energy")})
-        if "bond_energy" in table:
-            curve["bond_energy"] = table["bond_energy"]
-        if "strain" in table:
-            curve["strain"] = table["strain"]
+        shown = ("step", "displacement", "force", "stress", "strain_energy", "bond_energy", profile["x"],
+                 profile["fit"]["x"], profile["fit"]["y"])
+        curve = pd.DataFrame({c: table[c] for c in dict.fromkeys(shown) if c in table})
         curve["broken"] = table["broken_tension"] + table["broken_shear"]
         r.curve = curve
         r.scene, r.material, r.dim = run.scene, run.material, run.dim
         r.packing, r.resolution, r.seed = (run.parameter(k) for k in ("packing", "resolution", "seed"))
         r.partial = not run.finished
-        fp = fracture_point(curve["displacement"], curve["force"], self.drop, curve["broken"], self.min_burst)
+        r.points = {p["name"]: self.point(p["rule"], curve) for p in profile["points"]}
+        fp = r.points[profile["points"][0]["name"]]
+        if fp is None:      # no first peak with a fall and a burst: the highest load, not a fracture
+            highest = fracture_point(curve["displacement"], curve["force"], self.drop, curve["broken"],
+                                     self.min_burst)
+            fp = FracturePoint(highest.index, highest.position, highest.value, False, highest.drop, highest.breaks)
         r.fracture = fp
         r.initial = initial_fracture(curve["displacement"], curve["force"], curve["broken"],
                                      self.prominence, self.min_burst)
@@ -105,31 +149,30 @@ class FractureAnalysis(Analysis):
             r.bond_energy_final = float(bonds[-1])
         else:
             r.bond_energy_at_fracture = r.bond_energy_after_fracture = r.bond_energy_final = None
-        if self.tensile:
-            r.fit = linear_fit(curve["strain"], curve["stress"], stop=fp.index, tolerance=self.tolerance)
-            r.fracture_strain = float(curve["strain"].iloc[fp.index])
-        else:
-            r.fit = linear_fit(curve["displacement"], curve["force"], stop=fp.index, tolerance=self.tolerance)
+        fit = profile["fit"]
+        r.fit = linear_fit(curve[fit["x"]], curve[fit["y"]], stop=fp.index, tolerance=self.tolerance)
         r.broken_tension = int(table["broken_tension"].iloc[-1])
         r.broken_shear = int(table["broken_shear"].iloc[-1])
 
     def summary(self) -> dict:
-        """The flat fracture properties of ``results.json`` (units: :data:`SUMMARY_UNITS`).
+        """The flat fracture properties of ``results.json`` (units: :func:`summary_units`).
 
-        Keys that do not apply to the scene are ``None`` (``fracture_strain``
-        and ``modulus`` in puncture; ``fracture_distance`` is the clamp
-        separation at the peak in tension).
+        The keys every scene shares are always there, ``None`` where they do not apply
+        (``fracture_strain`` where the curve's x is a displacement, ``modulus`` where the fit is a
+        stiffness ...); the profile adds its own: its fit (``modulus`` or ``stiffness`` and its range),
+        its further points (``puncture_force``, ``puncture_distance`` ...) and its strength key.
+        ``fracture_distance`` is the loading displacement at the fracture point.
         """
-        r = self.results
-        fp, fit = r.fracture, r.fit
-        table = r.curve
+        r, profile = self.results, self.profile
+        fp, fit, table = r.fracture, r.fit, r.curve
+        fit_spec = profile["fit"]
         out = {
             "scene": r.scene, "material": r.material, "dim": r.dim,
             "packing": r.packing, "resolution": r.resolution, "seed": r.seed,
             "peak_force": fp.value, "peak_stress": float(table["stress"].iloc[fp.index]),
             "fracture_distance": fp.position if fp.fractured else None,
-            "fracture_strain": (r.fracture_strain if fp.fractured else None) if self.tensile else None,
-            "modulus": fit.slope if self.tensile else None,
+            "fracture_strain": self._strain(fp) if fp.fractured else None,
+            "modulus": None,
             "initial_fracture_force": r.initial.value if r.initial else None,
             "initial_fracture_distance": r.initial.position if r.initial else None,
             "largest_fall_before_peak": r.largest_fall_before_peak[0],
@@ -141,46 +184,68 @@ class FractureAnalysis(Analysis):
             "bond_energy_final": r.bond_energy_final,
             "broken_tension": r.broken_tension, "broken_shear": r.broken_shear,
             "fractured": fp.fractured, "unloaded": fp.unloaded,
-            "stiffness": None if self.tensile else fit.slope,
-            "modulus_fit_strain": list(fit.x_range) if self.tensile else None,
-            "stiffness_fit_displacement": None if self.tensile else list(fit.x_range),
-            "tensile_strength": float(table["stress"].iloc[fp.index]) if self.tensile else None,
-            "partial": r.partial, "rows": int(len(table)),
-            "last_displacement": float(table["displacement"].iloc[-1]),
+            "stiffness": None, "modulus_fit_strain": None, "stiffness_fit_displacement": None,
+            "tensile_strength": None,
         }
+        out[fit_spec["name"]] = fit.slope
+        out[f"{fit_spec['name']}_fit_{fit_spec['x']}"] = list(fit.x_range)
+        if profile.get("strength"):
+            out[profile["strength"]] = out["peak_stress"]
+        for spec in profile["points"][1:]:
+            point, name = r.points[spec["name"]], spec["name"]
+            out.update({f"{name}_force": point.value if point else None,
+                        f"{name}_stress": float(table["stress"].iloc[point.index]) if point else None,
+                        f"{name}_distance": point.position if point else None,
+                        f"{name}_strain": self._strain(point) if point else None})
+        out.update({"partial": r.partial, "rows": int(len(table)),
+                    "last_displacement": float(table["displacement"].iloc[-1])})
         return out
+
+    def _strain(self, point: FracturePoint) -> float | None:
+        """The strain at a point, where the curve's x is a strain."""
+        x = self.profile["x"]
+        return float(self.results.curve[x].iloc[point.index]) if x == "strain" else None
+
+    def marks(self) -> list[tuple[int, str, bool]]:
+        """(row, text, filled) of every point the profile reports, then the initial fracture (hollow)."""
+        r, profile = self.results, self.profile
+        marks = [(r.fracture.index, "fracture", True)]
+        for spec in profile["points"][1:]:
+            point = r.points[spec["name"]]
+            if point is not None:
+                marks.append((point.index, f"{spec['name']} point", True))
+        if r.initial is not None:
+            marks.append((r.initial.index, "initial fracture", False))
+        return marks
 
     def plot(self, ax=None, quantity: str = "stress", label: str | None = None, color=None, arrows: bool = True,
              notes: bool = True):
-        """Draw stress (or ``force``, ``strain_energy``, ``bond_energy``) against displacement (strain in tension).
+        """Draw stress (or ``force``, ``strain_energy``, ``bond_energy``) against the profile's x.
 
-        The fracture point is marked by an arrow (and the initial fracture, if any, by a hollow one),
-        written next to it; with ``notes`` false (many curves in one plot) by a triangle over the point.
+        The fracture point (and the profile's further points) are marked by filled arrows, the
+        initial fracture, if any, by a hollow one, written next to it; with ``notes`` false (many
+        curves in one plot) by triangles over the points.
         """
         ax = self._axes(ax)
-        r = self.results
-        xname = "strain" if self.tensile else "displacement"
-        x, y = r.curve[xname].to_numpy(), r.curve[quantity].to_numpy()
+        r, profile = self.results, self.profile
+        x, y = r.curve[profile["x"]].to_numpy(), r.curve[quantity].to_numpy()
         line, = ax.plot(x, y, lw=1.4, color=color, label=label or r.material)
         if arrows:
-            points = [(r.fracture.index, "fracture", "-|>", line.get_color())]
-            if r.initial is not None:
-                points.append((r.initial.index, "initial fracture", "-|>", "none"))
-            for k, text, style, face in points:
+            for k, (row, text, filled) in enumerate(self.marks()):
+                face = line.get_color() if filled else "none"
                 if not notes:
-                    ax.plot(x[k], y[k], marker="v", ms=6, color=line.get_color(), mfc=face, ls="none")
+                    ax.plot(x[row], y[row], marker="v", ms=6, color=line.get_color(), mfc=face, ls="none")
                     continue
-                label_text = text if quantity != "strain_energy" or text == "fracture" else ""
-                ax.annotate(f"{label_text}\n@ {x[k]:.3g}" if label_text else "", xy=(x[k], y[k]),
-                            xytext=(20, -14), textcoords="offset points", ha="left", va="top", fontsize=7.5,
-                            color=line.get_color(),
-                            arrowprops=dict(arrowstyle=style, color=line.get_color(), lw=1.3, fc=face,
+                label_text = text if quantity != "strain_energy" or filled else ""
+                ax.annotate(f"{label_text}\n@ {x[row]:.3g}" if label_text else "", xy=(x[row], y[row]),
+                            xytext=(20, -14 - 22 * k), textcoords="offset points", ha="left", va="top",
+                            fontsize=7.5, color=line.get_color(),
+                            arrowprops=dict(arrowstyle="-|>", color=line.get_color(), lw=1.3, fc=face,
                                             shrinkA=0, shrinkB=1))
             ax.margins(y=0.12)
-        ax.set_xlabel("engineering strain [-]" if self.tensile else "punch displacement [mm]")
-        units = {"stress": "normal stress [kPa]" if not self.tensile else "engineering stress [kPa]",
-                 "force": "force [mN]", "strain_energy": "strain energy (bonds + contacts) [uJ]",
-                 "bond_energy": "bond energy [uJ]"}
+        ax.set_xlabel(profile["x_label"])
+        units = {"stress": profile["stress_label"], "force": "force [mN]",
+                 "strain_energy": "strain energy (bonds + contacts) [uJ]", "bond_energy": "bond energy [uJ]"}
         ax.set_ylabel(units.get(quantity, quantity))
         return ax
 
@@ -210,7 +275,7 @@ class BrokenBonds(Analysis):
         name = label or self.run_folder.material
         line, = ax.plot(t["displacement"], t["tension"], color=color, lw=1.4, label=f"{name}: tension")
         ax.plot(t["displacement"], t["shear"], color=line.get_color(), lw=1.4, ls="--", label=f"{name}: shear")
-        ax.set_xlabel("displacement [mm]")
+        ax.set_xlabel(self.run_folder.profile["displacement_label"])
         ax.set_ylabel("broken bonds [-]")
         return ax
 

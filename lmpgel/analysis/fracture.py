@@ -186,13 +186,45 @@ def initial_fracture(position, value, broken=None, prominence: float = 0.08, min
     InitialFracture or None
         ``None`` where there is no such peak.
     """
-    from scipy.signal import find_peaks  # noqa: PLC0415
     x, y = _arrays(position, value)
     top = int(np.argmax(y))
     if top < 2 or y[top] <= 0:
         return None
+    found = _first_peak_with_burst(x, y, top, broken, prominence, min_burst, lead, window)
+    return None if found is None else InitialFracture(*found)
+
+
+def first_peak(position, value, broken=None, prominence: float = 0.08, min_burst: int = MIN_BREAKS,
+               lead: float = 0.1, window: float = 0.5) -> FracturePoint | None:
+    """The first peak of the whole curve followed by a fall and a burst of broken bonds.
+
+    The puncture point of a texture-analysis test (the punch cuts in: in 3D the force then settles
+    on a plateau, where the highest force of :func:`fracture_point` is anywhere or nowhere) and the
+    failure of a compressed sample. The same rule as :func:`initial_fracture` (``prominence``,
+    ``min_burst``, ``lead``, ``window``), over every row instead of those before the highest value.
+    ``None`` where there is no such peak.
+
+    >>> first_peak([0, 1, 2, 3, 4, 5, 6], [0, 5, 10, 8, 9, 9.5, 9], broken=[0, 0, 1, 9, 12, 14, 15],
+    ...            window=1.0).position
+    2.0
+    """
+    x, y = _arrays(position, value)
+    if x.size < 3 or y.max() <= 0:
+        return None
+    found = _first_peak_with_burst(x, y, x.size - 1, broken, prominence, min_burst, lead, window)
+    if found is None:
+        return None
+    k, at, peak, fall, burst = found
+    return FracturePoint(k, at, peak, True, fall, burst)
+
+
+def _first_peak_with_burst(x, y, top, broken, prominence, min_burst, lead, window):
+    """(row, position, value, fall, burst) of the first peak up to row ``top`` with a fall of at least
+    ``prominence`` x the highest value within ``window`` after it and ``min_burst`` breaks; else ``None``."""
+    from scipy.signal import find_peaks  # noqa: PLC0415
     head = y[:top + 1]
-    peaks, props = find_peaks(head, prominence=prominence * y[top])
+    highest = float(y.max())
+    peaks, props = find_peaks(head, prominence=prominence * highest)
     counts = None if broken is None else np.asarray(broken, dtype=float)
     for k, right in zip(peaks, props["right_bases"]):
         if k >= top:
@@ -200,7 +232,7 @@ def initial_fracture(position, value, broken=None, prominence: float = 0.08, min
         slack = 1e-9 * max(abs(x[k]), 1.0)     # rows exactly window / lead away are in (round-off)
         end = min(right, int(np.searchsorted(x, x[k] + window + slack, side="right")) - 1)
         bottom = k + int(np.argmin(head[k:end + 1]))
-        if head[k] - head[bottom] < prominence * y[top]:
+        if head[k] - head[bottom] < prominence * highest:
             continue
         fall = (head[k] - head[bottom]) / head[k] if head[k] > 0 else 0.0
         burst = None
@@ -209,7 +241,7 @@ def initial_fracture(position, value, broken=None, prominence: float = 0.08, min
             burst = int(counts[bottom] - counts[start])
             if burst < min_burst:
                 continue
-        return InitialFracture(int(k), float(x[k]), float(head[k]), float(fall), burst)
+        return int(k), float(x[k]), float(head[k]), float(fall), burst
     return None
 
 

@@ -1,4 +1,4 @@
-"""Sample morphology from the particle dumps: positions, intact bonds, damage, punch and clamps (Figs 2-3).
+"""Sample morphology from the particle dumps: positions, intact bonds, damage and the loaders (Figs 2-3).
 
 Per frame (one dump): particle positions and radii, the initial bonds still
 intact (exact when ``breaks.txt`` exists; otherwise every initial bond is
@@ -20,8 +20,8 @@ class Morphology(Analysis):
 
     Results: ``frames`` (list of dicts: ``step``, ``displacement`` [mm],
     ``positions`` [mm], ``radius`` [mm], ``damage`` [-], ``bonds`` (pairs of
-    rows of the intact bonds), ``exact_bonds`` (bool), ``punch`` / ``clamps``
-    geometry), ``bounds`` (x, y limits over all frames).
+    rows of the intact bonds), ``exact_bonds`` (bool), ``loaders`` (the profile's loaders placed in
+    the frame: ``draw`` block / plane / held with their extent), ``bounds`` (x, y limits over all frames).
     """
 
     def _prepare(self) -> None:
@@ -33,9 +33,7 @@ class Morphology(Analysis):
         self._pairs = np.array([[self._row[int(a)], self._row[int(b)]] for a, b in bonds], dtype=np.int64).reshape(-1, 2)
         self._nbond0 = None
         self._results.frames = []
-        pos0, rad0 = self._sample["positions"], self._sample["radius"]
-        self._top0 = float((pos0[:, 1] + rad0).max())
-        self._mid_z = float(pos0[:, 2].mean())
+        self._mid_z = float(self._sample["positions"][:, 2].mean())
 
     def _frames(self):
         return self.run_folder.dumps
@@ -76,26 +74,36 @@ class Morphology(Analysis):
         r.frames.append(frame)
 
     def _loaders(self, positions, displacement) -> dict:
+        """Where the profile's loaders are in this frame (from the run's geometry, ``parameters.json``)."""
         run = self.run_folder
-        if run.scene == "puncture":
-            width, punch = float(run.parameter("width", 60.0)), float(run.parameter("punch_width", 10.0))
-            bottom = self._top0 - displacement
-            return {"punch": {"x0": width / 2 - punch / 2, "x1": width / 2 + punch / 2, "bottom": bottom,
-                              "height": float(run.parameter("punch_height", 10.0))},
-                    "substrate": 0.0}
-        if run.scene == "tensile":
-            clamp = run.parameter("clamp_length") or max(5.0, 2 * float(run.parameter("resolution", 2.0)))
-            height = float(run.parameter("height", 80.0))
-            y0 = self._sample["positions"][:, 1]
-            clamps = []
-            for mask in (y0 <= clamp, y0 >= height - clamp):
-                if mask.any():
-                    p, rad = positions[mask], self._sample["radius"][mask]
-                    clamps.append({"x0": float(np.nanmin(p[:, 0] - rad)), "x1": float(np.nanmax(p[:, 0] + rad)),
-                                   "y0": float(np.nanmin(p[:, 1] - rad)), "y1": float(np.nanmax(p[:, 1] + rad)),
-                                   "rows": np.nonzero(mask)[0]})
-            return {"clamps": clamps}
-        return {}
+        geometry = run.geometry
+
+        def value(entry):
+            return None if entry is None else float(geometry[entry] if isinstance(entry, str) else entry)
+        loaders = []
+        for loader in run.profile["loaders"]:
+            shift = loader["motion"] * displacement
+            lo, hi = (value(e) for e in (list(loader["y"]) + [None])[:2])
+            placed = {"name": loader["name"], "draw": loader["draw"]}
+            if loader["draw"] == "block":
+                x0, x1 = (value(e) for e in loader["x"])
+                placed.update(x0=x0, x1=x1, y0=lo + shift, y1=hi + shift)
+            elif loader["draw"] == "plane":
+                placed.update(y=lo + shift, side=loader["side"])
+            elif loader["draw"] == "held":
+                y0 = self._sample["positions"][:, 1]
+                mask = (y0 >= (-np.inf if lo is None else lo)) & (y0 <= (np.inf if hi is None else hi))
+                if not mask.any():
+                    continue
+                p, rad = positions[mask], self._sample["radius"][mask]
+                placed.update(x0=float(np.nanmin(p[:, 0] - rad)), x1=float(np.nanmax(p[:, 0] + rad)),
+                              y0=float(np.nanmin(p[:, 1] - rad)), y1=float(np.nanmax(p[:, 1] + rad)),
+                              rows=np.nonzero(mask)[0])
+            else:
+                raise ValueError(f"{run.folder}: loader {loader['name']!r} has an unknown drawing {loader['draw']!r} "
+                                 f"(block, plane, held)")
+            loaders.append(placed)
+        return {"loaders": loaders}
 
     def _conclude(self) -> None:
         r = self._results
@@ -116,7 +124,7 @@ class Morphology(Analysis):
 
     def plot(self, ax=None, frame: dict | None = None, damage: bool = True, title: str | None = None,
              cmap: str = "YlOrRd"):
-        """Draw one frame: discs (coloured by damage), intact bonds as lines, punch/substrate or clamps."""
+        """Draw one frame: discs (coloured by damage), intact bonds as lines, the loaders (blue, walls grey)."""
         from matplotlib.collections import LineCollection, PatchCollection  # noqa: PLC0415
         from matplotlib.patches import Circle, Rectangle  # noqa: PLC0415
         ax = self._axes(ax)
@@ -133,15 +141,18 @@ class Morphology(Analysis):
         lo, hi = self.results.bounds if self._results is not None and "bounds" in self._results else (
             np.nanmin(p[shown] - rad[shown, None], axis=0), np.nanmax(p[shown] + rad[shown, None], axis=0))
         pad = 0.05 * float(max(hi - lo))
-        if "punch" in f:
-            pu = f["punch"]
-            ax.add_patch(Rectangle((pu["x0"], pu["bottom"]), pu["x1"] - pu["x0"], pu["height"],
-                                   color="#4263eb", alpha=0.85, zorder=3))
-            ax.axhspan(lo[1] - pad, f["substrate"], color="0.55", alpha=0.6, zorder=0)
-            hi = np.array([hi[0], max(hi[1], pu["bottom"] + pu["height"])])
-        for c in f.get("clamps", []):
+        band = 0.06 * float(max(hi - lo))            # how thick a plane wall is drawn
+        for c in f["loaders"]:
+            if c["draw"] == "plane":                # a wall: grey band beyond its face
+                below = c["side"] == "below"
+                ax.axhspan(c["y"] - band if below else c["y"], c["y"] if below else c["y"] + band,
+                           color="0.55", alpha=0.6, zorder=0 if below else 3)
+                lo, hi = np.array([lo[0], min(lo[1], c["y"] - band)]), np.array([hi[0], max(hi[1], c["y"] + band)])
+                continue
+            rigid = c["draw"] == "block"            # a punch (opaque) or the box around held particles
             ax.add_patch(Rectangle((c["x0"], c["y0"]), c["x1"] - c["x0"], c["y1"] - c["y0"], color="#4263eb",
-                                   alpha=0.35, zorder=3))
+                                   alpha=0.85 if rigid else 0.35, zorder=3))
+            hi = np.array([hi[0], max(hi[1], c["y1"])])
         ax.set_xlim(lo[0] - pad, hi[0] + pad)
         ax.set_ylim(lo[1] - pad, hi[1] + pad)
         ax.set_aspect("equal")

@@ -24,14 +24,8 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-#: Units of the time-series columns (docs/units.md: mm, kg, s, mN; stress kPa; energy uJ).
-COLUMN_UNITS = {
-    "step": "-", "time": "s", "displacement": "mm", "force": "mN", "stress": "kPa", "strain": "-",
-    "strain_energy": "uJ", "bond_energy": "uJ", "contact_energy": "uJ", "wall_energy": "uJ",
-    "kinetic_energy": "uJ", "dissipated_dashpots": "uJ", "dissipated_contacts": "uJ", "dissipated_walls": "uJ", "dissipated_drag": "uJ",
-    "released_broken": "uJ", "arm_work": "uJ", "contact_onset": "uJ", "work": "uJ",
-    "bonds_intact": "-", "broken_tension": "-", "broken_shear": "-",
-}
+from ..scenes.profile import COMMON_COLUMNS as COLUMN_UNITS
+
 #: What each energy column is (docs/reports.md, "Energy budget"). ``strain_energy`` is the sample's
 #: elastic energy, bonds plus particle contacts; runs made before the contact energies were
 #: measured have ``strain_energy`` = bonds only and a ``contact_work`` balance column instead.
@@ -95,8 +89,18 @@ def read_timeseries(folder: str | Path) -> tuple[pd.DataFrame, dict]:
                            f"(found {', '.join(table.columns)})")
     if table.empty:
         raise RunReadError(f"{info['file']}: no complete row (the run stopped before its first output)")
-    table.attrs["units"] = {c: COLUMN_UNITS.get(c, "") for c in table.columns}
+    units = column_units(folder)
+    table.attrs["units"] = {c: units.get(c, "") for c in table.columns}
     return table, info
+
+
+def column_units(folder: str | Path) -> dict:
+    """Units of a run's time-series columns: its scene's profile in ``parameters.json`` (a folder made
+    before profiles were written: the registered scene's; no folder: :data:`COLUMN_UNITS`)."""
+    path = Path(folder) / "parameters.json"
+    if not path.exists():
+        return dict(COLUMN_UNITS)
+    return RunFolder(folder).profile["columns"]
 
 
 def _read_table(path: Path, sep: str) -> tuple[pd.DataFrame, dict]:
@@ -252,6 +256,23 @@ class RunFolder:
     @property
     def scene(self) -> str:
         return self.record["scene"]
+
+    @cached_property
+    def profile(self) -> dict:
+        """How the run's scene is analysed and drawn (``parameters.json``, ``profile``;
+        :class:`lmpgel.scenes.profile.Profile` as a mapping)."""
+        if "profile" in self.record:
+            return self.record["profile"]
+        from ..scenes import scene_class  # noqa: PLC0415   (a run folder made before profiles were written)
+        return scene_class(self.scene).profile(self.dim).as_dict()
+
+    @cached_property
+    def geometry(self) -> dict:
+        """The scene's resolved geometry (``parameters.json``, ``geometry``: punch, clamps, platens ...)."""
+        if "geometry" in self.record:
+            return self.record["geometry"]
+        from ..runner import scene_from_spec  # noqa: PLC0415   (a run folder made before geometries were written)
+        return scene_from_spec(self.record["spec"]).geometry()
 
     @property
     def material(self) -> str:

@@ -12,7 +12,7 @@ Layout of the output folder (``out``; default: the run folder for one run,
 
 Each finished run folder's ``results.json`` (the runner's summary) is
 updated in place, atomically, with the flat keys of
-:data:`lmpgel.analysis.SUMMARY_UNITS` and ``units``; the runner's own keys
+:func:`lmpgel.analysis.curves.summary_units` and ``units``; the runner's own keys
 are kept. A run that has not finished (killed, or still running) has no
 ``results.json``, and a report never makes one there (it would read as
 "finished" to ``lmpgel resume``): its flat properties go to
@@ -27,8 +27,9 @@ from pathlib import Path
 
 import pandas as pd
 
-from ..analysis import (BrokenBonds, EnergyBudget, FractureAnalysis, Morphology, RunFolder, SUMMARY_UNITS,
-                        ensemble_table, paper_findings)
+from ..analysis import (BrokenBonds, EnergyBudget, FractureAnalysis, Morphology, RunFolder, ensemble_table,
+                        paper_findings)
+from ..analysis.curves import summary_units
 from ..files import atomic_write
 from . import figures
 from .experiment import Experiment, ExperimentError, read_experiment
@@ -96,7 +97,8 @@ def _flat(fa: FractureAnalysis, eb: EnergyBudget | None) -> dict:
     summary = fa.summary()
     summary["energy_closure_error"] = eb.results.closure_error if eb is not None else None
     summary["energy_closure_at_fracture"] = eb.results.closure_at_fracture if eb is not None else None
-    summary["units"] = {k: SUMMARY_UNITS.get(k, "-") for k in summary}
+    units = summary_units(fa.profile)
+    summary["units"] = {k: units.get(k, "-") for k in summary}
     return summary
 
 
@@ -150,7 +152,7 @@ def report(folders, out=None, experiment: str | Path | Experiment | None = None,
     Parameters
     ----------
     folders
-        One or more run folders (puncture and tensile runs may be mixed).
+        One or more run folders (runs of different scenes may be mixed).
     out
         Output folder (default: the run folder for one run, ``report/`` for several).
     experiment
@@ -165,46 +167,36 @@ def report(folders, out=None, experiment: str | Path | Experiment | None = None,
     out = Path(out) if out is not None else (items[0].run.folder if len(items) == 1 else Path("report"))
     figs = out / "figures"
     measured = read_experiment(experiment) if isinstance(experiment, (str, Path)) else experiment
-    if measured is not None and not any(i.run.scene == measured.scene for i in items):
-        raise ExperimentError(f"{measured.path}: a {measured.x_kind} curve compares with {measured.scene} runs, and "
-                              f"none of the runs is one (scenes: {', '.join(sorted({i.run.scene for i in items}))})")
+    if measured is not None and not any(i.run.profile["x"] == measured.x_kind for i in items):
+        curves = sorted({f"{i.run.scene} runs against {i.run.profile['x']}" for i in items})
+        raise ExperimentError(f"{measured.path}: a {measured.x_kind} curve compares with runs whose load curves "
+                              f"are against {measured.x_kind}, and none is one (here: {', '.join(curves)})")
 
     out.mkdir(parents=True, exist_ok=True)
     names = _unique_names(items)
     shared = {}
-    for scene in ("puncture", "tensile"):
+    for scene in dict.fromkeys(i.run.scene for i in items):     # each scene's figures, from its profile
         group = [i for i in items if i.run.scene == scene]
-        if not group:
-            continue
         fas = [i.fracture for i in group]
-        if scene == "puncture":
-            _fig(shared, "puncture", figures.puncture_curves(fas, measured), figs, "puncture_curves",
-                 "Fig 4 style: (a) normal stress (punch force / punch area) against punch displacement, (b) strain "
-                 "energy of the intact bonds. Filled arrows: fracture point (highest force; its displacement is "
-                 "the fracture distance). Hollow arrows: initial fracture, where there is one. Several runs of one gel "
-                 "(seeds): one legend entry, triangles instead of arrows.")
-            _fig(shared, "force", figures.force_curves(fas, measured), figs, "puncture_force",
-                 "Punch force against displacement, with the fracture points.")
-        else:
-            _fig(shared, "tensile", figures.tensile_curves(fas, measured), figs, "tensile_curves",
-                 "Fig 5 style: engineering stress (clamp force / initial cross-section) against engineering strain "
-                 "(clamp separation / gauge length). Arrows: fracture point (tensile strength, fracture strain). "
-                 "Thick pale lines: the linear fit of the modulus over the stated strain range.")
+        for figure in group[0].run.profile["figures"]:
+            _fig(shared, f"{scene}_{figure['name']}", figures.load_curves(fas, figure, measured), figs,
+                 f"{scene}_{figure['name']}", figure["caption"])
         _fig(shared, f"bonds_{scene}", figures.broken_bonds([i.bonds for i in group]), figs, f"broken_bonds_{scene}",
              f"{scene}: cumulative broken bonds, tension (eq 4, solid) and shear (eq 5, dashed).")
     for item, name in zip(items, names):
-        label = item.run.material
+        label, loaders = item.run.material, item.run.profile["loader_text"]
         if item.morphology is not None:
             _fig(item.figures, "morphology", figures.morphology(item.morphology, item.fracture, label), figs,
                  f"{name}_morphology",
-                 "Fig 2 style: the sample at the last dump before the fracture point and at the last dump. Discs "
-                 "coloured by damage (fraction of a particle's initial bonds that are broken); pink lines: intact "
-                 "bonds; blue: punch (grey: substrate) or clamps.")
+                 f"{item.run.profile['morphology_caption']}: the sample at the last dump before the fracture point "
+                 f"and at the last dump. Discs coloured by damage (fraction of a particle's initial bonds that are "
+                 f"broken); pink lines: intact bonds; {loaders}.")
             _fig(item.figures, "initial", figures.initial_state(item.morphology, label), figs, f"{name}_initial",
-                 "Fig 3 style: the initial state, particles and their bonds, with the punch and substrate or clamps.")
+                 f"{item.run.profile['initial_caption']}: the initial state, particles and their bonds, with the "
+                 f"loaders ({loaders}).")
         if item.budget is not None:
             _fig(item.figures, "energy", figures.energy_budget(item.budget, label), figs, f"{name}_energy",
-                 "Energy budget: the work of the punch/clamps (black, summed from the power every step, plus "
+                 "Energy budget: the work of the loader (black, summed from the power every step, plus "
                  "the arm work of the contact law) against the stacked terms, each measured on its own: "
                  "elastic energy of bonds, contacts and walls, kinetic energy, dissipation by dashpots, "
                  "contacts and walls, energy released by breaking. The dashed line is the closure error "
@@ -214,7 +206,7 @@ def report(folders, out=None, experiment: str | Path | Experiment | None = None,
     if measured is not None:
         for item in items:
             found = measured.compare(item.fracture)
-            if found is not None and (measured.x_kind == "strain") == (item.run.scene == "tensile"):
+            if found is not None and measured.x_kind == item.run.profile["x"]:
                 comparisons.append(found)
 
     rows = []
@@ -224,7 +216,8 @@ def report(folders, out=None, experiment: str | Path | Experiment | None = None,
         rows.append({"run": name, "folder": str(item.run.folder), "reason": item.run.stop_reason,
                      **{k: v for k, v in item.summary.items() if k != "units"}})
     table = pd.DataFrame(rows)
-    units_row = {k: SUMMARY_UNITS.get(k, "") for k in table.columns}
+    units_row = {k: u for i in items for k, u in summary_units(i.run.profile).items()}
+    units_row = {k: units_row.get(k, "") for k in table.columns}
     csv_text = table.to_csv(index=False)
     _atomic_write(out / "results.csv", csv_text)
     if len(items) == 1:

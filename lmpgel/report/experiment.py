@@ -20,8 +20,9 @@ tab as the separator (found from the header line) and then a decimal comma
 (``0,5``). Refused, with the file and the column named: a missing or
 non-numeric value (``NaN`` included), fewer than two rows, an unknown name
 or unit. The comparison is the peak value and its position, measured minus
-simulated; a report refuses a curve that matches none of its runs
-(a displacement curve needs a puncture run, a strain curve a tensile one).
+simulated; a report refuses a curve that matches none of its runs (a
+displacement curve needs a run whose load curve is against displacement,
+e.g. puncture; a strain curve one against strain: tension, compression).
 """
 
 from __future__ import annotations
@@ -67,11 +68,6 @@ class Experiment:
     def peak(self) -> tuple[float, float]:
         k = int(np.argmax(self.y))
         return float(self.x[k]), float(self.y[k])
-
-    @property
-    def scene(self) -> str:
-        """The scene this curve can be compared with: ``tensile`` (strain) or ``puncture`` (displacement)."""
-        return "tensile" if self.x_kind == "strain" else "puncture"
 
     def compare(self, analysis) -> dict | None:
         """Peak value and position of this curve against a :class:`~lmpgel.analysis.FractureAnalysis`.

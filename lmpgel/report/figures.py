@@ -1,16 +1,18 @@
 """The report's figures (matplotlib, headless Agg), each saved as PNG and SVG.
 
 - :func:`morphology` -- Fig 2: the sample before and after fracture;
-- :func:`initial_state` -- Fig 3: the initial state (particles, bonds, punch or clamps);
-- :func:`puncture_curves` -- Fig 4: stress-displacement and strain energy-displacement, several runs;
-- :func:`tensile_curves` -- Fig 5: stress-strain, several runs, with the modulus fit;
+- :func:`initial_state` -- Fig 3: the initial state (particles, bonds, the loaders);
+- :func:`load_curves` -- a figure of the scene's profile: e.g. Fig 4 (puncture: stress and strain
+  energy against displacement) or Fig 5 (tension: stress-strain with the modulus fit), several runs;
 - :func:`broken_bonds` -- broken bonds by mode;
 - :func:`energy_budget` -- where the work of the punch/clamps went;
 - :func:`speed_error` -- the error of cheaper runs against their cost (workflows/speed_accuracy.py);
 - :func:`sweep` -- fracture properties against one parameter's value, per gel (workflows/sweep.py).
 
 Every function takes analyses that have been run and returns the figure;
-:func:`save` writes ``<name>.png`` and ``<name>.svg``.
+:func:`save` writes ``<name>.png`` and ``<name>.svg``. What a scene's curves
+are (x quantity, fit, points, captions) is its profile, read from the run
+folder (:attr:`lmpgel.analysis.RunFolder.profile`).
 """
 
 from __future__ import annotations
@@ -23,7 +25,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from ..analysis.convergence import QUANTITIES  # noqa: E402
+from ..analysis.curves import fracture_key  # noqa: E402
 from ..analysis.ensemble import NEAR_ZERO  # noqa: E402
 
 #: Colours by material (the paper's two gels), then a cycle for others.
@@ -88,9 +90,9 @@ def morphology(morph, fracture, label: str = ""):
         discs = morph.plot(ax, f, title=f"{name}: u = {f['displacement']:.3g} mm{broken}")
     bar = fig.colorbar(discs, ax=axes, shrink=0.8, label="damage: broken fraction of a particle's bonds")
     bar.ax.tick_params(labelsize=8)
-    scene = morph.run_folder.scene
-    fig.suptitle(f"{scene} test, {label or morph.run_folder.material} cross-link: morphology "
-                 f"(Fig 2{'a/b' if scene == 'puncture' else 'c/d'} style)", fontsize=11)
+    run = morph.run_folder
+    fig.suptitle(f"{run.scene} test, {label or run.material} cross-link: morphology "
+                 f"({run.profile['morphology_caption']})", fontsize=11)
     return fig
 
 
@@ -100,9 +102,8 @@ def initial_state(morph, label: str = ""):
     fig, ax = plt.subplots(figsize=(5.5, 6.2), constrained_layout=True)
     morph.plot(ax, frame, damage=False, cmap="Greys",
                title=f"initial state: {int(frame['shown'].sum())} particles, {len(frame['bonds'])} bonds")
-    scene = morph.run_folder.scene
-    fig.suptitle(f"{scene} test, {label or morph.run_folder.material} (Fig 3{'a' if scene == 'puncture' else 'b'} "
-                 f"style)", fontsize=11)
+    run = morph.run_folder
+    fig.suptitle(f"{run.scene} test, {label or run.material} ({run.profile['initial_caption']})", fontsize=11)
     return fig
 
 
@@ -113,50 +114,31 @@ def _experiment(ax, experiment, x_kind, y_kind):
             label=f"measured: {experiment.name}")
 
 
-def puncture_curves(analyses, experiment=None):
-    """Fig 4: (a) normal stress-displacement, (b) strain energy-displacement; arrows at the fracture points."""
-    fig, (a, b) = plt.subplots(1, 2, figsize=(11, 4.4), constrained_layout=True)
-    for k, (fa, name, alone) in enumerate(zip(analyses, labels(analyses), _alone(analyses))):
-        c = colour(fa.run_folder.material, k)
-        fa.plot(a, "stress", label=name, color=c, notes=alone)
-        fa.plot(b, "strain_energy", label=name, color=c, notes=alone)
-    _experiment(a, experiment, "displacement", "stress")
-    a.set_title("(a) stress-displacement curve of the puncture test", fontsize=10)
-    b.set_title("(b) strain energy-displacement curves", fontsize=10)
-    for ax in (a, b):
+def load_curves(analyses, figure: dict, experiment=None):
+    """One figure of the runs' profile (``figure``: :class:`lmpgel.scenes.profile.Figure` as a mapping): a
+    panel per quantity against the profile's x, arrows at the profile's points, and the initial fit
+    (thick pale line) on the panel of the fit's quantity."""
+    profile = analyses[0].profile
+    panels = figure["panels"]
+    fig, axes = plt.subplots(1, len(panels), figsize=(5.6 * len(panels) if len(panels) > 1 else 6.5, 4.5),
+                             constrained_layout=True, squeeze=False)
+    fit = profile["fit"]
+    for ax, quantity, letter in zip(axes[0], panels, "abcdef"):
+        for k, (fa, name, alone) in enumerate(zip(analyses, labels(analyses), _alone(analyses))):
+            c = colour(fa.run_folder.material, k)
+            fa.plot(ax, quantity, label=name, color=c, notes=alone)
+            if quantity == fit["y"] and fit["x"] == profile["x"]:
+                line = fa.results.fit
+                xs = np.linspace(line.x_range[0], line.x_range[1], 20)
+                ax.plot(xs, line(xs), color=c, lw=3, alpha=0.25,
+                        label=f"{name}: {fit['name']} {line.slope:.4g} {fit['unit']} (fit {fit['x']} "
+                              f"{line.x_range[0]:.2g}-{line.x_range[1]:.2g})")
+        _experiment(ax, experiment, profile["x"], quantity)
+        if len(panels) > 1:
+            ax.set_title(f"({letter}) {quantity.replace('_', ' ')}-{profile['x']} curves", fontsize=10)
         _style(ax)
-        ax.legend(fontsize=8, frameon=False)
-    fig.suptitle("Puncture test (Fig 4 style): arrows (triangles in ensembles) mark the fracture point (highest "
-                 "force)", fontsize=11)
-    return fig
-
-
-def force_curves(analyses, experiment=None):
-    """Force-displacement of the puncture runs (the quantity experiments usually report)."""
-    fig, ax = plt.subplots(figsize=(6, 4.4), constrained_layout=True)
-    for k, (fa, name, alone) in enumerate(zip(analyses, labels(analyses), _alone(analyses))):
-        fa.plot(ax, "force", label=name, color=colour(fa.run_folder.material, k), notes=alone)
-    _experiment(ax, experiment, "displacement", "force")
-    ax.set_title("force-displacement (puncture)", fontsize=10)
-    _style(ax)
-    ax.legend(fontsize=8, frameon=False)
-    return fig
-
-
-def tensile_curves(analyses, experiment=None):
-    """Fig 5: engineering stress-strain, with arrows at the fracture points and the modulus fit dashed."""
-    fig, ax = plt.subplots(figsize=(6.5, 4.6), constrained_layout=True)
-    for k, (fa, name, alone) in enumerate(zip(analyses, labels(analyses), _alone(analyses))):
-        c = colour(fa.run_folder.material, k)
-        fa.plot(ax, "stress", label=name, color=c, notes=alone)
-        fit = fa.results.fit
-        xs = np.linspace(fit.x_range[0], fit.x_range[1], 20)
-        ax.plot(xs, fit(xs), color=c, lw=3, alpha=0.25,
-                label=f"{name}: modulus {fit.slope:.4g} kPa (fit strain {fit.x_range[0]:.2g}-{fit.x_range[1]:.2g})")
-    _experiment(ax, experiment, "strain", "stress")
-    ax.set_title("Tensile test (Fig 5 style): stress-strain; arrows mark the fracture point", fontsize=10)
-    _style(ax)
-    ax.legend(fontsize=7.5, frameon=False)
+        ax.legend(fontsize=7.5, frameon=False)
+    (fig.suptitle if len(panels) > 1 else axes[0][0].set_title)(figure["title"], fontsize=10)
     return fig
 
 
@@ -166,7 +148,6 @@ def broken_bonds(analyses):
     for k, (bb, name) in enumerate(zip(analyses, labels(analyses))):
         bb.plot(ax, label=name, color=colour(bb.run_folder.material, k))
     scene = analyses[0].run_folder.scene
-    ax.set_xlabel("punch displacement [mm]" if scene == "puncture" else "clamp separation [mm]")
     ax.set_title(f"{scene}: broken bonds by mode", fontsize=10)
     _style(ax)
     ax.legend(fontsize=8, frameon=False)
@@ -188,12 +169,13 @@ def energy_budget(budget, label: str = ""):
 def speed_error(table, scene: str):
     """Relative error of each fracture property against wall time (log-log), one point per run.
 
-    ``table`` is :func:`lmpgel.analysis.speed_against_error`'s; the reference run (error 0) is the
-    dotted vertical line.
+    ``table`` is :func:`lmpgel.analysis.speed_against_error`'s (every ``error_<property>`` column is
+    drawn); the reference run (error 0) is the dotted vertical line.
     """
     fig, ax = plt.subplots(figsize=(6.5, 4.4), constrained_layout=True)
     others = table[~table["reference"]]
-    for k, name in enumerate((*QUANTITIES[scene], "curve")):
+    errors = [c.removeprefix("error_") for c in table.columns if c.startswith("error_")]
+    for k, name in enumerate((*errors, "curve")):
         column = "curve_error" if name == "curve" else f"error_{name}"
         error = others[column].abs().astype(float)
         ax.plot(others["wall_time"], error.where(error > 0), "o-", color=CYCLE[k % len(CYCLE)], lw=1.2,
@@ -210,22 +192,24 @@ def speed_error(table, scene: str):
     return fig
 
 
-#: (column, axis label, scale to the label's unit) of each sweep panel, by scene
-SWEEP_PANELS = {
-    "puncture": (("peak_force", "peak force [N]", 1e-3), ("fracture_distance", "fracture distance [mm]", 1.0)),
-    "tensile": (("peak_force", "peak force [N]", 1e-3), ("fracture_strain", "fracture strain [-]", 1.0)),
-}
+def sweep_panels(profile: dict) -> tuple:
+    """(column, axis label, scale to the label's unit) of the first two sweep panels: the peak force and
+    where the fracture point is (the runs' profile)."""
+    where = fracture_key(profile)
+    return (("peak_force", "peak force [N]", 1e-3),
+            (where, "fracture strain [-]" if where == "fracture_strain" else "fracture distance [mm]", 1.0))
 
 
-def sweep(properties, scene: str):
+def sweep(properties, profile: dict):
     """Fracture properties (mean and sd over the seeds) against the swept value, one line per gel.
 
-    ``properties`` is :func:`lmpgel.analysis.sweep_tables`'s first table;
-    the values sit evenly along x in the order swept (they may be words,
-    e.g. a criterion).
+    ``properties`` is :func:`lmpgel.analysis.sweep_tables`'s first table, ``profile`` the runs'
+    (:attr:`lmpgel.analysis.RunFolder.profile`); the values sit evenly along x in the order swept
+    (they may be words, e.g. a criterion).
     """
     values = list(dict.fromkeys(properties["value"]))
-    panels = (*SWEEP_PANELS[scene], ("strain_energy_remaining", "strain energy left after fracture [-]", 1.0),
+    scene = properties["scene"].iloc[0]
+    panels = (*sweep_panels(profile), ("strain_energy_remaining", "strain energy left after fracture [-]", 1.0),
               ("initial_fractures", "runs with an initial fracture [-]", 1.0))
     fig, axes = plt.subplots(2, 2, figsize=(8.5, 6.2), constrained_layout=True, sharex=True)
     for k, (gel, rows) in enumerate(properties.groupby("material", sort=False)):

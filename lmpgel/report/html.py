@@ -81,11 +81,11 @@ def _num(value, digits: int = 4) -> str:
         return html.escape(str(value))
 
 
+#: The table rows every scene shares (summary key, text), in order; the profile's own come from :func:`rows`.
 ROWS = [
     ("peak_force", "peak force (fracture force)"), ("peak_stress", "peak stress"),
-    ("fracture_distance", "fracture distance (displacement at the peak)"), ("fracture_strain", "fracture strain"),
-    ("modulus", "modulus (initial linear fit)"), ("modulus_fit_strain", "modulus fit range (strain)"),
-    ("stiffness", "initial stiffness (force/displacement)"), ("stiffness_fit_displacement", "stiffness fit range"),
+    ("fracture_distance", "fracture distance (displacement at the fracture point)"),
+    ("fracture_strain", "fracture strain"),
     ("initial_fracture_force", "initial fracture force"), ("initial_fracture_distance", "initial fracture distance"),
     ("largest_fall_before_peak", "largest fall of the force before the peak (within 0.5 mm, over the peak)"),
     ("strain_energy_at_fracture", "strain energy at fracture (bonds + contacts)"),
@@ -97,6 +97,23 @@ ROWS = [
     ("energy_closure_at_fracture", "energy closure error at fracture"),
     ("last_displacement", "last displacement"), ("partial", "partial run"),
 ]
+
+
+def rows(profiles) -> list[tuple[str, str]]:
+    """:data:`ROWS` with what the runs' profiles add: each fit and its range after the fracture strain,
+    each further point (the 3D puncture point ...) after that, each strength key."""
+    extra = {}
+    for profile in profiles:
+        fit = profile["fit"]
+        extra[fit["name"]] = fit["text"]
+        extra[f"{fit['name']}_fit_{fit['x']}"] = f"{fit['name']} fit range ({fit['x']})"
+        for point in profile["points"][1:]:
+            for key in ("force", "stress", "distance") + (("strain",) if profile["x"] == "strain" else ()):
+                extra[f"{point['name']}_{key}"] = f"{point['text']}: {key}"
+        if profile.get("strength"):
+            extra[profile["strength"]] = f"{profile['strength'].replace('_', ' ')} (peak stress)"
+    at = [k for k, _ in ROWS].index("fracture_strain") + 1
+    return ROWS[:at] + list(extra.items()) + ROWS[at:]
 
 
 ENSEMBLE_COLUMNS = [
@@ -155,6 +172,6 @@ def render_html(items, names, shared, out: Path, comparisons, measured, units, e
     files = [f for f in ("results.csv", "results.json", "results.partial.json", "ensemble.csv", "findings.json", "comparison.json")
              if (out / f).exists()]
     return _env().get_template("report.html.j2").render(
-        runs=runs, shared=figs(shared), rows=ROWS, units=units, comparisons=comparisons,
+        runs=runs, shared=figs(shared), rows=rows([i.run.profile for i in items]), units=units, comparisons=comparisons,
         measured=measured, files=files, version=__version__, ensemble=_ensemble_rows(ensemble),
         findings=list(findings))

@@ -1,9 +1,19 @@
-"""The paper's two experiments as scenes: what each needs, nothing more.
+"""The scenes (the paper's puncture and tension, and compression): what each needs, nothing more.
 
 A scene takes a material and its own parameters (validated, with units:
 :data:`COMMON` plus the scene's), builds the sample, chooses the time step
 (:mod:`lmpgel.timestep`) and renders its LAMMPS script from
 ``templates/<scene>.lammps.j2``. It never runs anything: the runner does.
+
+Scenes register themselves: every :class:`Scene` subclass with a ``name``
+is in :data:`SCENES` once its module is imported, and every module of this
+package is imported on the first look-up (:func:`scene_names`), so a new
+scene is a new module here (and its template): the command line, ``lmpgel
+parameters`` and the workflows take their choices from the registry. Each
+scene declares its :meth:`Scene.profile` (:mod:`lmpgel.scenes.profile`),
+which the runner writes into the run folder with the resolved geometry
+(:meth:`Scene.record`) for the analysis and the report (docs/scenes.md,
+"Adding a scene").
 
 >>> from lmpgel.scenes import scene
 >>> s = scene("puncture", material="low", resolution=4.0)
@@ -13,18 +23,22 @@ A scene takes a material and its own parameters (validated, with units:
 
 from __future__ import annotations
 
+import importlib
 import math
+import pkgutil
 from dataclasses import replace
 from functools import cached_property
+from typing import TYPE_CHECKING
 
 from .. import __version__
-from ..analysis.fracture import MIN_BREAKS
 from ..gels import BondLaw, bond_law
 from ..materials import Material, material as make_material
-from ..packings import SHAPES, coordination, packing
 from ..parameters import Parameter, ParameterError, ParameterSet, with_reasons
-from ..samples import Sample
-from ..timestep import LowestMode, Stability, drag_rate, lowest_mode, stability
+from .profile import COMMON_COLUMNS, Profile
+
+if TYPE_CHECKING:       # the packing and the time step load scipy: imported where they are used
+    from ..samples import Sample
+    from ..timestep import LowestMode, Stability
 
 P = Parameter
 #: Parameters every scene has (geometry of the sample, loading, output, numerics).
@@ -62,6 +76,8 @@ COMMON: tuple[Parameter, ...] = (
     P("lowest_mode_damping", "-", 0.0, "damping ratio of the sample's lowest mode under density scaling: a "
       "mass-proportional drag adds what the scaled dashpots lack (0, the default: no drag; it fails "
       "DESIGN decision 10 after the peak, docs/scenes.md)", low=0.0, high=10.0),
+    P("min_breaks", "-", 3, "fewest broken bonds that make a fall of the load a fracture (the stop rule and the "
+      "analysis; with fewer the run is 'unloaded')", kind=int, low=1, high=10**6),
 )
 
 #: Why each scene range is what it is (docs/scenes.md shows these beside the ranges).
@@ -89,6 +105,7 @@ RANGE_REASONS = {
     "quasi_static_limit": "a ratio of energies; above 10 the check means nothing",
     "lowest_mode_damping": "0 (density scaling alone) to 10 (far past critical: the drag would then carry load "
                            "before the peak)",
+    "min_breaks": "at least one bond; at most a million (more than any sample lmpgel runs has)",
     "punch_width": "narrower than the sample and wider than a particle (checked)",
     "punch_height": "any body height up to 10 m",
     "clamp_length": "shorter than half the sample (checked)",
@@ -104,12 +121,34 @@ COMMON = with_reasons(COMMON, RANGE_REASONS)
 BOND_GAP = 0.05
 
 
+#: The registered scenes by name (:func:`scene_names` fills it with every module of this package).
+SCENES: dict[str, type] = {}
+
+
 class Scene:
-    """Base class of the scenes; subclasses set :attr:`name`, :attr:`PARAMETERS` and the geometry."""
+    """Base class of the scenes.
+
+    A subclass sets :attr:`name` (which registers it in :data:`SCENES`), :attr:`PARAMETERS`,
+    :attr:`COLUMNS` (its own time-series columns with their units), and implements
+    :meth:`profile`, :meth:`geometry`, :meth:`default_stroke` and :meth:`supports`; its template is
+    ``templates/<name>.lammps.j2`` (docs/scenes.md, "Adding a scene").
+    """
 
     name = "scene"
     PARAMETERS: tuple[Parameter, ...] = ()
+    #: the scene's own time-series columns (after ``stress``) and their units
+    COLUMNS: dict = {}
     defaults: dict = {}
+
+    def __init_subclass__(cls, **kwargs):
+        super().__init_subclass__(**kwargs)
+        if "name" not in cls.__dict__:
+            return
+        known = SCENES.get(cls.name)
+        if known is not None and (known.__module__, known.__qualname__) != (cls.__module__, cls.__qualname__):
+            raise ValueError(f"scene {cls.name!r} is registered twice: {known.__module__}.{known.__qualname__} "
+                             f"and {cls.__module__}.{cls.__qualname__}")
+        SCENES[cls.name] = cls
 
     def __init__(self, material: "str | Material | dict | None" = "high", **params):
         self.material = material if isinstance(material, Material) else make_material(material)
@@ -199,7 +238,8 @@ class Scene:
 
     # -- sample and numerics ---------------------------------------------
     @cached_property
-    def sample(self) -> Sample:
+    def sample(self) -> "Sample":
+        from ..packings import packing  # noqa: PLC0415
         p = self.params
         options = dict(radius_ratio=p.radius_ratio, seed=p.seed, bond_gap=BOND_GAP) if p.packing == "random" else {}
         try:
@@ -212,6 +252,7 @@ class Scene:
         return sample
 
     def sample_description(self) -> str:
+        from ..packings import coordination  # noqa: PLC0415
         p = self.params
         kind = (f"random polydisperse, radius ratio {p.radius_ratio:g}, seed {p.seed}" if p.packing == "random"
                 else ("hexagonal" if self.dim == 2 else "fcc") + " lattice")
@@ -219,7 +260,8 @@ class Scene:
                 f"{coordination(self.sample):.2f} bonds per particle")
 
     @cached_property
-    def stability(self) -> Stability:
+    def stability(self) -> "Stability":
+        from ..timestep import stability  # noqa: PLC0415
         return stability(self.sample, self.bonds.pair, thickness=self.params.thickness, walls=self.has_walls,
                          bonds=self.bonds)
 
@@ -230,7 +272,8 @@ class Scene:
         raise NotImplementedError
 
     @cached_property
-    def lowest_mode(self) -> LowestMode:
+    def lowest_mode(self) -> "LowestMode":
+        from ..timestep import lowest_mode  # noqa: PLC0415
         return lowest_mode(self.sample, self.material, thickness=self.params.thickness, **self.supports())
 
     @cached_property
@@ -247,6 +290,7 @@ class Scene:
         # damping ratio lowest_mode_damping at this mass scale (docs/scenes.md, "The post-peak remedy")
         mode, drag = None, 0.0
         if p.lowest_mode_damping > 0:
+            from ..timestep import drag_rate  # noqa: PLC0415
             mode = self.lowest_mode
             drag = drag_rate(mode, scale, p.lowest_mode_damping)
         limit = st.limit(scale, drag)
@@ -291,15 +335,45 @@ class Scene:
 
     # -- rendering -------------------------------------------------------
     def geometry(self) -> dict:
+        """The resolved geometry: what the template draws on and the profile's loaders name."""
         raise NotImplementedError
 
+    @classmethod
+    def profile(cls, dim: int = 2) -> Profile:
+        """How this scene's runs are analysed and drawn (:mod:`lmpgel.scenes.profile`)."""
+        raise NotImplementedError
+
+    @classmethod
+    def column_units(cls) -> dict:
+        """Every column the scene can print, with its unit (for :attr:`Profile.columns`)."""
+        return {**COMMON_COLUMNS, **cls.COLUMNS}
+
+    def record(self) -> dict:
+        """What ``parameters.json`` holds besides the parameters: the profile and the resolved geometry."""
+        return {"profile": self.profile(self.dim).as_dict(), "geometry": self.geometry()}
+
     def columns(self) -> list[str]:
-        """The time-series columns (units: ``lmpgel.analysis.COLUMN_UNITS``; docs/scenes.md)."""
-        return ["step", "time", "displacement", "force", "stress", "strain_energy", "bond_energy",
+        """The time-series columns, the scene's own (:attr:`COLUMNS`) after ``stress`` (docs/scenes.md)."""
+        return ["step", "time", "displacement", "force", "stress", *self.COLUMNS, "strain_energy", "bond_energy",
                 "contact_energy", "wall_energy", "kinetic_energy", "dissipated_dashpots",
                 "dissipated_contacts", "dissipated_walls", "released_broken", "arm_work", "contact_onset", "work",
                 "bonds_intact", "broken_tension", "broken_shear"] + (
                     ["dissipated_drag"] if self.timestep["drag_rate"] > 0 else [])
+
+    @property
+    def cross_section(self) -> float:
+        """The sample's initial cross-section normal to y [mm^2] (2D: width x thickness)."""
+        p = self.params
+        if self.dim == 2:
+            return p.width * p.thickness
+        if self.shape == "cylinder":
+            return math.pi * p.width**2 / 4
+        return p.width * self.depth
+
+    @property
+    def top(self) -> float:
+        """Height of the sample's highest particle surface [mm] (where a loader from above starts)."""
+        return float((self.sample.positions[:, 1] + self.sample.radii).max())
 
     #: the scene's granular walls as ``fix gel/contact/energy`` names them: (wall fix ID,
     #: geometry), the same as the scene template's fix wall/gran[/region] commands
@@ -325,7 +399,7 @@ class Scene:
             "mass_scale": self.timestep["mass_scale"], "dt": self.timestep["dt"], "timestep": self.timestep,
             "integrate_group": "all", "speed": p.speed, "geometry": self.geometry(),
             "loader": "punch", "columns": self.columns(), "contact_walls": list(self.contact_walls),
-            "stop": {"fraction": p.stop_fraction, "displacement": p.stop_displacement, "min_breaks": MIN_BREAKS},
+            "stop": {"fraction": p.stop_fraction, "displacement": p.stop_displacement, "min_breaks": p.min_breaks},
             "state": (resume or {}).get("state", {"peak": 0.0, "since": -1.0, "work": 0.0}),
             "resume": resume, **self.steps(),
         }
@@ -350,19 +424,25 @@ class Scene:
         return f"block {p.width:g} x {p.height:g} x {self.depth:g} mm"
 
 
+def scene_names() -> tuple[str, ...]:
+    """The names of the registered scenes, after importing every module of this package (once)."""
+    for module in pkgutil.iter_modules(__path__):
+        if module.name != "profile":
+            importlib.import_module(f"{__name__}.{module.name}")
+    return tuple(sorted(SCENES))
+
+
 def scene_class(name: str) -> type:
-    """The :class:`Scene` subclass called ``name`` (``puncture`` or ``tensile``)."""
-    from .puncture import Puncture  # noqa: PLC0415
-    from .tensile import Tensile  # noqa: PLC0415
-    scenes = {"puncture": Puncture, "tensile": Tensile}
-    if name not in scenes:
-        raise ParameterError(f"unknown scene {name!r}; choose from {', '.join(scenes)}")
-    return scenes[name]
+    """The registered :class:`Scene` subclass called ``name`` (:func:`scene_names`)."""
+    names = scene_names()
+    if name not in SCENES:
+        raise ParameterError(f"unknown scene {name!r}; choose from {', '.join(names)}")
+    return SCENES[name]
 
 
 def scene(name: str, material="high", **params) -> Scene:
-    """A scene by name: ``puncture`` or ``tensile``."""
+    """A registered scene by name (:func:`scene_names`) with its material and parameters."""
     return scene_class(name)(material, **params)
 
 
-__all__ = ["COMMON", "Scene", "scene", "scene_class", "SHAPES"]
+__all__ = ["COMMON", "SCENES", "Scene", "scene", "scene_class", "scene_names"]

@@ -15,6 +15,7 @@ import math
 
 from ..parameters import Parameter, ParameterError
 from . import Scene
+from .profile import Figure, Fit, Loader, Point, Profile
 
 
 class Puncture(Scene):
@@ -30,6 +31,33 @@ class Puncture(Scene):
         Parameter("punch_height", "mm", 10.0, "height of the punch body above its face", low=0.0, high=1e4,
                   low_open=True),
     )
+
+    @classmethod
+    def profile(cls, dim: int = 2) -> Profile:
+        """Force against punch displacement, stiffness; in 3D the puncture point besides the paper's."""
+        points = (Point("fracture", "paper", "fracture point (the paper's: highest force, 30 % fall after it)"),)
+        if dim == 3:    # the flat punch cuts a plug: the force settles on a plateau (docs/scenes.md)
+            points += (Point("puncture", "first_peak", "puncture point (first peak with a fall and a burst of "
+                             "broken bonds: where the punch cuts in)"),)
+        return Profile(
+            x="displacement", x_label="punch displacement [mm]", displacement_label="punch displacement [mm]",
+            stress_label="normal stress [kPa]",
+            fit=Fit("stiffness", "displacement", "force", "mN/mm", "initial stiffness (force/displacement)"),
+            points=points,
+            loaders=(Loader("punch", "block", x=("punch_lo", "punch_hi"), y=("punch_bottom", "punch_top"),
+                            motion=-1.0),
+                     Loader("substrate", "plane", y=(0.0,), side="below")),
+            figures=(Figure("curves", ("stress", "strain_energy"),
+                            "Puncture test (Fig 4 style): arrows (triangles in ensembles) mark the fracture point",
+                            "Fig 4 style: (a) normal stress (punch force / punch area) against punch displacement, "
+                            "(b) strain energy of the sample (bonds and contacts). Filled arrows: fracture point "
+                            "(highest force; its displacement is the fracture distance); in 3D the puncture point "
+                            "too. Hollow arrows: initial fracture, where there is one. Several runs of one gel "
+                            "(seeds): one legend entry, triangles instead of arrows."),
+                     Figure("force", ("force",), "force-displacement (puncture)",
+                            "Punch force against displacement, with the fracture points.")),
+            morphology_caption="Fig 2a/b style", initial_caption="Fig 3a style",
+            loader_text="blue: punch (grey: substrate)", columns=cls.column_units())
 
     def default_stroke(self) -> float:
         return 0.5 * self.params.height
@@ -53,8 +81,7 @@ class Puncture(Scene):
         return {"supported": bottom <= 0.05 * self.sample.radii}
 
     def geometry(self) -> dict:
-        p, sample = self.params, self.sample
-        top = float((sample.positions[:, 1] + sample.radii).max())
+        p, top = self.params, self.top
         centre_x = p.width / 2
         area = p.punch_width * p.thickness if self.dim == 2 else math.pi * p.punch_width**2 / 4
         return {

@@ -12,10 +12,9 @@ There are no walls.
 
 from __future__ import annotations
 
-import math
-
 from ..parameters import Parameter, ParameterError
 from . import Scene
+from .profile import Figure, Fit, Loader, Point, Profile
 
 
 class Tensile(Scene):
@@ -27,6 +26,7 @@ class Tensile(Scene):
     #: The hexagonal lattice reproduces the paper's tensile fracture strains at 2 mm
     #: (low 0.40, high 0.62 measured; a random packing breaks at 0.18 / 0.26): docs/scenes.md
     defaults = {"packing": "hexagonal"}
+    COLUMNS = {"strain": "-"}
     PARAMETERS = (
         Parameter("clamp_length", "mm", None, "length of each clamped end zone (auto: the larger of 5 mm "
                   "and two particle diameters)", low=0.0, high=1e4, low_open=True, auto="auto"),
@@ -35,6 +35,25 @@ class Tensile(Scene):
     @property
     def clamp_length(self) -> float:
         return self.params.clamp_length or max(5.0, 2 * self.resolution)
+
+    @classmethod
+    def profile(cls, dim: int = 2) -> Profile:
+        """Engineering stress against strain, the modulus; clamps drawn around their particles."""
+        return Profile(
+            x="strain", x_label="engineering strain [-]", displacement_label="clamp separation [mm]",
+            stress_label="engineering stress [kPa]",
+            fit=Fit("modulus", "strain", "stress", "kPa", "modulus (initial linear fit)"),
+            points=(Point("fracture", "paper", "fracture point (the paper's: highest force, 30 % fall after it)"),),
+            loaders=(Loader("lower clamp", "held", y=(None, "lower_top"), motion=-0.5),
+                     Loader("upper clamp", "held", y=("upper_bottom", None), motion=0.5)),
+            figures=(Figure("curves", ("stress",), "Tensile test (Fig 5 style): stress-strain; arrows mark the "
+                            "fracture point",
+                            "Fig 5 style: engineering stress (clamp force / initial cross-section) against "
+                            "engineering strain (clamp separation / gauge length). Arrows: fracture point (tensile "
+                            "strength, fracture strain). Thick pale lines: the linear fit of the modulus over the "
+                            "stated strain range."),),
+            morphology_caption="Fig 2c/d style", initial_caption="Fig 3b style", loader_text="blue: clamps",
+            columns=cls.column_units(), strength="tensile_strength")
 
     def default_stroke(self) -> float:
         return 1.0 * self.gauge_length       # engineering strain 1
@@ -57,20 +76,9 @@ class Tensile(Scene):
 
     def geometry(self) -> dict:
         p = self.params
-        if self.dim == 2:
-            section = p.width * p.thickness
-        elif self.shape == "cylinder":
-            section = math.pi * p.width**2 / 4
-        else:
-            section = p.width * self.depth
         return {"size_text": self.size_text(), "clamp_length": self.clamp_length,
                 "lower_top": self.clamp_length, "upper_bottom": p.height - self.clamp_length,
-                "gauge_length": self.gauge_length, "cross_section": section}
-
-    def columns(self) -> list[str]:
-        columns = super().columns()
-        columns.insert(columns.index("stress") + 1, "strain")
-        return columns
+                "gauge_length": self.gauge_length, "cross_section": self.cross_section}
 
     def context(self, resume=None, versions=None) -> dict:
         context = super().context(resume, versions)

@@ -191,7 +191,7 @@ def test_a_measured_curve_that_matches_no_run_is_refused(paper_runs, tmp_path, c
     out = tmp_path / "report"
     assert standalone([str(paper_runs["tensile", "low"]), "--out", str(out), "--experiment", str(measured)]) == 2
     err = capsys.readouterr().err
-    assert "punch.csv" in err and "puncture runs" in err and "tensile" in err
+    assert "punch.csv" in err and "against displacement" in err and "tensile runs against strain" in err
     assert not out.exists(), "refused before anything is written"
 
 

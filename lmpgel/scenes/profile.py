@@ -1,0 +1,111 @@
+"""What a scene says about itself: how its runs are analysed and drawn (its *profile*).
+
+A scene declares its profile (:meth:`lmpgel.scenes.Scene.profile`); the
+runner writes it, with the scene's resolved geometry, into the run folder's
+``parameters.json`` (``profile``, ``geometry``), and the analysis and the
+report read both from there: they never test a scene's name and never keep
+copies of a scene's defaults. Everything here is plain data (JSON through
+:func:`dataclasses.asdict`).
+
+>>> from lmpgel.scenes import scene_class
+>>> scene_class("tensile").profile(2).fit.name
+'modulus'
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass, field
+
+#: Units of the time-series columns every scene prints (docs/units.md: mm, kg, s, mN; stress kPa;
+#: energy uJ); a scene adds its own in :attr:`Profile.columns`.
+COMMON_COLUMNS = {
+    "step": "-", "time": "s", "displacement": "mm", "force": "mN", "stress": "kPa",
+    "strain_energy": "uJ", "bond_energy": "uJ", "contact_energy": "uJ", "wall_energy": "uJ",
+    "kinetic_energy": "uJ", "dissipated_dashpots": "uJ", "dissipated_contacts": "uJ", "dissipated_walls": "uJ",
+    "released_broken": "uJ", "arm_work": "uJ", "contact_onset": "uJ", "work": "uJ",
+    "bonds_intact": "-", "broken_tension": "-", "broken_shear": "-", "dissipated_drag": "uJ",
+}
+
+
+@dataclass(frozen=True)
+class Fit:
+    """The initial straight-line fit of the load curve: ``y`` against ``x``, its slope reported as ``name``."""
+
+    name: str          #: results.json key of the slope: "modulus" or "stiffness"
+    x: str             #: column: "strain" or "displacement"
+    y: str             #: column: "stress" or "force"
+    unit: str          #: unit of the slope
+    text: str          #: what the slope is, for tables
+
+    @property
+    def range_key(self) -> str:
+        """results.json key of the fit range: ``modulus_fit_strain``, ``stiffness_fit_displacement``."""
+        return f"{self.name}_fit_{self.x}"
+
+
+@dataclass(frozen=True)
+class Point:
+    """A point of the load curve the scene reports.
+
+    ``rule`` is ``"paper"`` (the highest load, a fracture if it falls by 30 % after it with bonds
+    broken) or ``"first_peak"`` (the first peak followed by a fall and a burst of broken bonds:
+    the puncture point of a texture analyser, the failure of a compressed sample). The first
+    point of a profile is *the* fracture point: ``peak_force``, ``peak_stress`` and
+    ``fracture_distance`` (``fracture_strain``) are its values. Every further point is reported
+    as ``<name>_force``, ``<name>_stress``, ``<name>_distance`` (and ``<name>_strain``).
+    """
+
+    name: str
+    rule: str
+    text: str
+
+
+@dataclass(frozen=True)
+class Loader:
+    """A loader (punch, substrate, clamp, platen) and how a picture draws it.
+
+    ``draw`` is ``"block"`` (a rigid body: a rectangle over ``x`` and ``y``), ``"plane"`` (a wall
+    whose face is ``y[0]``, on the ``side`` "below" or "above" it) or ``"held"`` (particles held
+    rigidly: a box around the particles whose initial centres lie in the ``y`` range, ``None`` an
+    open end). Entries of ``x`` and ``y`` are numbers or keys of the run's geometry. The loader
+    moves by ``motion`` times the loading displacement along y.
+    """
+
+    name: str
+    draw: str
+    y: tuple
+    x: tuple | None = None
+    side: str = ""
+    motion: float = 0.0
+
+
+@dataclass(frozen=True)
+class Figure:
+    """A load-curve figure: one panel per quantity of ``panels`` against the profile's x (``<scene>_<name>``)."""
+
+    name: str
+    panels: tuple[str, ...]
+    title: str
+    caption: str
+
+
+@dataclass(frozen=True)
+class Profile:
+    """How a scene's runs are analysed and drawn (see the module docstring)."""
+
+    x: str                            #: the load curve's x column: "displacement" or "strain"
+    x_label: str                      #: its axis label
+    displacement_label: str           #: the loading displacement's axis label
+    stress_label: str                 #: the stress's axis label
+    fit: Fit
+    points: tuple[Point, ...]
+    loaders: tuple[Loader, ...]
+    figures: tuple[Figure, ...]
+    morphology_caption: str           #: "Fig 2a/b style": which of the paper's pictures the morphology mirrors
+    initial_caption: str
+    loader_text: str                  #: how the pictures colour the loaders, for captions
+    columns: dict = field(default_factory=dict)   #: time-series column -> unit (the scene's own and the common ones)
+    strength: str | None = None       #: a further results.json key for the peak stress ("tensile_strength")
+
+    def as_dict(self) -> dict:
+        return asdict(self)
