@@ -12,10 +12,11 @@ DOCS = Path(__file__).resolve().parents[1] / "docs"
 
 def test_parameter_tables_match_the_code_and_give_reasons():
     scenes = (DOCS / "scenes.md").read_text()
-    puncture, tensile = (scene_class(name).all_parameters() for name in ("puncture", "tensile"))
+    puncture, tensile, compression = (scene_class(name).all_parameters()
+                                      for name in ("puncture", "tensile", "compression"))
     common = [p for p in puncture if p.name not in ("punch_width", "punch_height")]
     for parameters, text in ((common, scenes), (puncture[-2:], scenes), (tensile[-1:], scenes),
-                             (MATERIAL, (DOCS / "units.md").read_text())):
+                             (compression[len(common):], scenes), (MATERIAL, (DOCS / "units.md").read_text())):
         table = parameter_table(parameters)
         assert table in text, f"regenerate the table of {parameters[0].name} ... from the code"
         for p in parameters:

@@ -82,6 +82,8 @@ class Morphology(Analysis):
             return None if entry is None else float(geometry[entry] if isinstance(entry, str) else entry)
         loaders = []
         for loader in run.profile["loaders"]:
+            if loader.get("when") and not geometry.get(loader["when"]):
+                continue
             shift = loader["motion"] * displacement
             lo, hi = (value(e) for e in (list(loader["y"]) + [None])[:2])
             placed = {"name": loader["name"], "draw": loader["draw"]}

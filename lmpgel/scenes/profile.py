@@ -68,7 +68,8 @@ class Loader:
     whose face is ``y[0]``, on the ``side`` "below" or "above" it) or ``"held"`` (particles held
     rigidly: a box around the particles whose initial centres lie in the ``y`` range, ``None`` an
     open end). Entries of ``x`` and ``y`` are numbers or keys of the run's geometry. The loader
-    moves by ``motion`` times the loading displacement along y.
+    moves by ``motion`` times the loading displacement along y. A loader with ``when`` is there
+    only in runs whose geometry has that key true (compression's bonded layers).
     """
 
     name: str
@@ -77,6 +78,7 @@ class Loader:
     x: tuple | None = None
     side: str = ""
     motion: float = 0.0
+    when: str | None = None
 
 
 @dataclass(frozen=True)

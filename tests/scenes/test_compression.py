@@ -1,0 +1,76 @@
+"""Uniaxial compression between platens (issue 12, item 2): the script, a run through failure with its
+report, and the compressive modulus against the tensile one at small strain, in 2D and 3D."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+
+import lmpgel
+from lmpgel.analysis import FractureAnalysis, Morphology
+from lmpgel.parameters import ParameterError
+from lmpgel.scenes import scene
+
+
+def test_platens_start_on_the_sample_and_the_script_holds_only_what_it_uses():
+    s = scene("compression", resolution=6.0)
+    g = s.geometry()
+    assert g["platen_y"] == pytest.approx(s.top) and g["cross_section"] == pytest.approx(60.0 * s.params.thickness)
+    assert "strain" in s.columns() and not g["bonded"]
+    script = s.render()
+    assert "region          upper_platen plane 0.0" in script and "move NULL v_platen_y NULL" in script
+    assert "tangential linear_history 90000.0 1.0 0.0 " in script      # lubricated: platen friction 0
+    assert "group" not in script and "fcm(" not in script               # no glued layers unless asked
+    bonded = scene("compression", resolution=6.0, bonded_platens=True, platen_friction=0.3).render()
+    assert "fix             glue_upper upper move linear 0.0 -2.0 0.0" in bonded
+    assert "variable        force equal -c_upper_fy+fcm(upper,y)" in bonded
+    assert "fix             integrate free nve/sphere disc" in bonded and " 0.3 damping velocity" in bonded
+    assert scene("compression", dim=3, resolution=8.0, width=40.0, height=50.0).shape == "cylinder"
+    with pytest.raises(ParameterError, match="close the platens"):
+        scene("compression", resolution=6.0, stroke=80.0)
+
+
+def test_a_compression_run_fails_and_is_reported(tmp_path):
+    """2D random packing at 4 mm (298 discs): the lubricated sample fails (a fall of the stress with bonds
+    broken) and its results carry the tensile keys where they mean the same."""
+    result = lmpgel.run("compression", "high", out=tmp_path / "run", resolution=4.0, stroke=36.0, step_budget=20000,
+                        progress=False)
+    s = json.loads((result.folder / "results.json").read_text())
+    assert s["reason"] == "fracture" and s["fractured"] and s["broken_tension"] + s["broken_shear"] >= 3
+    assert 0 < s["modulus_fit_strain"][1] <= s["fracture_strain"] < 0.45
+    assert s["compressive_strength"] == s["peak_stress"] > 0 and s["units"]["modulus"] == "kPa"
+    assert s["energy_closure_error"] < 0.01          # each term measured on its own: the platen's work is all there
+    for figure in ("compression_curves", "broken_bonds_compression", "compression-high-2d_morphology"):
+        assert (result.folder / "figures" / f"{figure}.png").exists(), figure
+    frame = Morphology(result.folder).run().results.frames[-1]
+    upper = next(c for c in frame["loaders"] if c["name"] == "upper platen")
+    top = json.loads((result.folder / "parameters.json").read_text())["geometry"]["platen_y"]
+    assert upper["y"] == pytest.approx(top - frame["displacement"])    # the platen drawn where it is
+    assert [c["name"] for c in frame["loaders"]] == ["lower platen", "upper platen"]   # no glued layers
+
+
+#: Small-strain runs (engineering strain 0.03, slow enough that the platen's start-up wave is small
+#: against the elastic stress) on hexagonal lattices, the same sample in both scenes. The
+#: tolerance, 10 %: the clamp strain of tension and the platen strain of compression see the
+#: sample's ends differently (the rigid clamp zones; the particles' rigid halves at the platens, a
+#: share of d / height of the gap), which makes up the difference measured here (docs/scenes.md).
+SMALL_STRAIN = {
+    2: dict(dim=2, resolution=3.0, width=30.0, height=80.0, step_budget=10000),       # 285 discs
+    3: dict(dim=3, resolution=4.0, width=24.0, height=72.0, shape="cylinder", step_budget=8000),   # 463 spheres
+}
+
+
+@pytest.mark.parametrize("dim", [2, 3])
+def test_compressive_modulus_is_the_tensile_modulus_at_small_strain(tmp_path, dim):
+    params = dict(SMALL_STRAIN[dim], packing="hexagonal", speed=0.2)
+    moduli = {}
+    for name in ("tensile", "compression"):
+        built = scene(name, "high", **params)
+        length = built.gauge_length if name == "tensile" else built.params.height
+        result = lmpgel.run(name, "high", out=tmp_path / name, stroke=0.03 * length, stop_displacement=0.015 * length,
+                            output_interval=0.0005 * length, progress=False, report=False, **params)
+        fa = FractureAnalysis(result.folder).run()
+        assert fa.results.fit.x_range[1] > 0.02          # the fit is the initial linear part, not a transient
+        moduli[name] = fa.summary()["modulus"]
+    assert moduli["compression"] == pytest.approx(moduli["tensile"], rel=0.10)
