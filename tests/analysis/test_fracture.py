@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 from lmpgel.analysis import fracture_point, initial_fracture, largest_fall_before_peak, linear_fit
+from lmpgel.analysis.fracture import first_peak
 
 U = np.arange(0.05, 40.0, 0.05)          # displacement [mm], as the time series rows
 ROW = 0.05
@@ -103,6 +104,48 @@ def test_a_fall_without_broken_bonds_is_unloaded_not_a_fracture():
         assert fp.position == pytest.approx(14.0, abs=ROW), "the peak is still the highest load"
     rising = fracture_point(U, 1.0e3 * U, broken=np.zeros_like(U))
     assert not rising.fractured and not rising.unloaded, "no fall: neither"
+
+
+def plateau(u, cut_at=5.0, cut=1.0e5, fall=0.15, level=0.9, top_at=20.0, top=1.05e5, end_fall_at=None):
+    """A 3D flat punch: a rise to ``cut`` at ``cut_at``, a ``fall`` over 0.3 mm as the plug is cut (a burst
+    of breaks), then a plateau near ``level`` x cut with a gentle bump to ``top`` at ``top_at``; optionally
+    a final 60 % fall at ``end_fall_at``. Returns force and the cumulative broken bonds."""
+    force = np.where(u <= cut_at, cut * u / cut_at, cut * (1 - fall * np.clip((u - cut_at) / 0.3, 0, 1)))
+    settle = u > cut_at + 0.3
+    bump = (top - level * cut) * np.exp(-((u - top_at) / 3.0) ** 2)
+    force = np.where(settle, level * cut + bump, force)
+    broken = np.where(u < cut_at - 0.05, 0, 12 + 2 * (u - cut_at)).astype(int)     # a burst, then steady breaks
+    if end_fall_at is not None:
+        force = np.where(u > end_fall_at, force * 0.4, force)
+        broken = broken + np.where(u > end_fall_at, 40, 0)
+    return force, broken
+
+
+def test_puncture_point_on_a_plateau_where_the_papers_point_is_not_found():
+    """The paper's fracture point is the highest force on the plateau, with no 30 % fall after it; the puncture
+    point is where the punch cut in (exact peak rows: the values are samples)."""
+    force, broken = plateau(U)
+    paper = fracture_point(U, force, broken=broken)
+    assert not paper.fractured and paper.position == pytest.approx(20.0, abs=ROW)
+    found = first_peak(U, force, broken)
+    assert found.position == pytest.approx(5.0, abs=ROW) and found.value == pytest.approx(1.0e5, rel=1e-9)
+    assert found.fractured and found.breaks >= 12 and found.drop == pytest.approx(0.15, abs=0.01)
+
+
+def test_puncture_point_and_the_papers_point_on_the_plateau():
+    force, broken = plateau(U, end_fall_at=30.0)
+    paper = fracture_point(U, force, broken=broken)
+    assert paper.fractured and paper.position == pytest.approx(20.0, abs=ROW)     # somewhere on the plateau
+    assert first_peak(U, force, broken).position == pytest.approx(5.0, abs=ROW)
+
+
+def test_puncture_point_needs_a_burst_and_a_fall():
+    force, broken = plateau(U)
+    assert first_peak(U, force, np.zeros_like(broken)) is None             # a fall with no breaks: not a cut
+    assert first_peak(U, *plateau(U, fall=0.02, level=0.98)) is None     # a 2 % dip (below 8 %) is noise
+    single = ramp_drop(U, 14.0, 1.0e5)                     # 2D: one peak, the sample splits: the same point
+    counts = np.where(U > 14.0, 50, 0)
+    assert first_peak(U, single, counts).index == fracture_point(U, single, broken=counts).index
 
 
 def test_modulus_fit_linear_then_failing():

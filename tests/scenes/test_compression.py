@@ -14,15 +14,16 @@ from lmpgel.scenes import scene
 
 
 def test_platens_start_on_the_sample_and_the_script_holds_only_what_it_uses():
-    s = scene("compression", resolution=6.0)
+    s = scene("compression", resolution=6.0, width=30.0, height=40.0)
     g = s.geometry()
-    assert g["platen_y"] == pytest.approx(s.top) and g["cross_section"] == pytest.approx(60.0 * s.params.thickness)
+    assert g["platen_y"] == pytest.approx(s.top) and g["cross_section"] == pytest.approx(30.0 * s.params.thickness)
     assert "strain" in s.columns() and not g["bonded"]
     script = s.render()
     assert "region          upper_platen plane 0.0" in script and "move NULL v_platen_y NULL" in script
     assert "tangential linear_history 90000.0 1.0 0.0 " in script      # lubricated: platen friction 0
-    assert "group" not in script and "fcm(" not in script               # no glued layers unless asked
-    bonded = scene("compression", resolution=6.0, bonded_platens=True, platen_friction=0.3).render()
+    assert "group           lower" not in script and "fcm(" not in script      # no glued layers unless asked
+    bonded = scene("compression", resolution=6.0, width=30.0, height=40.0, bonded_platens=True,
+                   platen_friction=0.3).render()
     assert "fix             glue_upper upper move linear 0.0 -2.0 0.0" in bonded
     assert "variable        force equal -c_upper_fy+fcm(upper,y)" in bonded
     assert "fix             integrate free nve/sphere disc" in bonded and " 0.3 damping velocity" in bonded
