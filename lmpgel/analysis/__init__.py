@@ -15,7 +15,7 @@ from .base import Analysis, NotComputedError, Results
 from .curves import SUMMARY_UNITS, BrokenBonds, EnergyBudget, FractureAnalysis
 from .convergence import curve_error, speed_against_error
 from .ensemble import Finding, ensemble_table, paper_findings, sweep_tables
-from .fracture import (FracturePoint, InitialFracture, LinearFit, fracture_point, initial_fracture,
+from .fracture import (FracturePoint, InitialFracture, LinearFit, first_peak, fracture_point, initial_fracture,
                        largest_fall_before_peak, linear_fit)
 from .morphology import Morphology
 from .readers import COLUMN_UNITS, RunFolder, RunReadError, read_breaks, read_dump, read_timeseries
@@ -23,7 +23,7 @@ from .readers import COLUMN_UNITS, RunFolder, RunReadError, read_breaks, read_du
 __all__ = [
     "Analysis", "BrokenBonds", "COLUMN_UNITS", "EnergyBudget", "Finding", "FractureAnalysis", "FracturePoint",
     "InitialFracture", "LinearFit", "Morphology", "NotComputedError", "Results", "RunFolder", "RunReadError",
-    "SUMMARY_UNITS", "curve_error", "ensemble_table", "fracture_point", "initial_fracture",
+    "SUMMARY_UNITS", "curve_error", "ensemble_table", "first_peak", "fracture_point", "initial_fracture",
     "largest_fall_before_peak", "linear_fit", "paper_findings", "read_breaks", "read_dump", "read_timeseries",
     "speed_against_error", "sweep_tables",
 ]

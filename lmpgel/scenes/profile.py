@@ -60,6 +60,10 @@ class Point:
     text: str
 
 
+#: The paper's fracture point (puncture, tension).
+PAPER = Point("fracture", "paper", "fracture point (the paper's: highest force, 30 % fall after it)")
+
+
 @dataclass(frozen=True)
 class Loader:
     """A loader (punch, substrate, clamp, platen) and how a picture draws it.

@@ -15,7 +15,7 @@ import math
 
 from ..parameters import Parameter, ParameterError
 from . import Scene
-from .profile import Figure, Fit, Loader, Point, Profile
+from .profile import PAPER, Figure, Fit, Loader, Point, Profile
 
 
 class Puncture(Scene):
@@ -35,7 +35,7 @@ class Puncture(Scene):
     @classmethod
     def profile(cls, dim: int = 2) -> Profile:
         """Force against punch displacement, stiffness; in 3D the puncture point besides the paper's."""
-        points = (Point("fracture", "paper", "fracture point (the paper's: highest force, 30 % fall after it)"),)
+        points = (PAPER,)
         if dim == 3:    # the flat punch cuts a plug: the force settles on a plateau (docs/scenes.md)
             points += (Point("puncture", "first_peak", "puncture point (first peak with a fall and a burst of "
                              "broken bonds: where the punch cuts in)"),)

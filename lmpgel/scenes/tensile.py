@@ -14,7 +14,7 @@ from __future__ import annotations
 
 from ..parameters import Parameter, ParameterError
 from . import Scene
-from .profile import Figure, Fit, Loader, Point, Profile
+from .profile import PAPER, Figure, Fit, Loader, Profile
 
 
 class Tensile(Scene):
@@ -43,7 +43,7 @@ class Tensile(Scene):
             x="strain", x_label="engineering strain [-]", displacement_label="clamp separation [mm]",
             stress_label="engineering stress [kPa]",
             fit=Fit("modulus", "strain", "stress", "kPa", "modulus (initial linear fit)"),
-            points=(Point("fracture", "paper", "fracture point (the paper's: highest force, 30 % fall after it)"),),
+            points=(PAPER,),
             loaders=(Loader("lower clamp", "held", y=(None, "lower_top"), motion=-0.5),
                      Loader("upper clamp", "held", y=("upper_bottom", None), motion=0.5)),
             figures=(Figure("curves", ("stress",), "Tensile test (Fig 5 style): stress-strain; arrows mark the "

@@ -5,6 +5,8 @@ and its fracture properties in a report, with no file of lmpgel changed."""
 from __future__ import annotations
 
 import json
+import subprocess
+import sys
 
 import numpy as np
 import pytest
@@ -102,3 +104,11 @@ def test_a_new_scene_gets_its_curve_and_loaders_in_the_report(toy, tmp_path):
     assert ram["y0"] == pytest.approx(built.top - last["displacement"])       # the ram moved with the loading
     assert (ram["x0"], ram["x1"]) == (-1.0, 25.0) and floor["y"] == 0.0
     assert np.isfinite(last["positions"]).all()
+
+
+def test_the_registry_loads_neither_the_analysis_nor_pandas():
+    """Issue 12, item 6: the scenes took MIN_BREAKS from the analysis, which loaded it and pandas with them."""
+    code = ("import sys, lmpgel.scenes; lmpgel.scenes.scene_names(); "
+            "print(sorted(m for m in ('pandas', 'lmpgel.analysis', 'scipy') if m in sys.modules))")
+    assert subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout.strip() == "[]"
+    assert "min_breaks" in {p.name for p in scene_class("puncture").all_parameters()}    # a scene parameter now
