@@ -52,10 +52,9 @@ def test_a_compression_run_fails_and_is_reported(tmp_path):
 
 
 #: Small-strain runs (engineering strain 0.03, slow enough that the platen's start-up wave is small
-#: against the elastic stress) on hexagonal lattices, the same sample in both scenes. The
-#: tolerance, 10 %: the clamp strain of tension and the platen strain of compression see the
-#: sample's ends differently (the rigid clamp zones; the particles' rigid halves at the platens, a
-#: share of d / height of the gap), which makes up the difference measured here (docs/scenes.md).
+#: against the elastic stress) on hexagonal lattices, the same sample in both scenes. Measured
+#: compression / tension: 1.024 in both (docs/scenes.md); the tolerance, the issue's 10 %, is above
+#: what the platen strain's view of the ends may add, up to d / height (3.8 % in 2D, 5.6 % in 3D here).
 SMALL_STRAIN = {
     2: dict(dim=2, resolution=3.0, width=30.0, height=80.0, step_budget=10000),       # 285 discs
     3: dict(dim=3, resolution=4.0, width=24.0, height=72.0, shape="cylinder", step_budget=8000),   # 463 spheres
