@@ -207,14 +207,15 @@ class FractureAnalysis(Analysis):
         return float(self.results.curve[x].iloc[point.index]) if x == "strain" else None
 
     def marks(self) -> list[tuple[int, str, bool]]:
-        """(row, text, filled) of every point the profile reports, then the initial fracture (hollow)."""
+        """(row, text, filled) of every point the profile reports, then the initial fracture (hollow) unless
+        it is one of them (the 3D puncture point often is)."""
         r, profile = self.results, self.profile
         marks = [(r.fracture.index, "fracture", True)]
         for spec in profile["points"][1:]:
             point = r.points[spec["name"]]
             if point is not None:
                 marks.append((point.index, f"{spec['name']} point", True))
-        if r.initial is not None:
+        if r.initial is not None and r.initial.index not in {row for row, _, _ in marks}:
             marks.append((r.initial.index, "initial fracture", False))
         return marks
 
