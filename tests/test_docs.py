@@ -1,22 +1,20 @@
 """The parameter tables of the docs are the code's (one source of truth, with the reason for every range:
-issue 11, item 7)."""
+issue 11, item 7): the common table, each registered scene's own and the material's."""
 
 from pathlib import Path
 
 from lmpgel.materials import PARAMETERS as MATERIAL
 from lmpgel.parameters import parameter_table
-from lmpgel.scenes import scene_class
+from lmpgel.scenes import COMMON, scene_class, scene_names
 
 DOCS = Path(__file__).resolve().parents[1] / "docs"
 
 
 def test_parameter_tables_match_the_code_and_give_reasons():
     scenes = (DOCS / "scenes.md").read_text()
-    puncture, tensile, compression = (scene_class(name).all_parameters()
-                                      for name in ("puncture", "tensile", "compression"))
-    common = [p for p in puncture if p.name not in ("punch_width", "punch_height")]
-    for parameters, text in ((common, scenes), (puncture[-2:], scenes), (tensile[-1:], scenes),
-                             (compression[len(common):], scenes), (MATERIAL, (DOCS / "units.md").read_text())):
+    tables = [(scene_class("puncture").all_parameters()[:len(COMMON)], scenes)]
+    tables += [(scene_class(name).all_parameters()[len(COMMON):], scenes) for name in scene_names()]
+    for parameters, text in tables + [(MATERIAL, (DOCS / "units.md").read_text())]:
         table = parameter_table(parameters)
         assert table in text, f"regenerate the table of {parameters[0].name} ... from the code"
         for p in parameters:

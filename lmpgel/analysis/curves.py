@@ -110,11 +110,7 @@ class FractureAnalysis(Analysis):
         """The point of ``rule`` (:class:`lmpgel.scenes.profile.Point`) on the force-displacement curve."""
         if rule == "paper":
             return fracture_point(curve["displacement"], curve["force"], self.drop, curve["broken"], self.min_burst)
-        if rule == "first_peak":
-            return first_peak(curve["displacement"], curve["force"], curve["broken"], self.prominence,
-                              self.min_burst)
-        raise ValueError(f"{self.run_folder.folder}: unknown fracture-point rule {rule!r} in its profile "
-                         f"(paper, first_peak)")
+        return first_peak(curve["displacement"], curve["force"], curve["broken"], self.prominence, self.min_burst)
 
     def _conclude(self) -> None:
         r, run, profile = self._results, self.run_folder, self.profile
@@ -128,12 +124,7 @@ class FractureAnalysis(Analysis):
         r.packing, r.resolution, r.seed = (run.parameter(k) for k in ("packing", "resolution", "seed"))
         r.partial = not run.finished
         r.points = {p["name"]: self.point(p["rule"], curve) for p in profile["points"]}
-        fp = r.points[profile["points"][0]["name"]]
-        if fp is None:      # no first peak with a fall and a burst: the highest load, not a fracture
-            highest = fracture_point(curve["displacement"], curve["force"], self.drop, curve["broken"],
-                                     self.min_burst)
-            fp = FracturePoint(highest.index, highest.position, highest.value, False, highest.drop, highest.breaks)
-        r.fracture = fp
+        fp = r.fracture = r.points[profile["points"][0]["name"]]       # the paper's rule: always a point
         r.initial = initial_fracture(curve["displacement"], curve["force"], curve["broken"],
                                      self.prominence, self.min_burst)
         r.largest_fall_before_peak = largest_fall_before_peak(curve["displacement"], curve["force"])

@@ -49,10 +49,11 @@ class Point:
 
     ``rule`` is ``"paper"`` (the highest load, a fracture if it falls by 30 % after it with bonds
     broken) or ``"first_peak"`` (the first peak followed by a fall and a burst of broken bonds:
-    the puncture point of a texture analyser, the failure of a compressed sample). The first
-    point of a profile is *the* fracture point: ``peak_force``, ``peak_stress`` and
-    ``fracture_distance`` (``fracture_strain``) are its values. Every further point is reported
-    as ``<name>_force``, ``<name>_stress``, ``<name>_distance`` (and ``<name>_strain``).
+    the puncture point of a texture analyser; none where there is no such peak). The first
+    point of a profile is *the* fracture point, by the paper's rule: ``peak_force``,
+    ``peak_stress`` and ``fracture_distance`` (``fracture_strain``) are its values. Every further
+    point is reported as ``<name>_force``, ``<name>_stress``, ``<name>_distance`` (and
+    ``<name>_strain``), ``None`` where it is not found.
     """
 
     name: str
@@ -112,6 +113,14 @@ class Profile:
     loader_text: str                  #: how the pictures colour the loaders, for captions
     columns: dict = field(default_factory=dict)   #: time-series column -> unit (the scene's own and the common ones)
     strength: str | None = None       #: a further results.json key for the peak stress ("tensile_strength")
+
+    def __post_init__(self):
+        if not self.points or self.points[0].rule != "paper":
+            raise ValueError(f"a profile's first point is the fracture point, by the paper's rule (got "
+                             f"{[p.rule for p in self.points]})")
+        unknown = [p.rule for p in self.points if p.rule not in ("paper", "first_peak")]
+        if unknown:
+            raise ValueError(f"unknown fracture-point rule(s) {unknown}: paper or first_peak")
 
     def as_dict(self) -> dict:
         return asdict(self)

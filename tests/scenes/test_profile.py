@@ -7,6 +7,7 @@ from __future__ import annotations
 import json
 import subprocess
 import sys
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -75,6 +76,9 @@ def test_a_scene_registers_by_being_defined(toy):
     assert args.scene == "toy"
     with pytest.raises(ValueError, match="registered twice"):
         type("Other", (Scene,), {"name": "toy"})
+    spec = toy.profile(2)
+    with pytest.raises(ValueError, match="the paper's rule"):
+        replace(spec, points=(Point("fracture", "first_peak", "a first peak first"),))
 
 
 def test_the_parameters_command_lists_a_new_scene(toy, capsys):
