@@ -9,6 +9,7 @@ import re
 import pytest
 
 from lmpgel import calibrate, cli
+from lmpgel.gels import coefficients
 from lmpgel.materials import material
 from lmpgel.parameters import ParameterError
 
@@ -40,7 +41,8 @@ def test_values_carry_units(text, kind, value):
     (["--modulus", "40", "--fracture-strain", "0.5"], "--modulus = '40': a number with a unit"),
     (["--modulus", "40kPa"], "one of --fracture-strain, --strength"),
     (["--modulus", "40kPa", "--fracture-strain", "0.5", "--strength", "20kPa"], "one of --fracture-strain"),
-    (["--modulus", "40kPa", "--fracture-strain", "0.5", "--poisson", "0.45"], r"-0.0056 <= nu <= 0.274"),
+    (["--modulus", "40kPa", "--fracture-strain", "0.5", "--poisson", "0.45"],
+     re.escape("{:.3g} <= nu <= {:.3g}".format(*coefficients("hexagonal", 2).poisson_limits))),
     (["--modulus", "40kPa", "--fracture-strain", "5"], "beyond the measured table"),
     ([], "give --modulus .*, or --curve FILE.csv"),
     (["--curve", "x.csv", "--strength", "20kPa"], "--strength with --curve"),

@@ -64,8 +64,7 @@ def test_short_run_leaves_a_complete_folder(tmp_path, name, dim):
         assert measured == (pytest.approx(expected_ratio, rel=1e-6) if expected_ratio is not None else None), key
     assert summary["timestep"] <= record["timestep"]["limit"]
     if name == "tensile":
-        p = record["parameters"]
-        gauge = p["height"]["value"] - 2 * p["clamp_length"]["value"]
+        gauge = record["geometry"]["gauge_length"]       # between the innermost clamped centres (resolved)
         np.testing.assert_allclose(series.strain, series.displacement / gauge, rtol=1e-9)
 
 
