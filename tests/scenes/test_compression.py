@@ -8,7 +8,7 @@ import json
 import pytest
 
 import lmpgel
-from lmpgel.analysis import FractureAnalysis, Morphology
+from lmpgel.analysis import EnergyBudget, FractureAnalysis, Morphology
 from lmpgel.parameters import ParameterError
 from lmpgel.scenes import scene
 
@@ -74,3 +74,20 @@ def test_compressive_modulus_is_the_tensile_modulus_at_small_strain(tmp_path, di
         assert fa.results.fit.x_range[1] > 0.02          # the fit is the initial linear part, not a transient
         moduli[name] = fa.summary()["modulus"]
     assert moduli["compression"] == pytest.approx(moduli["tensile"], rel=0.10)
+
+
+def test_bonded_platens_carry_the_load_through_the_glued_layers(tmp_path):
+    """With bonded platens the force is the platen's push plus the sample's pull on the glued layer: the work
+    summed from it every step closes the energy budget (each term measured on its own) as the lubricated
+    run's does (1e-4 measured, tolerance 1e-3), and the pictures draw the glued layers moving with the platen."""
+    result = lmpgel.run("compression", "high", out=tmp_path / "run", resolution=4.0, packing="hexagonal", stroke=6.0,
+                        stop_displacement=2.0, speed=0.5, step_budget=6000, bonded_platens=True, progress=False,
+                        report=False)
+    assert EnergyBudget(result.folder).run().results.closure_error < 1e-3
+    assert FractureAnalysis(result.folder).run().summary()["modulus"] > 0
+    frames = Morphology(result.folder).run().results.frames
+    first, last = frames[0], frames[-1]
+    names = [c["name"] for c in last["loaders"]]
+    assert names == ["lower platen", "upper platen", "lower bonded layer", "upper bonded layer"]
+    top = [next(c for c in f["loaders"] if c["name"] == "upper bonded layer") for f in (first, last)]
+    assert top[0]["y1"] - top[1]["y1"] == pytest.approx(last["displacement"] - first["displacement"], rel=1e-6)
