@@ -130,9 +130,9 @@ def write_units(folder: Path, columns: list[str]) -> Path:
 
     ``pd.read_csv("timeseries.units.csv").iloc[0]`` maps each column to its unit.
     """
-    from .analysis.readers import COLUMN_UNITS  # noqa: PLC0415
+    units = RunFolder(folder).profile["columns"]          # the scene's profile in parameters.json
     return atomic_write(Path(folder) / "timeseries.units.csv",
-                        ",".join(columns) + "\n" + ",".join(COLUMN_UNITS.get(c, "") for c in columns) + "\n")
+                        ",".join(columns) + "\n" + ",".join(units.get(c, "") for c in columns) + "\n")
 
 
 def restart_points(folder: str | Path) -> list[int]:
@@ -343,7 +343,7 @@ def prepare(scene, out: str | Path | None = None, force: bool = False, templates
     record = {
         "scene": scene.name, "title": scene.title(), "spec": spec_of(scene),
         "material": scene.material.describe(), "parameters": scene.parameters(),
-        "timestep": scene.timestep, "steps": scene.steps(),
+        "timestep": scene.timestep, "steps": scene.steps(), **scene.record(),   # profile and geometry
         "sample": {"particles": sample.n_particles, "bonds": sample.n_bonds,
                    "description": scene.sample_description()},
         "templates": ({"path": str(Path(templates).resolve()), "sha256": templates_digest(templates)}
@@ -489,6 +489,22 @@ class RunFolder:
     @property
     def scene(self) -> str:
         return self.record["scene"]
+
+    @cached_property
+    def profile(self) -> dict:
+        """How the run's scene is analysed and drawn (``parameters.json``, ``profile``;
+        :class:`lmpgel.scenes.profile.Profile` as a mapping)."""
+        if "profile" in self.record:
+            return self.record["profile"]
+        from .scenes import scene_class  # noqa: PLC0415   (a run folder made before profiles were written)
+        return scene_class(self.scene).profile(self.dim).as_dict()
+
+    @cached_property
+    def geometry(self) -> dict:
+        """The scene's resolved geometry (``parameters.json``, ``geometry``: punch, clamps, platens ...)."""
+        if "geometry" in self.record:
+            return self.record["geometry"]
+        return scene_from_spec(self.record["spec"]).geometry()     # a folder made before geometries were written
 
     @property
     def material(self) -> str:

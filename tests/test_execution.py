@@ -11,13 +11,13 @@ from lmpgel import execution
 from lmpgel.lammps import start
 from lmpgel.render import packaged_templates
 from lmpgel.runfolder import RunError, prepare
-from lmpgel.scenes import scene
+from lmpgel.scenes import scene, scene_names
 
 COARSE = {2: dict(resolution=6.0), 3: dict(resolution=8.0, width=40.0, height=50.0)}
 QUICK = dict(step_budget=3000, output_interval=0.5, dump_interval=4.0, restart_interval=4.0)
 
 
-@pytest.mark.parametrize("name", ["puncture", "tensile"])
+@pytest.mark.parametrize("name", scene_names())
 def test_every_scene_defines_the_variables_of_the_contract(tmp_path, name):
     """Item 5 of issue 12 (templates/base.lammps.j2): displacement, force, stress, power (and strain where it
     is a column) and one variable per column, checked by the runner's set-up. power = force x speed and

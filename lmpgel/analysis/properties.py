@@ -11,7 +11,7 @@ from __future__ import annotations
 import numpy as np
 
 from .base import Analysis
-from .curves import SUMMARY_UNITS, EnergyBudget, FractureAnalysis
+from .curves import EnergyBudget, FractureAnalysis, summary_units
 from .fracture import kinetic_over_strain
 
 
@@ -58,5 +58,6 @@ def properties(run, fracture: FractureAnalysis | None = None, budget: EnergyBudg
     values["energy_closure_error"] = budget.results.closure_error if budget is not None else None
     values["energy_closure_at_fracture"] = budget.results.closure_at_fracture if budget is not None else None
     values["quasi_static"] = QuasiStatic(run).run().summary()
-    values["units"] = {k: SUMMARY_UNITS.get(k, "-") for k in values}
+    units = summary_units(fracture.profile)
+    values["units"] = {k: units.get(k, "-") for k in values}
     return values

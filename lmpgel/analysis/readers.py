@@ -21,16 +21,9 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from ..runfolder import RunReadError, read_series
+from ..runfolder import RunFolder, RunReadError, read_series
+from ..scenes.profile import COMMON_COLUMNS as COLUMN_UNITS
 
-#: Units of the time-series columns (docs/units.md: mm, kg, s, mN; stress kPa; energy uJ).
-COLUMN_UNITS = {
-    "step": "-", "time": "s", "displacement": "mm", "force": "mN", "stress": "kPa", "strain": "-",
-    "strain_energy": "uJ", "bond_energy": "uJ", "contact_energy": "uJ", "wall_energy": "uJ",
-    "kinetic_energy": "uJ", "dissipated_dashpots": "uJ", "dissipated_contacts": "uJ", "dissipated_walls": "uJ", "dissipated_drag": "uJ",
-    "released_broken": "uJ", "arm_work": "uJ", "contact_onset": "uJ", "work": "uJ",
-    "bonds_intact": "-", "broken_tension": "-", "broken_shear": "-",
-}
 #: What each energy column is (docs/reports.md, "Energy budget"). ``strain_energy`` is the sample's
 #: elastic energy, bonds plus particle contacts; runs made before the contact energies were
 #: measured have ``strain_energy`` = bonds only and a ``contact_work`` balance column instead.
@@ -90,8 +83,18 @@ def read_timeseries(folder: str | Path) -> tuple[pd.DataFrame, dict]:
                            f"(found {', '.join(table.columns)})")
     if table.empty:
         raise RunReadError(f"{info['file']}: no complete row (the run stopped before its first output)")
-    table.attrs["units"] = {c: COLUMN_UNITS.get(c, "") for c in table.columns}
+    units = column_units(folder)
+    table.attrs["units"] = {c: units.get(c, "") for c in table.columns}
     return table, info
+
+
+def column_units(folder: str | Path) -> dict:
+    """Units of a run's time-series columns: its scene's profile in ``parameters.json`` (a folder made
+    before profiles were written: the registered scene's; no folder: :data:`COLUMN_UNITS`)."""
+    path = Path(folder) / "parameters.json"
+    if not path.exists():
+        return dict(COLUMN_UNITS)
+    return RunFolder(folder).profile["columns"]
 
 
 def _read_table(path: Path) -> tuple[pd.DataFrame, dict]:
