@@ -5,7 +5,7 @@
     lmpgel calibrate --modulus 40kPa (--fracture-strain 0.5 | --strength 20kPa) [--poisson 0.2]
                      [--fracture-energy 2J/m2] [--dim 2|3] [--packing hexagonal|random] [--resolution MM]
                      [--tolerance 0.02] [--budget 8] [--work DIR] --out gel.toml
-    lmpgel calibrate --curve MEASURED.csv [--scene tensile|puncture] [--match peak|position]
+    lmpgel calibrate --curve MEASURED.csv [--scene tensile|compression|puncture] [--match peak|position]
                      [--modulus START] [--fracture-strain START] [...] --out gel.toml
 
 Targets: it starts from the micro-macro table (the targets as measured
@@ -290,6 +290,7 @@ def write(report: dict, out: Path) -> Path:
 
 
 def add_parser(subparsers) -> argparse.ArgumentParser:
+    from .scenes import scene_names  # noqa: PLC0415
     parser = subparsers.add_parser("calibrate", help="a material file of measured properties that hits targets")
     parser.add_argument("--modulus", help="Young's modulus with its unit (e.g. 40kPa); with --curve: the start")
     parser.add_argument("--fracture-strain", help="tensile fracture strain (e.g. 0.5 or 50%%); with --curve: the start")
@@ -298,7 +299,8 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
     parser.add_argument("--fracture-energy", help="fracture energy with its unit (e.g. 2J/m2): gives the resolution "
                                                   "at which the gel has it")
     parser.add_argument("--curve", help="a measured curve (CSV, as lmpgel report --experiment reads) to fit")
-    parser.add_argument("--scene", default="tensile", help="with --curve: the scene it was measured in")
+    parser.add_argument("--scene", default="tensile", choices=scene_names(),
+                        help="with --curve: the scene it was measured in (default tensile)")
     parser.add_argument("--match", choices=("peak", "position"), default="peak",
                         help="with --curve: what the fracture strain is fitted to (default: the peak value)")
     parser.add_argument("--dim", type=int, choices=(2, 3), default=2)

@@ -161,3 +161,21 @@ def test_break_elongation_workflow_counts_initial_fractures_per_group(tmp_path, 
     assert list(table["group"]) == [0.25, 0.5] and set(table["runs"]) == {1}
     assert ((table["interval_low"] <= table["fraction"]) & (table["fraction"] <= table["interval_high"])).all()
     assert "| 0.25 |" in capsys.readouterr().out
+
+
+def test_gelma_workflow_calibrates_in_tension_and_predicts_compression(tmp_path, capsys):
+    """The GelMA example end to end at 4 mm with short runs: the tension it was calibrated to comes back within
+    the calibration's tolerance (2 %; the check run differs from the calibration's only in its step budget, so
+    5 % is allowed on the fracture strain), the compression is a prediction with a computed modulus."""
+    main = workflow("gelma")["main"]
+    out = tmp_path / "gelma"
+    assert main(["--resolution", "4", "--set", "step_budget=15000", "--out", str(out)]) == 0
+    table = pd.read_csv(out / "gelma.csv").set_index(["test", "quantity"])
+    assert table.loc[("tension", "modulus"), "simulated"] == pytest.approx(33.0, rel=0.02)
+    assert table.loc[("tension", "fracture_strain"), "simulated"] == pytest.approx(0.4843, rel=0.05)
+    compression = table.loc[("compression", "modulus")]
+    assert compression.simulated > 0 and compression.difference_in_sd == pytest.approx(
+        (compression.simulated - 21.0) / 6.0)
+    assert "| compression | modulus | 21 +- 6 kPa |" in capsys.readouterr().out
+    from lmpgel.materials import material
+    assert material(out / "gelma.toml").is_measured
