@@ -34,11 +34,7 @@ import lmpgel
 from lmpgel.calibrate import calibrate, write
 from lmpgel.cli import split_settings
 from lmpgel.materials import material
-from lmpgel.runner import RunResult
 from lmpgel.scenes import scene
-
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-from paper_puncture import run_kept  # noqa: E402
 
 #: Table 2 of the paper: (mean, standard deviation); moduli in kPa, strains as fractions.
 MEASURED = {"tension": {"modulus": (33.0, 6.0), "fracture_strain": (0.4843, 0.0405)},
@@ -88,8 +84,8 @@ def main(argv=None) -> int:
         if name == "compression":
             params = {"packing": "hexagonal", **params}
             params.setdefault("stroke", COMPRESSION_STRAIN * scene(name, gel, **params).params.height)
-        summaries[name] = RunResult.load(run_kept(name, gel, out / name, args.nprocs, progress=False,
-                                                  **params)).summary
+        summaries[name] = lmpgel.run(name, gel, out=out / name, nprocs=args.nprocs, keep=True, progress=False,
+                                     **params).summary
     t, c, p = summaries["tensile"], summaries["compression"], summaries["puncture"]
     tension = {"modulus": t.get("modulus"), "fracture_strain": t.get("fracture_strain", t.get("strain_at_peak"))}
     compression = {"modulus": c.get("modulus"), "fracture_strain": c.get("fracture_strain")}
