@@ -1,7 +1,7 @@
 """Convergence of a gel given by measured properties: the same gel at every resolution?
 
     python workflows/gel_convergence.py [--gel E=40,fracture_strain=0.5] [--resolutions 4,3,2] [--dim 2]
-                                        [--packing hexagonal] [--scene tensile|puncture] [--out DIR]
+                                        [--packing hexagonal] [--scene tensile|compression|puncture] [--out DIR]
 
 For each resolution, the tensile scene twice: a short pull of the gel with unbreakable
 bonds (clamp strain 0.04: Young's modulus and Poisson ratio by the virtual extensometer,
@@ -10,7 +10,8 @@ the peak stress, tensile strength = the peak stress); each against the asked val
 modulus, the fracture strain or strength, and the strength the micro-macro table expects).
 With ``--scene puncture`` the puncture scene instead (random packing, 2D): peak force,
 fracture distance and the fracture energy (elastic energy released by broken bonds per new
-crack area, the summed cross-sections of the broken bonds, J/m^2). Writes
+crack area, the summed cross-sections of the broken bonds, J/m^2). With ``--scene compression``
+the compression test to platen strain 0.8 (compressive modulus, strength and failure strain). Writes
 ``DIR/gel_convergence.csv`` and prints the markdown tables of docs/gels.md.
 """
 
@@ -101,24 +102,42 @@ def puncture(out: Path, gel, resolution: float) -> dict:
             "wall_time": round(time.time() - start, 1)}
 
 
+def compression(out: Path, gel, dim: int, packing: str, resolution: float) -> dict:
+    """The compression test to platen strain 0.8: compressive modulus (the initial fit), strength, failure strain."""
+    start = time.time()
+    folder = out / f"compression-{packing}-{dim}d-{resolution:g}mm"
+    height = scene("compression", gel, dim=dim, packing=packing, resolution=resolution).params.height
+    result = _run(folder, "compression", gel, dim=dim, packing=packing, resolution=resolution, stroke=0.8 * height)
+    s = result.summary
+    return {"scene": "compression", "dim": dim, "packing": packing, "resolution": resolution,
+            "particles": s.get("particles"), "compressive_modulus": s["modulus"],
+            "modulus_error": s["modulus"] / gel["youngs_modulus"] - 1, "compressive_strength": s["peak_stress"],
+            "fracture_strain": s.get("fracture_strain"),
+            "quasi_static": s["quasi_static"]["max_kinetic_over_strain_energy_before_peak"], "reason": result.reason,
+            "wall_time": round(time.time() - start, 1)}
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--gel", default="E=40,fracture_strain=0.5")
     parser.add_argument("--resolutions", default="4,3,2")
     parser.add_argument("--dim", type=int, default=2)
     parser.add_argument("--packing", default="hexagonal")
-    parser.add_argument("--scene", default="tensile", choices=("tensile", "puncture"))
+    parser.add_argument("--scene", default="tensile", choices=("tensile", "compression", "puncture"))
     parser.add_argument("--out", default="runs/gel-convergence")
     args = parser.parse_args(argv)
     out = Path(args.out).resolve()
     out.mkdir(parents=True, exist_ok=True)
     gel = material({"name": "gel", **parse_gel(args.gel)})
     rows = []
-    tag = "puncture_random_2d" if args.scene == "puncture" else f"{args.packing}_{args.dim}d"
+    tag = {"puncture": "puncture_random_2d", "tensile": f"{args.packing}_{args.dim}d"}.get(
+        args.scene, f"{args.scene}_{args.packing}_{args.dim}d")
     csv = out / f"gel_convergence_{tag}.csv"
     for resolution in [float(r) for r in args.resolutions.split(",")]:
         if args.scene == "puncture":
             rows.append(puncture(out, gel, resolution))
+        elif args.scene == "compression":
+            rows.append(compression(out, gel, args.dim, args.packing, resolution))
         else:
             rows.append(tensile(out, gel, args.dim, args.packing, resolution))
         print(rows[-1], flush=True)
@@ -139,6 +158,13 @@ def main(argv=None) -> int:
         for _, r in p.iterrows():
             print(f"| {r.resolution:g} | {r.particles} | {r.peak_force_N:.4g} | {r.fracture_distance:.3g} | "
                   f"{r.broken_bonds} | {r.fracture_energy:.3g} |")
+    c = table[table.scene == "compression"]
+    if len(c):
+        print("\n| resolution [mm] | particles | compressive modulus [kPa] | error | strength [kPa] | failure strain | "
+              "stop | quasi-static |\n|---|---|---|---|---|---|---|---|")
+        for _, r in c.iterrows():
+            print(f"| {r.resolution:g} | {r.particles} | {r.compressive_modulus:.4g} | {100 * r.modulus_error:+.1f} % | "
+                  f"{r.compressive_strength:.4g} | {r.fracture_strain:.4g} | {r.reason} | {r.quasi_static:.3g} |")
     figure(out)
     return 0
 
@@ -148,7 +174,8 @@ def figure(out: Path) -> Path | None:
     import matplotlib  # noqa: PLC0415
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt  # noqa: PLC0415
-    tables = [pd.read_csv(p) for p in sorted(out.glob("gel_convergence_*.csv")) if "puncture" not in p.name]
+    tables = [pd.read_csv(p) for p in sorted(out.glob("gel_convergence_*.csv"))
+              if "puncture" not in p.name and "compression" not in p.name]
     if not tables:
         return None
     fig, axes = plt.subplots(1, 3, figsize=(11, 3.4), sharey=True)
