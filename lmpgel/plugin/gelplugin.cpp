@@ -1,12 +1,14 @@
 /* ----------------------------------------------------------------------
    lmpgel: bond_style gel plugin for LAMMPS.
 
-   Registration with LAMMPS: one DSO, three styles. "bond gel" is the user
+   Registration with LAMMPS: one DSO, four styles. "bond gel" is the user
    style; "fix GEL_BONDS" is the internal history keeper that bond_style
    gel creates (like BPM's BOND_HISTORY); it is registered so that LAMMPS
    can re-create it from a restart file. "fix gel/contact/energy" reports
    the elastic energy and the dissipation of the granular contacts and
-   walls (docs/plugin.md).
+   walls; "fix gel/mean" the mean of a variable over a run, without the
+   energy and virial tallies fix ave/time would switch on every step
+   (docs/plugin.md).
 ------------------------------------------------------------------------- */
 
 #include "lammpsplugin.h"
@@ -15,6 +17,7 @@
 #include "bond_gel.h"
 #include "fix_gel_bonds.h"
 #include "fix_gel_contact_energy.h"
+#include "fix_gel_mean.h"
 
 using namespace LAMMPS_NS;
 
@@ -40,6 +43,11 @@ static Fix *fix_gel_contact_energy_creator(LAMMPS *lmp, int narg, char **arg)
   return new FixGelContactEnergy(lmp, narg, arg);
 }
 
+static Fix *fix_gel_mean_creator(LAMMPS *lmp, int narg, char **arg)
+{
+  return new FixGelMean(lmp, narg, arg);
+}
+
 extern "C" void lammpsplugin_init(void *lmp, void *handle, void *regfunc)
 {
   auto register_plugin = (lammpsplugin_regfunc) regfunc;
@@ -63,5 +71,10 @@ extern "C" void lammpsplugin_init(void *lmp, void *handle, void *regfunc)
   plugin.name = "gel/contact/energy";
   plugin.info = "lmpgel fix gel/contact/energy (elastic energy and dissipation of granular contacts)";
   plugin.creator.v2 = (lammpsplugin_factory2 *) &fix_gel_contact_energy_creator;
+  (*register_plugin)(&plugin, lmp);
+
+  plugin.name = "gel/mean";
+  plugin.info = "lmpgel fix gel/mean (mean of a variable over a run, no energy tallies)";
+  plugin.creator.v2 = (lammpsplugin_factory2 *) &fix_gel_mean_creator;
   (*register_plugin)(&plugin, lmp);
 }
