@@ -65,18 +65,21 @@ def start(log: str | Path | None = None, screen: bool = False, args: list[str] |
 def mpiexec(command: list[str], nprocs: int) -> tuple[list[str], dict[str, str]]:
     """``command`` under ``mpiexec -n nprocs`` (unchanged if 1), with its environment.
 
-    MPICH busy-polls while it waits for messages; with more ranks than cores
-    (a laptop, or this project's 2-core CI) that starves the ranks doing
-    work and a run becomes 20x slower. There we ask MPICH to sleep briefly
-    when progress polling finds nothing (``MPIR_CVAR_CH4_PROGRESS_THROTTLE``);
-    with a core per rank nothing changes.
+    MPICH busy-polls while a rank waits for a message. When the cores are
+    busy (more ranks than cores, or other work on the machine, which is
+    how this project's shared 2-core machines run) a polling rank holds a
+    core the rank it waits for needs, and a run becomes up to 7-20x slower
+    than serial. So we always ask MPICH to sleep (``usleep(1)``, some 50 us)
+    when a progress poll finds nothing (``MPIR_CVAR_CH4_PROGRESS_THROTTLE``);
+    on idle cores that adds at most one such sleep to each wait
+    (docs/performance.md has both measured). Values already in the
+    environment win.
     """
     environment = dict(os.environ)
     if nprocs <= 1:
         return list(command), environment
-    if nprocs > (os.cpu_count() or 1):
-        environment.setdefault("MPIR_CVAR_CH4_PROGRESS_THROTTLE", "1")
-        environment.setdefault("MPIR_CVAR_CH4_PROGRESS_THROTTLE_NO_PROGRESS_COUNT", "1")
+    environment.setdefault("MPIR_CVAR_CH4_PROGRESS_THROTTLE", "1")
+    environment.setdefault("MPIR_CVAR_CH4_PROGRESS_THROTTLE_NO_PROGRESS_COUNT", "1")
     return [str(mpiexec_path()), "-n", str(nprocs), *command], environment
 
 
