@@ -20,7 +20,7 @@ particles) serially, with ``--np 2`` as lmpgel launches it
 (``lmpgel.lammps.mpiexec``), and with ``--np 2`` under MPICH's default
 busy polling (``MPIR_CVAR_CH4_PROGRESS_THROTTLE=0``, what lmpgel did before
 when ranks did not outnumber cores), rounds interleaved, each variant's
-fastest round counted; it prints the load average, since the point is how
+fastest LAMMPS loop counted; it prints the load average, since the point is how
 the ranks behave when the cores are busy. Measured numbers:
 docs/performance.md.
 """
@@ -104,15 +104,16 @@ def mpi(args, tmp: Path) -> None:
             wall = time.perf_counter() - started
             loop = timings(folder / "log.lammps")["loop"]
             print(f"  {name}: wall {wall:.2f} s, LAMMPS loop {loop:.2f} s (load average {load:.1f})", flush=True)
-            if name not in best or wall < best[name][0]:
+            if name not in best or loop < best[name][1]:
                 best[name] = (wall, loop)
     print(f"3D tensile at {args.resolution} mm: {n:,} particles, {args.steps} steps, {os.cpu_count()} cores; "
-          f"fastest of {args.rounds} rounds")
-    serial = best["serial"][0]
+          f"fastest LAMMPS loop of {args.rounds} rounds; speed-up and efficiency of the loop (of the wall time)")
+    serial_wall, serial_loop = best["serial"]
     for name, (wall, loop) in best.items():
         ranks = variants[name][0]
-        print(f"{name:<22} wall {wall:7.2f} s  loop {loop:7.2f} s  speed-up {serial / wall:5.2f}  "
-              f"efficiency {serial / (ranks * wall):5.2f}")
+        print(f"{name:<22} wall {wall:7.2f} s  loop {loop:7.2f} s  speed-up {serial_loop / loop:5.2f} "
+              f"({serial_wall / wall:4.2f})  efficiency {serial_loop / (ranks * loop):5.2f} "
+              f"({serial_wall / (ranks * wall):4.2f})")
 
 
 def main(argv=None) -> int:
