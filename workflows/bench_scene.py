@@ -23,7 +23,7 @@ ever adds time):
 ``floor``
     that, with the cheapest LAMMPS bond that holds the sample as it is:
     ``harmonic``, one bond type per bond with its initial length as rest
-    length (``harmonic/restrain`` does the same at 4-8 x the cost); same
+    length (``harmonic/restrain`` does the same at several times the cost); same
     particles, contacts, walls and loader: the LAMMPS floor of this scene.
 
 Reported: microseconds per particle-step (LAMMPS's loop time / particles /
