@@ -2,6 +2,7 @@
 
     python workflows/bench_scene.py                          # both cases, default windows
     python workflows/bench_scene.py --case puncture-2d --steps 20000 --rounds 3
+    python workflows/bench_scene.py --case puncture-2d --steps 0 --no-bpm   # the whole default puncture
 
 Each case is one scene as ``lmpgel run`` renders it (``puncture-2d``: the
 default 2D puncture; ``tensile-3d``: the 3D tensile test at 3 mm), run over
@@ -154,7 +155,7 @@ def lammps_run(folder: Path, script: str) -> dict:
     return timings(log)
 
 
-def bench_case(name: str, steps: int | None, rounds: int, tmp: Path) -> tuple[dict, dict]:
+def bench_case(name: str, steps: int | None, rounds: int, tmp: Path, bpm: bool = True) -> tuple[dict, dict]:
     scene_name, params, default_steps = CASES[name]
     built = make_scene(scene_name, **params)
     steps = default_steps if steps is None else steps
@@ -166,8 +167,9 @@ def bench_case(name: str, steps: int | None, rounds: int, tmp: Path) -> tuple[di
         radius = float(built.sample.radii.mean())
         floor_data(folder, float(re.search(r"^bond_coeff\s+1 (\S+)", script, re.MULTILINE).group(1)))
         results = {"lmpgel run": gel, "gel, physics": lammps_run(folder, script),
-                   "bpm/rotational": lammps_run(folder, swap_bond(script, "bpm/rotational", radius)),
                    "floor": lammps_run(folder, swap_bond(script, "floor", radius))}
+        if bpm:
+            results["bpm/rotational"] = lammps_run(folder, swap_bond(script, "bpm/rotational", radius))
         for variant, result in results.items():
             if variant not in best or result["loop"] < best[variant]["loop"]:
                 best[variant] = result
@@ -181,7 +183,7 @@ def table(info: dict, best: dict) -> str:
     lines = [f"{info['title']}: {info['particles']:,} particles, {info['bonds']:,} bonds, {info['steps']:,} steps",
              f"{'variant':<16}{'us/particle-step':>17}{'/ floor':>9}{'wall/loop':>10}{'ns/bond-step':>13}  "
              + " ".join(f"{s:>6}" for s in SECTIONS)]
-    for variant in VARIANTS:
+    for variant in (v for v in VARIANTS if v in best):
         r = best[variant]
         per_step = r["loop"] / r["steps"]
         shares = " ".join(f"{100 * r[s] / r['loop']:5.1f}%" for s in SECTIONS)
@@ -198,10 +200,12 @@ def main(argv=None) -> int:
     parser.add_argument("--steps", type=int, help="steps of the window from the start (default: per case, "
                         f"{', '.join(f'{k} {v[2]}' for k, v in CASES.items())}; 0: the whole run)")
     parser.add_argument("--rounds", type=int, default=1, help="rounds of all variants; the fastest counts")
+    parser.add_argument("--no-bpm", action="store_true",
+                        help="leave out bpm/rotational (5-30 x the others: for whole runs)")
     args = parser.parse_args(argv)
     with tempfile.TemporaryDirectory(prefix="lmpgel-bench-") as tmp:
         for name in args.case or CASES:
-            info, best = bench_case(name, args.steps, args.rounds, Path(tmp))
+            info, best = bench_case(name, args.steps, args.rounds, Path(tmp), bpm=not args.no_bpm)
             print(table(info, best), flush=True)
     return 0
 
