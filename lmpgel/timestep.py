@@ -39,7 +39,10 @@ ratio, unscaled) and :func:`drag_rate` the mass-proportional drag
 scale (docs/scenes.md, "The post-peak remedy"). Such a drag damps a mode of
 frequency omega by ``1 / (2 tau omega)``: every slower mode (a broken-off
 piece's rigid motion included) more, faster ones less, where the dashpots
-take over.
+take over. ``damping_factor`` (of :func:`stability` and :func:`lowest_mode`)
+gives each bond the share of its dashpot coefficient that another treatment
+of the dashpots would leave, so that the treatment can be judged on the same
+matrices before it is built (``workflows/dashpot_limits.py``).
 """
 
 from __future__ import annotations
@@ -101,7 +104,7 @@ def masses(sample: Sample, density: float, thickness: float = 1.0):
     return m, 0.4 * m * r**2
 
 
-def _bond_matrices(sample: Sample, mat: Material, bonds=None):
+def _bond_matrices(sample: Sample, mat: Material, bonds=None, damping_factor=None):
     """Per-bond local stiffness and damping matrices.
 
     One spring per pair: a bonded pair has the bond only and becomes a contact
@@ -109,7 +112,9 @@ def _bond_matrices(sample: Sample, mat: Material, bonds=None):
     the two laws. The shear kinematics use the lever arms of the bond (to the
     middle of the gap, a_i + a_j = r). With ``bonds`` (a :class:`lmpgel.gels.BondLaw`
     scaled by the radii) every bond has its own K_n, K_s = k A / L; ``mat`` is then
-    the representative per-pair material of its contacts.
+    the representative per-pair material of its contacts. ``damping_factor``: per-bond factors
+    ``(normal, shear)`` on the bond dashpots (before the contact's damping is compared with them):
+    what a dashpot treatment other than the explicit eq 3 leaves of each bond's coefficient.
     """
     dim = sample.dim
     i, j = sample.bonds[:, 0], sample.bonds[:, 1]
@@ -126,8 +131,9 @@ def _bond_matrices(sample: Sample, mat: Material, bonds=None):
         bond_kn, bond_ks = mat.kn, mat.ks
     kn = np.maximum(bond_kn, contact["k_n"])
     ks = np.maximum(bond_ks, contact["k_t"])
-    cn = np.maximum(mat.eta_n * bond_kn, contact["eta_n"])
-    cs = np.maximum(mat.eta_s * bond_ks, contact["x_gammat"] * contact["eta_n"])
+    factor_n, factor_s = (1.0, 1.0) if damping_factor is None else damping_factor
+    cn = np.maximum(mat.eta_n * bond_kn * factor_n, contact["eta_n"])
+    cs = np.maximum(mat.eta_s * bond_ks * factor_s, contact["x_gammat"] * contact["eta_n"])
     kb = bond_kn * (mat["lambda"] * np.minimum(ri, rj)) ** 2       # K_n l_k^2 / 4
     nb = len(i)
     if dim == 2:
@@ -156,11 +162,13 @@ def _bond_matrices(sample: Sample, mat: Material, bonds=None):
     return stiffness, damping
 
 
-def stability(sample: Sample, mat: Material, thickness: float = 1.0, walls: bool = True, bonds=None) -> Stability:
+def stability(sample: Sample, mat: Material, thickness: float = 1.0, walls: bool = True, bonds=None,
+              damping_factor=None) -> Stability:
     """Bounds ``lambda_k``, ``lambda_c`` of the packing with unscaled masses (see module doc).
 
     ``bonds``: the scene's :class:`lmpgel.gels.BondLaw`; scaled by the radii, each bond's own stiffness
     is used and ``mat`` (its representative per-pair material) gives the contacts and walls.
+    ``damping_factor``: per-bond factors on the bond dashpots, as for :func:`_bond_matrices`.
     """
     dim = sample.dim
     per = 3 if dim == 2 else 6                 # DOFs per particle
@@ -181,7 +189,7 @@ def stability(sample: Sample, mat: Material, thickness: float = 1.0, walls: bool
         diag_c.reshape(n, per)[:, :ntr] += cw
         diag_c.reshape(n, per)[:, ntr:] += wall["x_gammat"] * wall["eta_n"] * r2
     if sample.n_bonds:
-        stiffness, damping = _bond_matrices(sample, mat, bonds)
+        stiffness, damping = _bond_matrices(sample, mat, bonds, damping_factor)
         dofs = np.concatenate([sample.bonds[:, :1] * per + np.arange(per), sample.bonds[:, 1:] * per + np.arange(per)],
                               axis=1)
         rows = np.repeat(dofs[:, :, None], 2 * per, axis=2).ravel()
@@ -231,7 +239,8 @@ class LowestMode:
         return asdict(self)
 
 
-def lowest_mode(sample: Sample, mat: Material, thickness: float = 1.0, supported=None, fixed=None) -> LowestMode:
+def lowest_mode(sample: Sample, mat: Material, thickness: float = 1.0, supported=None, fixed=None,
+                damping_factor=None) -> LowestMode:
     """The slowest mode of the linearised packing on its supports.
 
     Parameters
@@ -243,6 +252,9 @@ def lowest_mode(sample: Sample, mat: Material, thickness: float = 1.0, supported
         wall's normal and tangential springs.
     fixed
         Boolean mask of particles held rigidly (tensile clamps): their degrees of freedom are removed.
+    damping_factor
+        Per-bond factors ``(normal, shear)`` on the bond dashpots (:func:`_bond_matrices`): the damping
+        ratio a different dashpot treatment gives the mode (its shape is the undamped one).
 
     Particles in no bonded cluster that touches a support are left out (a loose particle is not a
     mode of the sample). Shift-invert Lanczos on the same stiffness and damping matrices as
@@ -256,7 +268,7 @@ def lowest_mode(sample: Sample, mat: Material, thickness: float = 1.0, supported
     m, inertia = masses(sample, mat.density, thickness)
     inv_sqrt = 1.0 / np.sqrt(np.column_stack([np.repeat(m[:, None], ntr, axis=1),
                                               np.repeat(inertia[:, None], per - ntr, axis=1)]).ravel())
-    stiffness, damping = _bond_matrices(sample, mat)
+    stiffness, damping = _bond_matrices(sample, mat, damping_factor=damping_factor)
     if dim == 3:
         # the bond has no twisting stiffness (DESIGN physics 1), so a particle with one bond, or with
         # collinear ones, spins freely about it: zero modes of single particles, not of the sample. For

@@ -56,3 +56,19 @@ def test_the_bound_is_deterministic():
     from lmpgel.scenes import scene
     first, second = (scene("puncture", resolution=4.0).timestep for _ in range(2))   # > 400 DOFs: eigsh
     assert first["lambda_k"] > 0 and first == second          # bit for bit, every entry
+
+
+def test_damping_factor_scales_the_bond_dashpots_only():
+    """Per-bond factors on the bond dashpots (the damping another dashpot treatment leaves): ones change
+    nothing; with contacts and walls undamped, lambda_c and the lowest mode's damping ratio are linear in
+    a uniform factor (both are linear in C) and the stiffness is untouched."""
+    from lmpgel.timestep import lowest_mode
+    m = material("high", contact_damping_time=0.0, wall_damping_time=0.0)
+    s = pair()
+    ones, twos = (np.ones(1), np.ones(1)), (np.full(1, 2.0), np.full(1, 2.0))
+    assert stability(s, m, walls=False, damping_factor=ones) == stability(s, m, walls=False)
+    base, doubled = stability(s, m, walls=False), stability(s, m, walls=False, damping_factor=twos)
+    assert doubled.lambda_k == base.lambda_k and doubled.lambda_c == pytest.approx(2 * base.lambda_c, rel=1e-12)
+    on_wall = np.array([True, True])
+    mode, twice = lowest_mode(s, m, supported=on_wall), lowest_mode(s, m, supported=on_wall, damping_factor=twos)
+    assert twice.omega == mode.omega and twice.damping_ratio == pytest.approx(2 * mode.damping_ratio, rel=1e-9)

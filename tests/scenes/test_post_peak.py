@@ -2,6 +2,7 @@
 damping ratio (lmpgel.timestep.lowest_mode, drag_rate; docs/scenes.md, "The post-peak remedy"), and the
 check of DESIGN decision 10 on it: the post-peak observables agree between two step budgets."""
 
+import importlib
 import math
 import sys
 from pathlib import Path
@@ -14,7 +15,7 @@ from lmpgel.analysis.fracture import crack, kinetic_over_strain, moved_apart
 from lmpgel.parameters import ParameterError
 from lmpgel.samples import Sample
 from lmpgel.scenes import scene
-from lmpgel.timestep import LowestMode, drag_rate, lowest_mode
+from lmpgel.timestep import LowestMode, drag_rate, lowest_mode, stability
 from lmpgel.materials import material
 
 WORKFLOWS = Path(__file__).resolve().parents[2] / "workflows"
@@ -92,14 +93,18 @@ def test_kinetic_over_strain_before_and_after_the_peak_from_ten_percent_of_the_s
     assert moved_apart([[0, 0], [1, 1]], [[0, 0.2], [1, 3]], distance=1.0) == 0.5
 
 
-@pytest.fixture(scope="module")
-def post_peak():
+def workflow(name):
+    """The module of ``workflows/<name>.py``, imported with the workflows folder on the path (a fixture body)."""
     sys.path.insert(0, str(WORKFLOWS))
     try:
-        import post_peak as workflow
-        yield workflow
+        yield importlib.import_module(name)
     finally:
         sys.path.remove(str(WORKFLOWS))
+
+
+@pytest.fixture(scope="module")
+def post_peak():
+    yield from workflow("post_peak")
 
 
 #: The cheap case of the step-budget check: a 30 x 40 mm 2D puncture at 4 mm (75 discs), high gel, seed 1,
@@ -153,3 +158,37 @@ def test_post_peak_observables_agree_between_step_budgets(cheap_runs, post_peak)
     failed = {key: (rows[key]["default"], rows[key]["gentle"]) for key in post_peak.POST_PEAK + ("picture_moved",)
               if not rows[key]["agrees"]}
     assert not failed, f"post-peak observables at {BUDGETS[0]} / {BUDGETS[1]} steps: {failed}"
+
+
+@pytest.fixture(scope="module")
+def dashpot_limits():
+    yield from workflow("dashpot_limits")
+
+
+def test_exponential_dashpot_is_exact_for_a_pair_and_stable_for_any_boost(dashpot_limits):
+    # an isolated pair (z = 1, no spring): velocity Verlet kicks the half-step relative velocity by
+    # -dt c_eff v / mu per step, which with c_eff = (mu/dt)(1 - exp(-c dt/mu)) is exactly exp(-c dt/mu)
+    mu, c, dt = 2.0, 3.0, 0.5
+    c_eff = c * dashpot_limits.exponential_factor(c, mu, dt)
+    v = 1.0
+    for _ in range(10):
+        v -= dt * c_eff * v / mu
+    assert v == pytest.approx(math.exp(-10 * c * dt / mu), rel=1e-12)
+    # on a packing, with the reduced masses shared among each particle's bonds, lambda_max(M^-1 C_eff) dt
+    # <= 1 for any boost (Cauchy-Schwarz, workflows/dashpot_limits.py), and the lowest mode's damping
+    # ratio saturates: a boost beyond c dt / mu >> 1 adds nothing (the reason the candidate fails)
+    s = scene("puncture", "high", **CHEAP)
+    mat = material(s.bonds.pair, contact_damping_time=0.0, wall_damping_time=0.0)
+    dt = s.timestep["dt"]
+    f = s.stability.lambda_k * (dt / s.timestep["safety"]) ** 2 / 2     # what the springs alone would allow
+    explicit = lowest_mode(s.sample, mat, **s.supports()).damping_ratio / math.sqrt(f)   # boost 1, explicit
+    ratios = []
+    for boost in (1.0, 1e3, 1e6, math.inf):
+        factor = dashpot_limits.exponential_dashpots(s.sample, mat, dt, f, boost)
+        bound = stability(s.sample, mat, walls=False, damping_factor=factor)
+        assert bound.lambda_c * dt / f <= 1.0 + 1e-3          # 1e-3: the eigenvalue's upper bound (timestep.py)
+        ratios.append(lowest_mode(s.sample, mat, damping_factor=factor, **s.supports()).damping_ratio / math.sqrt(f))
+    # saturation: boost 1e6 and the limit agree, boost 1000 is already within 1 % of it, and the limit
+    # stays below what the unboosted explicit dashpots would give (boost 1000 explicit: 1000 x that)
+    assert ratios[2] == pytest.approx(ratios[3], rel=1e-3) and ratios[1] > 0.99 * ratios[3]
+    assert ratios[3] < explicit, f"lowest-mode damping ratios {ratios} against {explicit:.3g} explicit, boost 1"
