@@ -113,11 +113,11 @@ def study(gel, budget: int, seed: int, resolution, scene_values: dict) -> dict:
     # where lambda_c comes from: each dashpot family on its own (the others' damping set to zero), and
     # the contacts and walls together (what is left explicit if only the bond dashpots are made stable)
     undamped = dict(eta_n=0.0, eta_s=0.0, contact_damping_time=0.0, wall_damping_time=0.0)
-    def damped(walls=True, **keep):
+    def damped(*keep, walls=True):
         return stability(sample, material(mat, **{**undamped, **{k: mat[k] for k in keep}}), walls=walls)
-    shares = {"bonds": damped(False, eta_n=1, eta_s=1), "contacts": damped(False, contact_damping_time=1),
-              "walls": damped(wall_damping_time=1),
-              "contacts_and_walls": damped(contact_damping_time=1, wall_damping_time=1)}
+    shares = {"bonds": damped("eta_n", "eta_s", walls=False), "contacts": damped("contact_damping_time", walls=False),
+              "walls": damped("wall_damping_time"),
+              "contacts_and_walls": damped("contact_damping_time", "wall_damping_time")}
     f_bonds_stable = Stability(st.lambda_k, shares["contacts_and_walls"].lambda_c).mass_scale_for(dt / safety)
     # the mass scale at which the springs alone limit dt at this budget, with every dashpot stable
     # (lambda_max(M^-1 C_eff) dt <= 1: lambda_k dt^2 / f < 2 at the limit)
@@ -138,6 +138,9 @@ def study(gel, budget: int, seed: int, resolution, scene_values: dict) -> dict:
         factor = exponential_dashpots(sample, mat, dt, f_springs, boost)
         mode = lowest_mode(sample, bonded, damping_factor=factor, **supports)
         bound = stability(sample, material(bonded, wall_damping_time=0.0), walls=False, damping_factor=factor)
+        if not math.isinf(boost):     # how far past the cap the bonds are: median of g c dt / mu_n
+            mu_n = safe_reduced_masses(sample, mat, f_springs)[0]
+            out[f"median_c_dt_over_mu_g_{name}"] = float(np.median(boost * mat.eta_n * mat.kn * dt / mu_n))
         out[f"zeta_1_exponential_g_{name}"] = mode.damping_ratio / math.sqrt(f_springs)
         out[f"lambda_c_dt_exponential_g_{name}"] = bound.lambda_c * dt / f_springs
     kappa = 1.0 + dt * target * shares["bonds"].lambda_c / f_springs
