@@ -1,6 +1,8 @@
 """The post-peak remedy: a mass-proportional drag giving the lowest mode of the scaled packing a chosen
 damping ratio (lmpgel.timestep.lowest_mode, drag_rate; docs/scenes.md, "The post-peak remedy"), and the
-check of DESIGN decision 10 on it: the post-peak observables agree between two step budgets."""
+check of DESIGN decision 10 on it: the post-peak observables agree between two step budgets; and the
+candidate not built, a stable per-bond dashpot (workflows/dashpot_limits.py): exact for a pair, stable at
+any boost, and saturated (docs/findings.md, "A stable dashpot")."""
 
 import importlib
 import math
