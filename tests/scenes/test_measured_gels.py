@@ -92,3 +92,22 @@ def test_the_fracture_strain_and_strength_are_the_asked_ones_at_two_resolutions(
         assert summary["strain_at_peak"] == pytest.approx(0.5, rel=0.05)
         assert summary["peak_stress"] == pytest.approx(strength, rel=0.05)
     assert f4["strain_at_peak"] == pytest.approx(f3["strain_at_peak"], rel=0.02)
+
+
+def test_the_gel_is_the_same_gel_in_3d_at_another_resolution(tmp_path):
+    """E = 40 kPa, fracture strain 0.5 in the fcc block at 4 mm (5400 spheres; the table was measured at 6 mm):
+    modulus by the extensometer, fracture strain and strength by the pull to fracture. Tolerance 5 % (the
+    issue's bound); measured +0.7 %, -0.6 %, +0.2 %. Half the convergence table's step budgets (5000 and 10 000
+    steps, 24 s; quasi-static ratio 5e-4) give the table's numbers (40.28 kPa, 0.497, 19.96 kPa) to 0.1 %."""
+    built = scene("tensile", material(GEL), dim=3, resolution=4.0)
+    bonds = built.bonds.bonds
+    unbreakable = material({**bonds.as_dict(), "n_bond": 100 * bonds.kn, "s_bond": 100 * bonds.kn})
+    stroke = ELASTIC_STRAIN * built.gauge_length
+    common = dict(progress=False, report=False, dim=3, resolution=4.0, restart_interval=0.0)
+    lmpgel.run("tensile", unbreakable, out=tmp_path / "E", stroke=stroke, step_budget=5000,
+               output_interval=stroke / 40, dump_interval=stroke / 20, stop_displacement=0.5 * stroke, **common)
+    assert moduli(tmp_path / "E", ELASTIC_RANGE)["youngs_modulus"] == pytest.approx(40.0, rel=0.05)
+    summary = lmpgel.run("tensile", GEL, out=tmp_path / "F", stroke=0.75 * built.gauge_length, step_budget=10000,
+                         dump_interval=10.0, **common).summary
+    assert summary["strain_at_peak"] == pytest.approx(0.5, rel=0.05)
+    assert summary["peak_stress"] == pytest.approx(built.bonds.origin["expected_tensile_strength"], rel=0.05)
