@@ -12,7 +12,7 @@ other, rounds repeated, each variant's fastest round counted (noise only
 ever adds time):
 
 ``lmpgel run``
-    the scene's script as the runner executes it (``lmpgel.runner.execute``:
+    the scene's script as the runner executes it (``lmpgel.execution.execute``:
     the chunk loop driven from Python, the time series, dumps and restart
     files, the energy budget's fixes);
 ``gel, physics``
@@ -46,7 +46,8 @@ from pathlib import Path
 import numpy as np
 
 from lmpgel.lammps import start
-from lmpgel.runner import SCRIPT, execute, prepare
+from lmpgel.execution import execute
+from lmpgel.runfolder import SCRIPT, prepare
 from lmpgel.scenes import scene as make_scene
 
 #: case -> (scene, scene parameters, default window [steps]; 0 = the whole run)

@@ -36,7 +36,8 @@ from pathlib import Path
 
 import numpy as np
 
-from lmpgel.runner import execute, prepare
+from lmpgel.execution import execute
+from lmpgel.runfolder import prepare
 from lmpgel.scenes import scene as make_scene
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
