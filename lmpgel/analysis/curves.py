@@ -27,6 +27,7 @@ SUMMARY_UNITS = {
     "broken_tension": "-", "broken_shear": "-", "bonds_intact": "-", "steps": "-", "fractured": "-", "unloaded": "-",
     "stiffness": "mN/mm", "modulus_fit_strain": "-", "stiffness_fit_displacement": "mm", "tensile_strength": "kPa",
     "energy_closure_error": "-", "partial": "-", "rows": "-", "last_displacement": "mm",
+    "fracture_energy": "J/m^2", "broken_cross_section": "mm^2",
 }
 #: Units of the keys of a further point of a profile (``puncture_force`` ...), by suffix.
 POINT_UNITS = {"force": "mN", "stress": "kPa", "distance": "mm", "strain": "-"}

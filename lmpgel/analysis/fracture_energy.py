@@ -34,9 +34,9 @@ class FractureEnergy:
         return {"fracture_energy": self.energy, "broken_area": self.area, "broken_bonds": self.broken}
 
 
-def fracture_energy(folder: str | Path) -> FractureEnergy:
+def fracture_energy(folder: "str | Path | RunFolder") -> FractureEnergy:
     """The fracture energy of a finished run folder (NaN when no bond broke)."""
-    run = RunFolder(folder)
+    run = folder if isinstance(folder, RunFolder) else RunFolder(folder)
     breaks = run.breaks
     if breaks is None or len(breaks) == 0:
         return FractureEnergy(float("nan"), 0, 0.0)

@@ -1,5 +1,5 @@
 """The properties of a run that ``results.json`` holds beside the runner's record: the fracture properties,
-the energy closure and the quasi-static check.
+the energy closure, the quasi-static check and the fracture energy (:mod:`.fracture_energy`).
 
 >>> from lmpgel.analysis import QuasiStatic, properties
 >>> QuasiStatic("runs/tensile-low-2d-1234abcd").run().summary()["ok"]     # doctest: +SKIP
@@ -13,6 +13,7 @@ import numpy as np
 from .base import Analysis
 from .curves import EnergyBudget, FractureAnalysis, summary_units
 from .fracture import kinetic_over_strain
+from .fracture_energy import fracture_energy
 
 
 class QuasiStatic(Analysis):
@@ -58,6 +59,9 @@ def properties(run, fracture: FractureAnalysis | None = None, budget: EnergyBudg
     values["energy_closure_error"] = budget.results.closure_error if budget is not None else None
     values["energy_closure_at_fracture"] = budget.results.closure_at_fracture if budget is not None else None
     values["quasi_static"] = QuasiStatic(run).run().summary()
+    released = fracture_energy(run)
+    values["fracture_energy"] = released.energy if released.broken else None
+    values["broken_cross_section"] = released.area
     units = summary_units(fracture.profile)
     values["units"] = {k: units.get(k, "-") for k in values}
     return values

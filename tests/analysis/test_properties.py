@@ -24,3 +24,18 @@ def test_quasi_static_is_judged_before_the_peak_force_and_reported_after(tmp_pat
     check = QuasiStatic(tmp_path).run().summary()
     assert check == {"max_kinetic_over_strain_energy_before_peak": pytest.approx(0.05), "limit": 0.04,
                      "ok": False, "max_kinetic_over_strain_energy_after_peak": pytest.approx(0.5)}
+
+
+def test_results_give_the_fracture_energy_of_the_broken_cross_sections(tmp_path):
+    """A hexagonal 2D lattice has one diameter d, so every broken bond opens d x t: the fracture energy in
+    results.json is the released energy over (broken bonds x d x t), counted here from breaks.txt's rows and the
+    resolution, not from the radii the analysis reads. Exact up to round-off (1e-9)."""
+    import lmpgel
+    from lmpgel.runfolder import RunFolder
+    result = lmpgel.run("tensile", "high", out=tmp_path / "t", progress=False, report=False, resolution=4.0,
+                        step_budget=8000, restart_interval=0.0)
+    broken = len(RunFolder(result.folder).breaks)
+    released = float(result.series["released_broken"].iloc[-1])
+    assert broken > 0 and result.summary["broken_cross_section"] == pytest.approx(broken * 4.0 * 1.0, rel=1e-9)
+    assert result.summary["fracture_energy"] == pytest.approx(released / (broken * 4.0), rel=1e-9)
+    assert result.summary["units"]["fracture_energy"] == "J/m^2"
