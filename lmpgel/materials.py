@@ -142,8 +142,8 @@ class Material(ParameterSet):
         k_n = v[f"{prefix}_kn_ratio"] * v["kn"]
         k_t = v[f"{prefix}_kt_ratio"] * k_n
         damping = v[f"{prefix}_damping_time"] * k_n
-        law = {"k_n": k_n, "eta_n": damping, "k_t": k_t,
-               # tangential damping = x_gammat * eta_n = damping time x k_t
+        law = {"k_n": k_n, "damping_n": damping, "k_t": k_t,
+               # tangential damping = x_gammat * damping_n = damping time x k_t
                "x_gammat": v[f"{prefix}_kt_ratio"], "mu": v[f"{prefix}_friction"]}
         law["args"] = (f"hooke {number(k_n)} {number(damping)} tangential linear_history {number(k_t)} "
                        f"{number(law['x_gammat'])} {number(law['mu'])} damping velocity limit_damping")

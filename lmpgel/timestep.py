@@ -132,8 +132,8 @@ def _bond_matrices(sample: Sample, mat: Material, bonds=None, damping_factor=Non
     kn = np.maximum(bond_kn, contact["k_n"])
     ks = np.maximum(bond_ks, contact["k_t"])
     factor_n, factor_s = (1.0, 1.0) if damping_factor is None else damping_factor
-    cn = np.maximum(mat.eta_n * bond_kn * factor_n, contact["eta_n"])
-    cs = np.maximum(mat.eta_s * bond_ks * factor_s, contact["x_gammat"] * contact["eta_n"])
+    cn = np.maximum(mat.eta_n * bond_kn * factor_n, contact["damping_n"])
+    cs = np.maximum(mat.eta_s * bond_ks * factor_s, contact["x_gammat"] * contact["damping_n"])
     kb = bond_kn * (mat["lambda"] * np.minimum(ri, rj)) ** 2       # K_n l_k^2 / 4
     nb = len(i)
     if dim == 2:
@@ -182,12 +182,12 @@ def stability(sample: Sample, mat: Material, thickness: float = 1.0, walls: bool
     if walls:
         wall = mat.wall
         kw = max(wall["k_n"], wall["k_t"])
-        cw = max(wall["eta_n"], wall["x_gammat"] * wall["eta_n"])
+        cw = max(wall["damping_n"], wall["x_gammat"] * wall["damping_n"])
         r2 = np.repeat((sample.radii**2)[:, None], per - ntr, axis=1)
         diag_k.reshape(n, per)[:, :ntr] += kw
         diag_k.reshape(n, per)[:, ntr:] += wall["k_t"] * r2
         diag_c.reshape(n, per)[:, :ntr] += cw
-        diag_c.reshape(n, per)[:, ntr:] += wall["x_gammat"] * wall["eta_n"] * r2
+        diag_c.reshape(n, per)[:, ntr:] += wall["x_gammat"] * wall["damping_n"] * r2
     if sample.n_bonds:
         stiffness, damping = _bond_matrices(sample, mat, bonds, damping_factor)
         dofs = np.concatenate([sample.bonds[:, :1] * per + np.arange(per), sample.bonds[:, 1:] * per + np.arange(per)],
@@ -292,7 +292,7 @@ def lowest_mode(sample: Sample, mat: Material, thickness: float = 1.0, supported
     vectors += [(0, ntr + (0 if dim == 2 else 2), 1.0)] + ([(2, ntr, -1.0)] if dim == 3 else [])
     wall_rows, wall_cols, wall_k, wall_c = [], [], [], []
     for k, (axis, spin, sign) in enumerate(vectors):
-        law_k, law_c = (wall["k_n"], wall["eta_n"]) if k == 0 else (wall["k_t"], wall["x_gammat"] * wall["eta_n"])
+        law_k, law_c = (wall["k_n"], wall["damping_n"]) if k == 0 else (wall["k_t"], wall["x_gammat"] * wall["damping_n"])
         for p in np.nonzero(supported)[0]:
             b = {p * per + axis: 1.0}
             if spin is not None:

@@ -33,7 +33,7 @@ def test_bond_coeff_follows_the_pinned_order():
 
 def test_contact_and_wall_laws_scale_with_the_bond():
     m = material("low", contact_kn_ratio=2.0, contact_damping_time=0.02, wall_kt_ratio=0.5)
-    assert m.contact["k_n"] == 9000.0 and m.contact["eta_n"] == pytest.approx(180.0)
+    assert m.contact["k_n"] == 9000.0 and m.contact["damping_n"] == pytest.approx(180.0)
     assert m.wall["k_n"] == pytest.approx(10 * 4500.0) and m.wall["k_t"] == pytest.approx(0.5 * 10 * 4500.0)
     words = m.contact["args"].split()
     assert words[0] == "hooke" and "linear_history" in words and words[-3:] == ["damping", "velocity", "limit_damping"]

@@ -13,7 +13,7 @@
    and the increment h' = h_rot + v_tr dt, and h_new after the Coulomb cap:
 
      elastic    E = k_n delta^2 / 2 + k_t |h_new|^2 / 2          (state)
-     damping    dD = -(F_ntot - F_ne) v_n dt + x_gammat eta_n |v_tr|^2 dt
+     damping    dD = -(F_ntot - F_ne) v_n dt + x_gammat damping_n |v_tr|^2 dt
                 (normal dashpot, the part limit_damping clips included,
                 and the tangential dashpot, which stays inside the cap)
      sliding    dD = k_t h_new . (h' - h_new)   (only when capped: the work
@@ -197,7 +197,7 @@ int FixGelContactEnergy::parse_law(int iarg, int narg, char **arg, Law &law)
   };
   expect(iarg, "hooke");
   law.kn = number(iarg + 1, "k_n");
-  law.etan = number(iarg + 2, "eta_n");
+  law.etan = number(iarg + 2, "damping_n");
   expect(iarg + 3, "tangential");
   expect(iarg + 4, "linear_history");
   law.kt = number(iarg + 5, "k_t");
@@ -208,7 +208,7 @@ int FixGelContactEnergy::parse_law(int iarg, int narg, char **arg, Law &law)
   if (law.kn <= 0.0) error->all(FLERR, "Fix gel/contact/energy: k_n = {} must be > 0", law.kn);
   if (law.kt <= 0.0) error->all(FLERR, "Fix gel/contact/energy: k_t = {} must be > 0", law.kt);
   if (law.etan < 0.0 || law.xgammat < 0.0 || law.mu < 0.0)
-    error->all(FLERR, "Fix gel/contact/energy: eta_n = {}, x_gammat = {}, mu = {} must be >= 0",
+    error->all(FLERR, "Fix gel/contact/energy: damping_n = {}, x_gammat = {}, mu = {} must be >= 0",
                law.etan, law.xgammat, law.mu);
   iarg += 10;
   law.limit_damping = 0;

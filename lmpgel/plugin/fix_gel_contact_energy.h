@@ -7,7 +7,7 @@
    damping velocity [limit_damping]), each term computed on its own.
 
      fix ID group gel/contact/energy pair LAW [wall WALLFIX LAW GEOMETRY] ...
-       LAW      = hooke k_n eta_n tangential linear_history k_t x_gammat mu
+       LAW      = hooke k_n damping_n tangential linear_history k_t x_gammat mu
                   damping velocity [limit_damping]   (the pair's/wall's own args)
        GEOMETRY = {x,y,z}plane lo hi  (lo/hi may be NULL)  |  region REGION-ID
 

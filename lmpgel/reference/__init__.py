@@ -11,7 +11,7 @@ Quick start::
                                eta_n=0.01, eta_s=0.01, phi_degrees=30.0, lam=1.0)
     system = ref.from_arrays(x, radius, density=1e3, dt=1e-6, dim=2,
                              bonds=bonds, bond_coeffs=coeffs,
-                             contact=ref.GranularContact(k_n=1e4, eta_n=0.1, mu=0.5))
+                             contact=ref.GranularContact(k_n=1e4, damping_n=0.1, mu=0.5))
     records = system.run(1000, every=10)
     records["ebond"], system.x, system.events
 

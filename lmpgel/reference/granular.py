@@ -3,7 +3,7 @@
 The law is LAMMPS's own ``pair_style granular`` (and ``fix wall/gran
 granular``) with the sub-models
 
-    hooke k_n eta_n  tangential linear_history k_t x_gammat mu  damping velocity
+    hooke k_n damping_n  tangential linear_history k_t x_gammat mu  damping velocity
     [limit_damping]
 
 reproduced operation by operation from LAMMPS 22Jul2025
@@ -41,12 +41,12 @@ class GranularContact:
     ----------
     k_n
         Normal stiffness [N/m]: ``F_ne = k_n delta`` (delta = overlap).
-    eta_n
-        Normal damping [N s/m]: ``F_damp = -eta_n v_n`` (``damping velocity``).
+    damping_n
+        Normal damping [N s/m]: ``F_damp = -damping_n v_n`` (``damping velocity``).
     k_t
         Tangential stiffness [N/m] on the tangential displacement history.
     x_gammat
-        Tangential damping as a fraction of ``eta_n`` [-].
+        Tangential damping as a fraction of ``damping_n`` [-].
     mu
         Coulomb friction coefficient [-].
     limit_damping
@@ -55,7 +55,7 @@ class GranularContact:
     """
 
     k_n: float
-    eta_n: float = 0.0
+    damping_n: float = 0.0
     k_t: float | None = None
     x_gammat: float = 0.0
     mu: float = 0.5
@@ -68,7 +68,7 @@ class GranularContact:
             raise ValueError(f"contact k_n must be > 0, got {float(self.k_n)!r}")
         if not self.k_t > 0.0:
             raise ValueError(f"contact k_t must be > 0, got {float(self.k_t)!r}")
-        for name in ("eta_n", "x_gammat", "mu"):
+        for name in ("damping_n", "x_gammat", "mu"):
             if not getattr(self, name) >= 0.0:
                 raise ValueError(f"contact {name} must be >= 0, got {getattr(self, name)!r}")
 
@@ -77,13 +77,13 @@ class GranularContact:
         """The particle-particle (``which="contact"``) or particle-wall
         (``"wall"``) law of an ``lmpgel.materials.Material`` (its units)."""
         law = getattr(mat, which)
-        return cls(law["k_n"], law["eta_n"], law["k_t"], law["x_gammat"], law["mu"],
+        return cls(law["k_n"], law["damping_n"], law["k_t"], law["x_gammat"], law["mu"],
                    limit_damping=True)
 
     # -- LAMMPS commands ---------------------------------------------------
     def model_args(self) -> str:
         """The granular model arguments shared by ``pair_coeff`` and ``fix wall/gran``."""
-        s = (f"hooke {float(self.k_n)!r} {float(self.eta_n)!r} "
+        s = (f"hooke {float(self.k_n)!r} {float(self.damping_n)!r} "
              f"tangential linear_history {float(self.k_t)!r} {float(self.x_gammat)!r} {float(self.mu)!r} "
              f"damping velocity")
         return s + (" limit_damping" if self.limit_damping else "")
@@ -178,7 +178,7 @@ def granular_forces(law: GranularContact, dx, radsum, radi, radj_torque, vi, vj,
 
     # normal: Hooke + velocity damping
     Fnormal = law.k_n * delta
-    damp_prefactor = law.eta_n
+    damp_prefactor = law.damping_n
     Fdamp = -damp_prefactor * vnnr
     Fntot = Fnormal + Fdamp
     if law.limit_damping:

@@ -37,7 +37,7 @@ DENSITY = 1e3       # [kg/m^3], per area in 2D [kg/m^2]
 
 
 def contact_law():
-    return ref.GranularContact(k_n=2e3, eta_n=2e-3, k_t=1.5e3, x_gammat=0.5, mu=0.4)
+    return ref.GranularContact(k_n=2e3, damping_n=2e-3, k_t=1.5e3, x_gammat=0.5, mu=0.4)
 
 
 def random_motion(n, dim, speed, spin, seed):

@@ -50,7 +50,7 @@ VECTOR = {"contact_elastic": 1, "wall_elastic": 2, "contact_dissipated": 3, "wal
           "contact_elastic_normal": 5, "contact_slid": 6, "wall_slid": 7, "arm_work": 8,
           "contact_opened": 13, "wall_opened": 14, "contact_onset": 15}
 COUNTS = {"contacts": 9, "sliding": 10, "wall_contacts": 11, "wall_deviation": 12}
-LAW = ref.GranularContact(k_n=1e4, eta_n=0.5, k_t=3e3, x_gammat=0.5, mu=0.3)
+LAW = ref.GranularContact(k_n=1e4, damping_n=0.5, k_t=3e3, x_gammat=0.5, mu=0.3)
 
 
 def system(dim: int, dt: float | None = None):

@@ -88,7 +88,7 @@ def test_granular_assembly_matches_lammps(tmp_path, dim, n_side, v_scale, w_scal
     """Frictional contacts + walls, 1000 steps: positions, velocities,
     angular velocities, forces, torques and wall forces agree to RTOL."""
     x, radius, v, w, ids = assembly(dim, n_side, v_scale, w_scale)
-    law = ref.GranularContact(k_n=1e3, eta_n=2e-3, k_t=8e2, x_gammat=0.5, mu=0.4)
+    law = ref.GranularContact(k_n=1e3, damping_n=2e-3, k_t=8e2, x_gammat=0.5, mu=0.4)
     m = ref.sphere_mass(radius, 1e3, dim)
     dt = 0.02 * np.sqrt(m.min() / law.k_n)
     s = ref.from_arrays(x, radius, v=v, omega=w, density=1e3, ids=ids, dt=dt, dim=dim,
@@ -114,7 +114,7 @@ def test_wall_law_alone_matches_lammps(tmp_path):
     v = np.column_stack((rng.normal(scale=0.3, size=n), rng.normal(scale=0.3, size=n),
                          -rng.uniform(0.05, 0.5, n)))
     w = rng.normal(scale=500.0, size=(n, 3))
-    law = ref.GranularContact(k_n=2e3, eta_n=1e-3, k_t=1e3, x_gammat=0.3, mu=0.3)
+    law = ref.GranularContact(k_n=2e3, damping_n=1e-3, k_t=1e3, x_gammat=0.3, mu=0.3)
     walls = [ref.FlatWall("z", 0.0, None, law, "floor"),
              ref.FlatWall("x", float(x[:, 0].min() - 0.5 * R0), None, law, "side")]
     m = ref.sphere_mass(radius, 1e3, 3)
@@ -132,7 +132,7 @@ def test_prescribed_velocity_group_matches_lammps(tmp_path):
     (fix move linear does not touch omega), and the reaction force on them
     (sum of the forces on the group) agrees with LAMMPS to RTOL."""
     x, radius, v, w, ids = assembly(2, 6, 0.01, 10.0)
-    law = ref.GranularContact(k_n=1e3, eta_n=2e-3, k_t=8e2, x_gammat=0.5, mu=0.4)
+    law = ref.GranularContact(k_n=1e3, damping_n=2e-3, k_t=8e2, x_gammat=0.5, mu=0.4)
     bottom = np.flatnonzero(x[:, 1] < 0.5 * R0)
     drive = (0.0, 0.05, 0.0)
     v[bottom] = drive
