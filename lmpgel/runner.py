@@ -37,9 +37,10 @@ class Interrupted(KeyboardInterrupt):
 
 #: A run whose packing is estimated above this many particles is announced, with a cost estimate.
 LARGE_RUN = 20000
-#: Wall time per particle-step on one core [s]: 2D measured on the default job (1193 particles, 98,512 steps,
-#: 47 s in LAMMPS, docs/scenes.md); 3D estimated at three times that (three times the bonds per particle).
-SECONDS_PER_PARTICLE_STEP = {2: 4.0e-7, 3: 1.2e-6}
+#: Wall time per particle-step on one core [s]: 2D measured on the default job (1193 particles, 140,060 steps,
+#: 26.4 s, docs/scenes.md), 3D on the tensile test at 3 mm (0.31 us per particle-step, docs/performance.md); both
+#: with other jobs on the machine.
+SECONDS_PER_PARTICLE_STEP = {2: 1.6e-7, 3: 3.1e-7}
 
 
 def cores() -> int:
