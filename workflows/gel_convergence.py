@@ -1,7 +1,8 @@
 """Convergence of a gel given by measured properties: the same gel at every resolution?
 
     python workflows/gel_convergence.py [--gel E=40,fracture_strain=0.5] [--resolutions 4,3,2] [--dim 2]
-                                        [--packing hexagonal] [--scene tensile|compression|puncture] [--out DIR]
+                                        [--packing hexagonal] [--seed 1] [--scene tensile|compression|puncture]
+                                        [--out DIR]
 
 For each resolution, the tensile scene twice: a short pull of the gel with unbreakable
 bonds (clamp strain 0.04: Young's modulus and Poisson ratio by the virtual extensometer,
@@ -56,8 +57,8 @@ def _run(folder: Path, name, gel, **params):
     return lmpgel.run(name, gel, out=folder, keep=True, progress=False, report=False, restart_interval=0.0, **params)
 
 
-def tensile(out: Path, gel, dim: int, packing: str, resolution: float) -> dict:
-    built = scene("tensile", gel, dim=dim, packing=packing, resolution=resolution)
+def tensile(out: Path, gel, dim: int, packing: str, resolution: float, seed: int = 1) -> dict:
+    built = scene("tensile", gel, dim=dim, packing=packing, resolution=resolution, seed=seed)
     gauge = built.gauge_length
     law = built.bonds
     # the same bonds, unbreakable over the short pull: the resolved bond moduli with 100 x the strength
@@ -66,17 +67,18 @@ def tensile(out: Path, gel, dim: int, packing: str, resolution: float) -> dict:
                             "s_bond": 100 * bonds.kn})
     start = time.time()
     stroke = ELASTIC_STRAIN * gauge
-    e_folder = out / f"tensile-{packing}-{dim}d-{resolution:g}mm-elastic"
-    _run(e_folder, "tensile", elastic_gel, dim=dim, packing=packing, resolution=resolution, stroke=stroke,
+    case = f"tensile-{packing}-{dim}d-{resolution:g}mm" + (f"-seed{seed}" if seed != 1 else "")
+    e_folder = out / f"{case}-elastic"
+    _run(e_folder, "tensile", elastic_gel, dim=dim, packing=packing, resolution=resolution, seed=seed, stroke=stroke,
          step_budget=elastic_steps(resolution), output_interval=stroke / 40, dump_interval=stroke / 20,
          stop_displacement=0.5 * stroke)
     m = moduli(e_folder, ELASTIC_RANGE)
-    f_folder = out / f"tensile-{packing}-{dim}d-{resolution:g}mm-fracture"
+    f_folder = out / f"{case}-fracture"
     expected_strain = law.origin["expected_fracture_strain"]
-    result = _run(f_folder, "tensile", gel, dim=dim, packing=packing, resolution=resolution,
+    result = _run(f_folder, "tensile", gel, dim=dim, packing=packing, resolution=resolution, seed=seed,
                   stroke=min(1.0, 3 * expected_strain) * gauge, step_budget=FRACTURE_STEPS, dump_interval=10.0)
     s = result.summary
-    return {"scene": "tensile", "dim": dim, "packing": packing, "resolution": resolution,
+    return {"scene": "tensile", "dim": dim, "packing": packing, "resolution": resolution, "seed": seed,
             "particles": len(built.sample.radii), "youngs_modulus": m["youngs_modulus"],
             "modulus_error": m["youngs_modulus"] / gel["youngs_modulus"] - 1, "poisson_ratio": m["poisson_ratio"],
             "fracture_strain": s["strain_at_peak"], "fracture_strain_error": s["strain_at_peak"] / expected_strain - 1,
@@ -120,6 +122,7 @@ def main(argv=None) -> int:
     parser.add_argument("--resolutions", default="4,3,2")
     parser.add_argument("--dim", type=int, default=2)
     parser.add_argument("--packing", default="hexagonal")
+    parser.add_argument("--seed", type=int, default=1, help="packing seed of the tensile runs (random packing)")
     parser.add_argument("--scene", default="tensile", choices=("tensile", "compression", "puncture"))
     parser.add_argument("--out", default="runs/gel-convergence")
     args = parser.parse_args(argv)
@@ -127,7 +130,8 @@ def main(argv=None) -> int:
     out.mkdir(parents=True, exist_ok=True)
     gel = material({"name": "gel", **parse_gel(args.gel)})
     rows = []
-    tag = {"puncture": "puncture_random_2d", "tensile": f"{args.packing}_{args.dim}d"}.get(
+    seed = f"_seed{args.seed}" if args.seed != 1 else ""
+    tag = {"puncture": "puncture_random_2d", "tensile": f"{args.packing}_{args.dim}d{seed}"}.get(
         args.scene, f"{args.scene}_{args.packing}_{args.dim}d")
     csv = out / f"gel_convergence_{tag}.csv"
     for resolution in [float(r) for r in args.resolutions.split(",")]:
@@ -136,7 +140,7 @@ def main(argv=None) -> int:
         elif args.scene == "compression":
             rows.append(compression(out, gel, args.dim, args.packing, resolution))
         else:
-            rows.append(tensile(out, gel, args.dim, args.packing, resolution))
+            rows.append(tensile(out, gel, args.dim, args.packing, resolution, args.seed))
         print(rows[-1], flush=True)
         pd.DataFrame(rows).to_csv(csv, index=False)
     table = pd.DataFrame(rows)
@@ -172,7 +176,7 @@ def figure(out: Path) -> Path | None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt  # noqa: PLC0415
     tables = [pd.read_csv(p) for p in sorted(out.glob("gel_convergence_*.csv"))
-              if "puncture" not in p.name and "compression" not in p.name]
+              if "puncture" not in p.name and "compression" not in p.name and "seed" not in p.name]
     if not tables:
         return None
     fig, axes = plt.subplots(1, 3, figsize=(11, 3.4), sharey=True)
