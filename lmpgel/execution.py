@@ -36,6 +36,10 @@ DONE_TAG = "@@lmpgel-done"
 SCENE_VARIABLES = ("displacement", "force", "stress", "power")
 #: Variables of the run loop (templates/parts/run.j2) the runner reads.
 LOOP_VARIABLES = ("max_steps", "stopped")
+#: Seconds between two copies of series.txt to timeseries.csv during a run: each copy rewrites the whole
+#: file, so one per chunk grew quadratically (about 10 % of the default job); series.txt, which LAMMPS appends
+#: every chunk, stays the complete record (readers take whichever holds more rows).
+CSV_EVERY = 5.0
 
 
 @contextmanager
@@ -82,6 +86,7 @@ def run_script(folder: Path, script: str, report=None) -> dict:
             lmp.command("log log.lammps append")
             set_up(lmp, script)
             max_steps = int(lmp.extract_variable("max_steps"))
+            copied = time.monotonic()
             while True:
                 lmp.file(CHUNK_SCRIPT)
                 stopped = lmp.extract_variable("stopped")
@@ -90,7 +95,9 @@ def run_script(folder: Path, script: str, report=None) -> dict:
                 status = (int(lmp.get_thermo("step")), max_steps, lmp.extract_variable("displacement"),
                           lmp.extract_variable("force"))
                 if rank == 0:
-                    write_csv(folder)
+                    if time.monotonic() - copied >= CSV_EVERY:
+                        write_csv(folder)
+                        copied = time.monotonic()
                     if report:
                         report(*status)
                 if stopped != "running":
