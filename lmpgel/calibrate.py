@@ -206,11 +206,14 @@ def calibrate_curve(curve: str | Path, scene_name: str = "tensile", match: str =
     """
     import lmpgel  # noqa: PLC0415
     from .materials import material  # noqa: PLC0415
-    from .report.experiment import read_experiment  # noqa: PLC0415
+    from .report.experiment import ExperimentError, read_experiment  # noqa: PLC0415
     from .scenes import scene  # noqa: PLC0415
     if match not in ("peak", "position"):
         raise ParameterError(f"--match = {match!r}: peak or position")
-    experiment = read_experiment(curve)
+    try:
+        experiment = read_experiment(curve)
+    except ExperimentError as exc:
+        raise ParameterError(f"--curve: {exc}") from None
     measured = features(experiment.x, experiment.y)
     own = experiment.x_kind == "strain" and experiment.y_kind == "stress"
     inputs = {"youngs_modulus": measured["slope"] if own else 40.0,

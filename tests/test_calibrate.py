@@ -45,6 +45,7 @@ def test_values_carry_units(text, kind, value):
      re.escape("{:.3g} <= nu <= {:.3g}".format(*coefficients("hexagonal", 2).poisson_limits))),
     (["--modulus", "40kPa", "--fracture-strain", "5"], "beyond the measured table"),
     ([], "give --modulus .*, or --curve FILE.csv"),
+    (["--curve", "x.csv"], "--curve: x.csv: no such file"),
     (["--curve", "x.csv", "--strength", "20kPa"], "--strength with --curve"),
     (["--modulus", "40kPa", "--fracture-strain", "0.5", "--set", "step_budget=1"], "--set: only with --curve"),
     (["--modulus", "40kPa", "--fracture-strain", "0.5", "--fracture-energy", "0J/m2"],
