@@ -81,29 +81,42 @@ def quantity(text: str, what: str, kind: str) -> float:
     raise ParameterError(f"{what} = {text!r}: a number with a unit: {units}")
 
 
-def measure(gel, dim: int, packing: str, resolution: float, folder: Path) -> dict:
-    """Young's modulus [kPa], Poisson ratio, fracture strain and strength [kPa] of ``gel`` in the tensile scene."""
+def elastic_steps(resolution: float) -> int:
+    """10 000 steps down to 2 mm, then as 1 / resolution: the sample's slowest (mass-scaled) mode has to settle
+    within the pull, and its period in steps grows with the particles across (measured at 1 mm with 10 000
+    steps: kinetic / strain energy 0.13 at clamp strain 0.01, the secant modulus ringing from 28 to 42 kPa)."""
+    return int(round(ELASTIC_STEPS * max(1.0, 2.0 / resolution)))
+
+
+def measure(gel, dim: int, packing: str, resolution: float, folder: Path, seed: int = 1, keep: bool = False) -> dict:
+    """Young's modulus [kPa], Poisson ratio, fracture strain and strength [kPa] of ``gel`` in the tensile scene.
+
+    Two runs in ``folder``: ``elastic`` and ``fracture`` (``keep``: finished ones are kept, else replaced).
+    Also returns the stop reason, the fracture run, the particles and the quasi-static ratio before the peak.
+    """
     import lmpgel  # noqa: PLC0415
     from .analysis.extensometer import moduli  # noqa: PLC0415
     from .materials import material  # noqa: PLC0415
     from .scenes import scene  # noqa: PLC0415
-    built = scene("tensile", gel, dim=dim, packing=packing, resolution=resolution)
+    built = scene("tensile", gel, dim=dim, packing=packing, resolution=resolution, seed=seed)
     bonds = built.bonds.bonds
+    # the same bonds, unbreakable over the short pull: the resolved bond moduli with 100 x the strength
     unbreakable = material({**bonds.as_dict(), "name": gel.name + "-elastic", "n_bond": 100 * bonds.kn,
                             "s_bond": 100 * bonds.kn})
     stroke = ELASTIC_STRAIN * built.gauge_length
-    common = dict(progress=False, report=False, force=True, dim=dim, packing=packing, resolution=resolution,
-                  restart_interval=0.0)
-    lmpgel.run("tensile", unbreakable, out=folder / "elastic", stroke=stroke,
-               step_budget=int(round(ELASTIC_STEPS * max(1.0, 2.0 / resolution))), output_interval=stroke / 40,
-               dump_interval=stroke / 20, stop_displacement=0.5 * stroke, **common)
+    common = dict(progress=False, report=False, dim=dim, packing=packing, resolution=resolution, seed=seed,
+                  restart_interval=0.0, **({"keep": True} if keep else {"force": True}))
+    lmpgel.run("tensile", unbreakable, out=folder / "elastic", stroke=stroke, step_budget=elastic_steps(resolution),
+               output_interval=stroke / 40, dump_interval=stroke / 20, stop_displacement=0.5 * stroke, **common)
     m = moduli(folder / "elastic", ELASTIC_RANGE)
     expected = built.bonds.origin["expected_fracture_strain"]
     result = lmpgel.run("tensile", gel, out=folder / "fracture", stroke=min(1.0, 3 * expected) * built.gauge_length,
                         step_budget=FRACTURE_STEPS, dump_interval=10.0, **common)
+    s = result.summary
     return {"youngs_modulus": m["youngs_modulus"], "poisson_ratio": m["poisson_ratio"],
-            "fracture_strain": result.summary["strain_at_peak"], "tensile_strength": result.summary["peak_stress"],
-            "stop": result.reason, "fracture_run": str(folder / "fracture")}
+            "fracture_strain": s["strain_at_peak"], "tensile_strength": s["peak_stress"],
+            "stop": result.reason, "fracture_run": str(folder / "fracture"), "particles": len(built.sample.radii),
+            "quasi_static": s["quasi_static"]["max_kinetic_over_strain_energy_before_peak"]}
 
 
 def _refine(inputs: dict, measure_round, residuals_of, step, runs_per_round: int, budget: int,

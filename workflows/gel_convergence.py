@@ -26,20 +26,11 @@ from pathlib import Path
 import pandas as pd
 
 import lmpgel
-from lmpgel.analysis.extensometer import moduli
 from lmpgel.analysis.fracture_energy import fracture_energy
+from lmpgel.calibrate import measure
 from lmpgel.gels import KINDS
 from lmpgel.materials import material
 from lmpgel.scenes import scene
-
-from lmpgel.calibrate import ELASTIC_RANGE, ELASTIC_STEPS, ELASTIC_STRAIN, FRACTURE_STEPS  # noqa: E402
-
-
-def elastic_steps(resolution: float) -> int:
-    """10 000 steps down to 2 mm, then as 1 / resolution: the sample's slowest (mass-scaled) mode has to settle
-    within the pull, and its period in steps grows with the particles across (measured at 1 mm with 10 000
-    steps: kinetic / strain energy 0.13 at clamp strain 0.01, the secant modulus ringing from 28 to 42 kPa)."""
-    return int(round(ELASTIC_STEPS * max(1.0, 2.0 / resolution)))
 
 
 ALIASES = {"E": "youngs_modulus", "nu": "poisson_ratio", "strength": "tensile_strength"}
@@ -58,34 +49,20 @@ def _run(folder: Path, name, gel, **params):
 
 
 def tensile(out: Path, gel, dim: int, packing: str, resolution: float, seed: int = 1) -> dict:
-    built = scene("tensile", gel, dim=dim, packing=packing, resolution=resolution, seed=seed)
-    gauge = built.gauge_length
-    law = built.bonds
-    # the same bonds, unbreakable over the short pull: the resolved bond moduli with 100 x the strength
-    bonds = law.bonds
-    elastic_gel = material({**bonds.as_dict(), "name": gel.name + "-elastic", "n_bond": 100 * bonds.kn,
-                            "s_bond": 100 * bonds.kn})
+    """The elastic pull and the pull to fracture (lmpgel.calibrate.measure), against the asked values."""
     start = time.time()
-    stroke = ELASTIC_STRAIN * gauge
+    law = scene("tensile", gel, dim=dim, packing=packing, resolution=resolution, seed=seed).bonds
     case = f"tensile-{packing}-{dim}d-{resolution:g}mm" + (f"-seed{seed}" if seed != 1 else "")
-    e_folder = out / f"{case}-elastic"
-    _run(e_folder, "tensile", elastic_gel, dim=dim, packing=packing, resolution=resolution, seed=seed, stroke=stroke,
-         step_budget=elastic_steps(resolution), output_interval=stroke / 40, dump_interval=stroke / 20,
-         stop_displacement=0.5 * stroke)
-    m = moduli(e_folder, ELASTIC_RANGE)
-    f_folder = out / f"{case}-fracture"
+    m = measure(gel, dim, packing, resolution, out / case, seed=seed, keep=True)
     expected_strain = law.origin["expected_fracture_strain"]
-    result = _run(f_folder, "tensile", gel, dim=dim, packing=packing, resolution=resolution, seed=seed,
-                  stroke=min(1.0, 3 * expected_strain) * gauge, step_budget=FRACTURE_STEPS, dump_interval=10.0)
-    s = result.summary
     return {"scene": "tensile", "dim": dim, "packing": packing, "resolution": resolution, "seed": seed,
-            "particles": len(built.sample.radii), "youngs_modulus": m["youngs_modulus"],
+            "particles": m["particles"], "youngs_modulus": m["youngs_modulus"],
             "modulus_error": m["youngs_modulus"] / gel["youngs_modulus"] - 1, "poisson_ratio": m["poisson_ratio"],
-            "fracture_strain": s["strain_at_peak"], "fracture_strain_error": s["strain_at_peak"] / expected_strain - 1,
-            "tensile_strength": s["peak_stress"],
-            "strength_error": s["peak_stress"] / law.origin["expected_tensile_strength"] - 1,
-            "quasi_static": s["quasi_static"]["max_kinetic_over_strain_energy_before_peak"], "reason": result.reason,
-            "wall_time": round(time.time() - start, 1)}
+            "fracture_strain": m["fracture_strain"],
+            "fracture_strain_error": m["fracture_strain"] / expected_strain - 1,
+            "tensile_strength": m["tensile_strength"],
+            "strength_error": m["tensile_strength"] / law.origin["expected_tensile_strength"] - 1,
+            "quasi_static": m["quasi_static"], "reason": m["stop"], "wall_time": round(time.time() - start, 1)}
 
 
 def puncture(out: Path, gel, resolution: float) -> dict:

@@ -32,6 +32,7 @@ import pandas as pd
 
 import lmpgel
 from lmpgel.analysis.extensometer import moduli
+from lmpgel.calibrate import ELASTIC_RANGE, ELASTIC_STEPS, ELASTIC_STRAIN, FRACTURE_STEPS
 from lmpgel.materials import material
 from lmpgel.scenes import scene
 
@@ -39,11 +40,9 @@ KINDS = {"hexagonal-2d": ("hexagonal", 2), "random-2d": ("random", 2), "fcc-3d":
          "random-3d": ("random", 3)}
 RESOLUTION = {2: 2.0, 3: 6.0}
 KN = 100.0          # kPa: any value (the model is linear in the bond modulus)
-#: Elastic runs: unbreakable bonds pulled to clamp strain 0.04 in 10 000 steps, moduli from the dumps at
-#: axial strain 0.01-0.04 (past the start-up of clamps that start at full speed).
-ELASTIC_STRAIN, ELASTIC_STEPS, ELASTIC_RANGE = 0.04, 10000, (0.01, 0.04)
-#: Fracture runs: a stroke of 4 x the bond break strain (at most strain 1; 2 for s > 0.5) in 25 000 steps.
-FRACTURE_STEPS = 25000
+# Elastic runs: unbreakable bonds pulled to clamp strain 0.04 in 10 000 steps, moduli from the dumps at axial
+# strain 0.01-0.04 (past the start-up of clamps that start at full speed); fracture runs: a stroke of 4 x the bond
+# break strain (at most strain 1; 2 for s > 0.5) in 25 000 steps: lmpgel calibrate's protocol.
 
 
 def _run(folder: Path, gel, packing: str, dim: int, resolution: float, **params):

@@ -11,13 +11,13 @@ import pytest
 import lmpgel
 from lmpgel import gels
 from lmpgel.analysis.extensometer import moduli
+# lmpgel calibrate's elastic pull: unbreakable bonds to clamp strain 0.04 in 10 000 steps, the modulus from the
+# extensometer dumps at axial strain 0.01-0.04
+from lmpgel.calibrate import ELASTIC_RANGE, ELASTIC_STEPS, ELASTIC_STRAIN
 from lmpgel.materials import material
 from lmpgel.scenes import scene
 
 GEL = {"youngs_modulus": 40.0, "fracture_strain": 0.5}
-#: workflows/gel_convergence.py's elastic pull: unbreakable bonds to clamp strain 0.04 in 10 000 steps,
-#: the modulus from the extensometer dumps at axial strain 0.01-0.04
-ELASTIC_STRAIN, ELASTIC_STEPS, ELASTIC_RANGE = 0.04, 10000, (0.01, 0.04)
 
 
 def elastic_moduli(tmp_path, resolution: float) -> dict:
