@@ -62,23 +62,27 @@ from .parameters import ParameterError
 ELASTIC_STRAIN, ELASTIC_STEPS, ELASTIC_RANGE = 0.04, 10000, (0.01, 0.04)
 #: The pull to fracture: 25 000 steps over 3 x the expected fracture strain (at most strain 1).
 FRACTURE_STEPS = 25000
-_PRESSURE = {"pa": 1e-3, "kpa": 1.0, "mpa": 1e3, "gpa": 1e6}
+#: The units a value on the command line may carry -> factor to model units, by kind: as written here, or written
+#: in any case where the key is lower case (kPa, KPA, ...).
+UNITS = {"pressure": {"pa": 1e-3, "kpa": 1.0, "mpa": 1e3, "gpa": 1e6}, "strain": {"": 1.0, "%": 0.01},
+         "energy": {"": 1.0, "J/m2": 1.0, "J/m^2": 1.0}}
+_UNIT_TEXT = {"pressure": "Pa, kPa, MPa or GPa (e.g. 40kPa)", "strain": "none or % (e.g. 0.5 or 50%)",
+              "energy": "none or J/m^2 (e.g. 2J/m2)"}
 
 
 def quantity(text: str, what: str, kind: str) -> float:
-    """``"40kPa"`` -> 40.0 [kPa]; ``"0.5"`` or ``"50%"`` -> 0.5 (``kind`` ``"pressure"`` or ``"strain"``)."""
-    match = re.fullmatch(r"\s*([-+0-9.eE]+)\s*([A-Za-z%]*)\s*", str(text))
+    """``"40kPa"`` -> 40.0 [kPa]; ``"0.5"`` or ``"50%"`` -> 0.5; ``"2J/m2"`` -> 2.0 [J/m^2] (``kind``: a key of
+    :data:`UNITS`)."""
+    match = re.fullmatch(r"\s*([-+0-9.eE]+)\s*([A-Za-z%/^0-9]*)\s*", str(text))
     try:
         value = float(match.group(1)) if match else float("nan")
     except ValueError:
         value = float("nan")
-    unit = match.group(2).lower() if match else ""
-    if kind == "pressure" and unit in _PRESSURE and value == value:
-        return value * _PRESSURE[unit]
-    if kind == "strain" and unit in ("", "%") and value == value:
-        return value / 100 if unit == "%" else value
-    units = "Pa, kPa, MPa or GPa (e.g. 40kPa)" if kind == "pressure" else "none or % (e.g. 0.5 or 50%)"
-    raise ParameterError(f"{what} = {text!r}: a number with a unit: {units}")
+    unit = match.group(2) if match else ""
+    factor = UNITS[kind].get(unit, UNITS[kind].get(unit.lower()))
+    if factor is not None and value == value:
+        return value * factor
+    raise ParameterError(f"{what} = {text!r}: a number with a unit: {_UNIT_TEXT[kind]}")
 
 
 def elastic_steps(resolution: float) -> int:
@@ -265,11 +269,11 @@ def calibrate_curve(curve: str | Path, scene_name: str = "tensile", match: str =
 def with_fracture_energy(report: dict, target: float) -> dict:
     """Add the resolution at which the calibrated gel has fracture energy ``target`` [J/m^2] (module doc)."""
     from .analysis.fracture_energy import fracture_energy  # noqa: PLC0415
-    best = next(r for r in report["rounds"] if r["inputs"] == report["inputs"])
-    measured = fracture_energy(best["achieved"]["fracture_run"])
+    run = report["achieved"]["fracture_run"]                 # the best round's
+    measured = fracture_energy(run)
     resolution = report["fidelity"]["resolution"]
     if not measured.energy > 0:
-        raise ParameterError(f"--fracture-energy: no bond broke in {best['achieved']['fracture_run']}; "
+        raise ParameterError(f"--fracture-energy: no bond broke in {run}; "
                              f"the fracture energy cannot be measured there")
     needed = resolution * target / measured.energy
     ok = RESOLUTION_RANGE[0] <= needed <= RESOLUTION_RANGE[1]
@@ -333,18 +337,6 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
     return parser
 
 
-def _energy(text: str) -> float:
-    """``"2J/m2"``, ``"2 J/m^2"`` or ``"2"`` -> 2.0 [J/m^2]."""
-    match = re.fullmatch(r"\s*([-+0-9.eE]+)\s*(J/m\^?2)?\s*", str(text))
-    try:
-        value = float(match.group(1)) if match else float("nan")
-    except ValueError:
-        value = float("nan")
-    if not value > 0:
-        raise ParameterError(f"--fracture-energy = {text!r}: a positive number in J/m^2 (e.g. 2J/m2)")
-    return value
-
-
 def _targets(args) -> dict:
     if args.curve is None and args.modulus is None:
         raise ParameterError("give --modulus (and --fracture-strain or --strength), or --curve FILE.csv")
@@ -364,7 +356,9 @@ def main(args) -> int:
     from .cli import split_settings  # noqa: PLC0415
     from .runner import check_nprocs  # noqa: PLC0415
     targets = _targets(args)
-    energy = None if args.fracture_energy is None else _energy(args.fracture_energy)
+    energy = None if args.fracture_energy is None else quantity(args.fracture_energy, "--fracture-energy", "energy")
+    if energy is not None and not energy > 0:
+        raise ParameterError(f"--fracture-energy = {args.fracture_energy!r}: a positive number in J/m^2 (e.g. 2J/m2)")
     if args.curve is None:
         if args.set:
             raise ParameterError("--set: only with --curve (the targets' runs have fixed settings, docs/gels.md)")
