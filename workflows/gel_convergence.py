@@ -93,6 +93,26 @@ def compression(out: Path, gel, dim: int, packing: str, resolution: float) -> di
             "wall_time": round(time.time() - start, 1)}
 
 
+#: The markdown table of docs/gels.md for each scene's rows: its header, and the cells of a row.
+TABLES = {
+    "tensile": (("resolution [mm]", "particles", "E [kPa]", "error", "nu", "fracture strain", "error",
+                 "strength [kPa]", "error", "quasi-static"),
+                lambda r: (f"{r.resolution:g}", f"{r.particles}", f"{r.youngs_modulus:.4g}",
+                           f"{100 * r.modulus_error:+.1f} %", f"{r.poisson_ratio:.3f}", f"{r.fracture_strain:.4g}",
+                           f"{100 * r.fracture_strain_error:+.1f} %", f"{r.tensile_strength:.4g}",
+                           f"{100 * r.strength_error:+.1f} %", f"{r.quasi_static:.3g}")),
+    "puncture": (("resolution [mm]", "particles", "peak force [N]", "at [mm]", "broken bonds",
+                  "fracture energy [J/m^2]"),
+                 lambda r: (f"{r.resolution:g}", f"{r.particles}", f"{r.peak_force_N:.4g}",
+                            f"{r.fracture_distance:.3g}", f"{r.broken_bonds}", f"{r.fracture_energy:.3g}")),
+    "compression": (("resolution [mm]", "particles", "compressive modulus [kPa]", "error", "strength [kPa]",
+                     "failure strain", "stop", "quasi-static"),
+                    lambda r: (f"{r.resolution:g}", f"{r.particles}", f"{r.compressive_modulus:.4g}",
+                               f"{100 * r.modulus_error:+.1f} %", f"{r.compressive_strength:.4g}",
+                               f"{r.fracture_strain:.4g}", f"{r.reason}", f"{r.quasi_static:.3g}")),
+}
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--gel", default="E=40,fracture_strain=0.5")
@@ -121,28 +141,12 @@ def main(argv=None) -> int:
         print(rows[-1], flush=True)
         pd.DataFrame(rows).to_csv(csv, index=False)
     table = pd.DataFrame(rows)
-    t = table[table.scene == "tensile"]
-    if len(t):
-        print("\n| resolution [mm] | particles | E [kPa] | error | nu | fracture strain | error | strength [kPa] | "
-              "error | quasi-static |\n|---|---|---|---|---|---|---|---|---|---|")
-    for _, r in t.iterrows():
-        print(f"| {r.resolution:g} | {r.particles} | {r.youngs_modulus:.4g} | {100 * r.modulus_error:+.1f} % | "
-              f"{r.poisson_ratio:.3f} | {r.fracture_strain:.4g} | {100 * r.fracture_strain_error:+.1f} % | "
-              f"{r.tensile_strength:.4g} | {100 * r.strength_error:+.1f} % | {r.quasi_static:.3g} |")
-    p = table[table.scene == "puncture"]
-    if len(p):
-        print("\n| resolution [mm] | particles | peak force [N] | at [mm] | broken bonds | fracture energy [J/m^2] |"
-              "\n|---|---|---|---|---|---|")
-        for _, r in p.iterrows():
-            print(f"| {r.resolution:g} | {r.particles} | {r.peak_force_N:.4g} | {r.fracture_distance:.3g} | "
-                  f"{r.broken_bonds} | {r.fracture_energy:.3g} |")
-    c = table[table.scene == "compression"]
-    if len(c):
-        print("\n| resolution [mm] | particles | compressive modulus [kPa] | error | strength [kPa] | failure strain | "
-              "stop | quasi-static |\n|---|---|---|---|---|---|---|---|")
-        for _, r in c.iterrows():
-            print(f"| {r.resolution:g} | {r.particles} | {r.compressive_modulus:.4g} | {100 * r.modulus_error:+.1f} % | "
-                  f"{r.compressive_strength:.4g} | {r.fracture_strain:.4g} | {r.reason} | {r.quasi_static:.3g} |")
+    for scene_name, (header, cells) in TABLES.items():
+        rows = table[table.scene == scene_name]
+        if len(rows):
+            print(f"\n| {' | '.join(header)} |\n" + "|---" * len(header) + "|")
+            for _, r in rows.iterrows():
+                print(f"| {' | '.join(cells(r))} |")
     figure(out)
     return 0
 
