@@ -2,7 +2,7 @@
 
 ::
 
-    lmpgel run [SCENE] [--material high|low|FILE] [--dim 2|3] [--resolution MM]
+    lmpgel run [SCENE] [--material high|low|FILE] [--dim 2|3] [--resolution MM] [--fidelity draft|default|fine]
                [--np N] [--out DIR] [--set key=value ...] [--templates DIR] [--force] [--quiet] [--no-report]
     lmpgel resume DIR [--np N] [--quiet] [--no-report]
     lmpgel parameters [SCENE]      every key --set accepts, with unit, default and range
@@ -24,6 +24,7 @@ import argparse
 import sys
 
 from . import __version__
+from .fidelity import LEVELS, error_text
 from .parameters import ParameterError
 from . import calibrate
 from .report import cli as report_cli
@@ -39,7 +40,11 @@ def _parser() -> argparse.ArgumentParser:
     run.add_argument("scene", nargs="?", default="puncture", choices=scenes)
     run.add_argument("--material", default="high", help="high, low (the paper's presets) or a TOML/JSON file")
     run.add_argument("--dim", type=int, choices=(2, 3), help="2 (default) or 3")
-    run.add_argument("--resolution", help="mean particle diameter [mm] (default: 2 in 2D, 6 in 3D)")
+    run.add_argument("--resolution", help="mean particle diameter [mm] (default: the fidelity's for a gel by "
+                     "measured properties, else 2 in 2D, 6 in 3D)")
+    run.add_argument("--fidelity", choices=LEVELS, help="numerical preset (default: default): the step budget and, "
+                     "for a gel by measured properties, the resolution (docs/fidelity.md); an explicit "
+                     "--resolution or --set step_budget=N wins over it")
     run.add_argument("--np", type=int, default=1, dest="nprocs", help="MPI ranks (default 1: in-process)")
     run.add_argument("--out", help="run folder (default runs/<scene>-<material>-<dim>d-<hash>)")
     run.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
@@ -93,7 +98,7 @@ def _run(args) -> int:
     from .scenes import scene  # noqa: PLC0415
     from .materials import with_overrides  # noqa: PLC0415
     scene_values, material_values = split_settings(args.scene, args.set)
-    for key in ("dim", "resolution"):
+    for key in ("dim", "resolution", "fidelity"):
         option = getattr(args, key)
         if option is not None:
             if key in scene_values:
@@ -136,6 +141,11 @@ def _summary(result) -> None:
         print(f"  time step {_g(s['timestep'], '.4g')} s, remedy: {s['remedy']} (mass x {_g(s['mass_scale'], '.4g')}); "
               f"quasi-static check: kinetic/strain energy <= {_g(ratio)} "
               f"before the peak ({verdict}, limit {_g(qs['limit'], 'g')})")
+        expected = s.get("expected_error")
+        if expected:
+            lines = [f"{name.replace('_', ' ')} {error_text(terms)}" for name, terms in expected.items()
+                     if isinstance(terms, dict) and name != "measured_with"]
+            print(f"  expected error (fidelity {expected['fidelity']}, docs/fidelity.md): {'; '.join(lines)}")
         if s["reason"] == "unloaded":
             print("  the force fell with next to no bond broken: the sample slid, tipped over or buckled away "
                   "from the punch; no fracture (report.html shows the morphology)")

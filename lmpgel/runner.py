@@ -220,15 +220,17 @@ def run_record(run: RunFolder, outcome: dict, nprocs: int, segments: list[dict])
     """The runner's part of ``results.json``: why the run stopped, what ran it and for how long.
 
     ``wall_time`` [s] is the whole run's: the sum over its ``segments`` (``runtime.json``: one entry per
-    start or resume).
+    start or resume). ``expected_error``: what the fidelity study measured for this run's fidelity
+    (:func:`lmpgel.fidelity.expected_error`).
     """
+    from .fidelity import expected_error  # noqa: PLC0415
     record = run.record
     return {"reason": outcome["reason"], "wall_time": sum(s["wall_time"] for s in segments), "nprocs": nprocs,
             "resumed": len(segments) > 1, "resumed_from_steps": [s["from_step"] for s in segments[1:]],
             "wall_time_segments": segments, "lammps_version": outcome["lammps_version"],
             "particles": record["sample"]["particles"], "bonds": record["sample"]["bonds"],
             "timestep": record["timestep"]["dt"], "mass_scale": record["timestep"]["mass_scale"],
-            "remedy": record["timestep"]["remedy"]}
+            "remedy": record["timestep"]["remedy"], "expected_error": expected_error(scene_from_spec(record["spec"]))}
 
 
 def loop_state(folder: Path, step: int, fraction: float) -> dict:

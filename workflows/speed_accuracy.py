@@ -1,17 +1,20 @@
-"""Speed against error: one case at several step budgets, each run against the costliest.
+"""Speed against error: one case at several values of one knob, over seeds, each run against the costliest.
 
-    python workflows/speed_accuracy.py [--scene puncture|tensile] [--material high|low]
-                                       [--budgets 37500 75000 150000 300000 1200000]
+    python workflows/speed_accuracy.py [--scene puncture|tensile|compression] [--material high|low|FILE]
+                                       [--knob step_budget|resolution] [--values V ...] [--seeds 1 2 3]
                                        [--out DIR] [--np N] [--set key=value ...]
 
-With automatic density scaling the step budget sets the mass scale (the
-dashpot's time-step limit grows like it), so it is the scene's one
-speed/accuracy knob. Each budget runs into ``DIR/budget-<N>`` (kept when
-finished: delete it to rerun, and rerun all of them for wall times measured
-side by side). Writes ``DIR/speed_accuracy.csv`` (the table of
-:func:`lmpgel.analysis.speed_against_error`) and ``DIR/speed_accuracy.png``
-and ``.svg`` (error against wall time), and prints the table. Measured
-numbers: docs/reports.md, "Speed against error".
+The two knobs (lmpgel/analysis/convergence.py): the step budget (the mass
+scale follows it) and, for a gel that is the same gel at every resolution
+(a material file by measured properties, docs/gels.md), the resolution; a
+per-bond gel (high, low) is another gel at another resolution, so for it the
+step budget is the only knob. Each run goes into ``DIR/<knob>-<value>-s<seed>``
+(kept when finished: delete it to rerun). Writes ``DIR/speed_accuracy.csv``
+(one row per run: :func:`lmpgel.analysis.speed_against_error` of each seed),
+``DIR/speed_accuracy_summary.csv`` (one row per value:
+:func:`lmpgel.analysis.knob_summary`, the error beside the seed spread) and
+``DIR/speed_accuracy.png`` / ``.svg``, and prints the table. The whole study
+of both knobs, with the fidelity presets taken from it: workflows/fidelity_study.py.
 """
 
 from __future__ import annotations
@@ -20,62 +23,112 @@ import argparse
 import sys
 from pathlib import Path
 
+import pandas as pd
+
 import lmpgel
-from lmpgel.analysis import speed_against_error
+from lmpgel.analysis import knob_summary, speed_against_error
 from lmpgel.cli import split_settings
+from lmpgel.fidelity import same_at_every_resolution
 from lmpgel.materials import material
 from lmpgel.report.figures import save, speed_error
-from lmpgel.scenes import scene_names
+from lmpgel.scenes import scene as make_scene, scene_names
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-
-BUDGETS = (37500, 75000, 150000, 300000, 1200000)
+#: Default values of each knob (the largest or finest is the reference).
+VALUES = {"step_budget": (37500, 75000, 150000, 300000, 1200000), "resolution": (4.0, 3.0, 2.0, 1.5, 1.0)}
+#: What a knob's values are parsed as.
+KIND = {"step_budget": int, "resolution": float}
+#: Parameters the workflow sets itself (the knob's and the numerics that would override it).
+OWN = {"step_budget": ("step_budget", "mass_scale", "timestep", "fidelity"), "resolution": ("resolution", "fidelity")}
 
 
 def parse(argv):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--scene", choices=scene_names(), default="puncture")
     parser.add_argument("--material", default="high", help="high, low or a material file")
-    parser.add_argument("--budgets", type=int, nargs="+", default=list(BUDGETS), metavar="N",
-                        help=f"step budgets (default {' '.join(map(str, BUDGETS))}; the largest is the reference)")
+    parser.add_argument("--knob", choices=tuple(VALUES), default="step_budget")
+    parser.add_argument("--values", nargs="+", metavar="V",
+                        help="the knob's values (default: step budgets "
+                             f"{' '.join(map(str, VALUES['step_budget']))}; resolutions "
+                             f"{' '.join(f'{v:g}' for v in VALUES['resolution'])} mm)")
+    parser.add_argument("--seeds", type=int, nargs="+", default=[1], metavar="S", help="packing seeds (default 1)")
     parser.add_argument("--out", default="runs/speed-accuracy")
     parser.add_argument("--np", type=int, default=1, dest="nprocs", help="MPI ranks per run")
     parser.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
                         help="any other scene or material parameter, as for 'lmpgel run' (the same for every run)")
     args = parser.parse_args(argv)
-    if len(set(args.budgets)) < 2:
-        parser.error(f"--budgets {' '.join(map(str, args.budgets))}: give two different budgets or more")
+    args.values = sorted({KIND[args.knob](v) for v in args.values or VALUES[args.knob]})
+    if len(args.values) < 2:
+        parser.error(f"--values {' '.join(map(str, args.values))}: give two different values or more")
     return args
 
 
-def markdown(table) -> str:
-    """The table as docs/reports.md shows it: cost, then signed relative errors (curve error unsigned)."""
-    errors = [c for c in table.columns if c.startswith("error_")] + ["curve_error"]
-    def pct(value, signed=True):      # two significant digits: errors span orders of magnitude
-        return "-" if value is None or value != value else f"{100 * value:{'+' if signed else ''}.2g} %"
-    lines = ["| step budget | mass scale | steps | wall time [s] | kinetic / strain | "
-             + " | ".join(c.removeprefix("error_") for c in errors) + " |", "|---" * (5 + len(errors)) + "|"]
-    for _, row in table.iterrows():
-        cells = [pct(row[c], signed=c != "curve_error") for c in errors]
-        lines.append(f"| {row['step_budget']:,} | {row['mass_scale']:.3g} | {row['steps']:,} | "
-                     f"{row['wall_time']:.1f} | {row['kinetic_over_strain']:.2g} | " + " | ".join(cells) + " |")
+def series(scene: str, gel, knob: str, values, seeds, out: Path, nprocs: int = 1, params: dict | None = None,
+           name=None):
+    """Run (or keep) every value of ``knob`` for every seed; -> (one row per run, one row per value).
+
+    Every run of a seed is compared with the same seed's costliest (:func:`speed_against_error`), the
+    values over the seeds by :func:`knob_summary`. ``name(built scene)`` names a run's folder in ``out``
+    (default ``<knob>-<value>-s<seed>``).
+    """
+    params = dict(params or {})
+    taken = [key for key in OWN[knob] if key in params]
+    if taken:
+        raise SystemExit(f"--set {' / '.join(taken)}: the {knob.replace('_', ' ')} is this workflow's variable")
+    gel = material(gel) if isinstance(gel, str) else gel
+    if knob == "resolution" and not same_at_every_resolution(gel):
+        raise SystemExit(f"--knob resolution: material {gel.name!r} is a per-bond gel, another gel at every "
+                         "resolution; give a gel by measured properties (docs/gels.md) or use --knob step_budget")
+    name = name or (lambda built: f"{knob}-{built.params[knob]:g}-s{built.params.seed}")
+    tables = []
+    for seed in seeds:
+        folders = []
+        for value in values:
+            built = make_scene(scene, gel, **{**params, "seed": seed, knob: value})
+            folders.append(lmpgel.run(built, out=out / name(built), nprocs=nprocs, keep=True, progress=False,
+                                      report=False).folder)
+        tables.append(speed_against_error(folders, knob=knob))
+    runs = pd.concat(tables, ignore_index=True)
+    return runs, knob_summary(runs, knob)
+
+
+def pct(value, signed=True) -> str:
+    """A relative error in percent, two significant digits (errors span orders of magnitude); '-' for none."""
+    return "-" if value is None or value != value else f"{100 * value:{'+' if signed else ''}.2g} %"
+
+
+def markdown(summary: pd.DataFrame, knob: str) -> str:
+    """The summary as docs/fidelity.md shows it: cost, then per property the error of the seed mean, the
+    worst single seed and the seed spread."""
+    names = [c.removeprefix("error_") for c in summary.columns if c.startswith("error_") and c != "error_curve_error"]
+    head = ("| " + knob.replace("_", " ") + " | particles | steps | wall time [s] | particle-steps / s | "
+            "/ reference time | kinetic / strain | "
+            + " | ".join(f"{n.replace('_', ' ')}: error, worst seed, seed spread" for n in names) + " |")
+    lines = [head, "|---" * (7 + len(names)) + "|"]
+    for _, row in summary.iterrows():
+        value = f"{row[knob]:,}" if knob == "step_budget" else f"{row[knob]:g} mm"
+        if row["reference"]:
+            cells = [f"reference: {row[n]:.4g}" for n in names]
+        else:
+            cells = [f"{pct(row[f'error_{n}'])}, {pct(row[f'worst_{n}'], False)}, {pct(row[f'spread_{n}'], False)}"
+                     for n in names]
+        lines.append(f"| {value} | {row['particles']:,.0f} | {row['steps']:,.0f} | {row['wall_time']:.1f} | "
+                     f"{row['particle_steps_per_second']:.3g} | {row['wall_time_ratio']:.2f} | "
+                     f"{row['kinetic_over_strain']:.2g} | " + " | ".join(cells) + " |")
     return "\n".join(lines)
 
 
 def main(argv=None) -> int:
     args = parse(argv)
     params, overrides = split_settings(args.scene, args.set)
-    if "step_budget" in params or "mass_scale" in params or "timestep" in params:
-        raise SystemExit("--set step_budget / mass_scale / timestep: the budgets are this workflow's variable")
-    gel = material(args.material, **overrides)
     out = Path(args.out)
-    folders = [lmpgel.run(args.scene, gel, out=out / f"budget-{budget}", nprocs=args.nprocs, keep=True, progress=False,
-                          **params, step_budget=budget).folder for budget in sorted(set(args.budgets))]
-    table = speed_against_error(folders)
-    table.to_csv(out / "speed_accuracy.csv", index=False)
-    save(speed_error(table, args.scene), out, "speed_accuracy")
-    print(markdown(table))
-    print(f"table: {out / 'speed_accuracy.csv'}; figure: {out / 'speed_accuracy.png'}")
+    runs, summary = series(args.scene, material(args.material, **overrides), args.knob, args.values, args.seeds,
+                           out, args.nprocs, params)
+    runs.to_csv(out / "speed_accuracy.csv", index=False)
+    summary.to_csv(out / "speed_accuracy_summary.csv", index=False)
+    save(speed_error(summary, args.scene, args.knob), out, "speed_accuracy")
+    print(markdown(summary, args.knob))
+    print(f"tables: {out / 'speed_accuracy.csv'}, {out / 'speed_accuracy_summary.csv'}; "
+          f"figure: {out / 'speed_accuracy.png'}")
     return 0
 
 

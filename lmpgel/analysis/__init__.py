@@ -14,7 +14,7 @@ prepare / per-frame / conclude life cycle (:class:`~lmpgel.analysis.base.Analysi
 
 from .base import Analysis, NotComputedError, Results
 from .curves import SUMMARY_UNITS, BrokenBonds, EnergyBudget, FractureAnalysis
-from .convergence import curve_error, speed_against_error
+from .convergence import curve_error, knob_summary, speed_against_error
 from .ensemble import Finding, ensemble_table, paper_findings, sweep_tables
 from .fracture import (FracturePoint, InitialFracture, LinearFit, first_peak, fracture_point, initial_fracture,
                        largest_fall_before_peak, linear_fit)
@@ -27,6 +27,6 @@ __all__ = [
     "Analysis", "BrokenBonds", "COLUMN_UNITS", "EnergyBudget", "Finding", "FractureAnalysis", "FracturePoint",
     "InitialFracture", "LinearFit", "Morphology", "NotComputedError", "QuasiStatic", "Results", "RunFolder",
     "RunReadError", "SUMMARY_UNITS", "curve_error", "ensemble_table", "first_peak", "fracture_point", "initial_fracture",
-    "largest_fall_before_peak", "linear_fit", "paper_findings", "properties", "read_breaks", "read_dump",
+    "knob_summary", "largest_fall_before_peak", "linear_fit", "paper_findings", "properties", "read_breaks", "read_dump",
     "read_timeseries", "speed_against_error", "sweep_tables",
 ]

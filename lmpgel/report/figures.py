@@ -7,6 +7,7 @@
 - :func:`broken_bonds` -- broken bonds by mode;
 - :func:`energy_budget` -- where the work of the punch/clamps went;
 - :func:`speed_error` -- the error of cheaper runs against their cost (workflows/speed_accuracy.py);
+- :func:`pareto` -- error against wall time, one curve per knob (workflows/fidelity_study.py);
 - :func:`sweep` -- fracture properties against one parameter's value, per gel (workflows/sweep.py).
 
 Every function takes analyses that have been run and returns the figure;
@@ -166,29 +167,60 @@ def energy_budget(budget, label: str = ""):
     return fig
 
 
-def speed_error(table, scene: str):
-    """Relative error of each fracture property against wall time (log-log), one point per run.
+def _knob_label(knob: str, value) -> str:
+    return f" {int(value):,}" if knob == "step_budget" else f" {value:g} mm"
 
-    ``table`` is :func:`lmpgel.analysis.speed_against_error`'s (every ``error_<property>`` column is
-    drawn); the reference run (error 0) is the dotted vertical line.
+
+def speed_error(summary, scene: str, knob: str = "step_budget"):
+    """Relative error of each fracture property against wall time (log-log), one point per value of the knob.
+
+    ``summary`` is :func:`lmpgel.analysis.knob_summary`'s (every ``error_<property>`` column is drawn:
+    the seed mean against the reference's); the reference (error 0) is the dotted vertical line.
     """
     fig, ax = plt.subplots(figsize=(6.5, 4.4), constrained_layout=True)
-    others = table[~table["reference"]]
-    errors = [c.removeprefix("error_") for c in table.columns if c.startswith("error_")]
-    for k, name in enumerate((*errors, "curve")):
-        column = "curve_error" if name == "curve" else f"error_{name}"
-        error = others[column].abs().astype(float)
+    others = summary[~summary["reference"]]
+    errors = [c.removeprefix("error_") for c in summary.columns if c.startswith("error_")]
+    for k, name in enumerate(errors):
+        error = others[f"error_{name}"].abs().astype(float)
         ax.plot(others["wall_time"], error.where(error > 0), "o-", color=CYCLE[k % len(CYCLE)], lw=1.2,
-                label="load curve (RMS / peak)" if name == "curve" else name.replace("_", " "))
+                label="load curve (RMS / peak)" if name == "curve_error" else name.replace("_", " "))
     for _, row in others.iterrows():
-        ax.text(row["wall_time"], 0.02, f" {int(row['step_budget']):,}", transform=ax.get_xaxis_transform(),
+        ax.text(row["wall_time"], 0.02, _knob_label(knob, row[knob]), transform=ax.get_xaxis_transform(),
                 fontsize=7, rotation=90, va="bottom", ha="center", color="#495057")
-    ax.axvline(table.loc[table["reference"], "wall_time"].iloc[0], ls=":", color="#495057",
+    ax.axvline(summary.loc[summary["reference"], "wall_time"].iloc[0], ls=":", color="#495057",
                label="reference run")
     ax.set(xscale="log", yscale="log", xlabel="wall time [s]", ylabel="|relative error| against the reference")
-    ax.set_title(f"{scene}: speed against error (labels: step budget)", fontsize=10)
+    ax.set_title(f"{scene}: speed against error (labels: {knob.replace('_', ' ')})", fontsize=10)
     _style(ax)
     ax.legend(fontsize=7.5, frameon=False)
+    return fig
+
+
+def pareto(curves: dict, properties: tuple, title: str):
+    """Error against wall time, one curve per knob, one panel per property (log-log): the fidelity study.
+
+    ``curves`` maps a label to ``(knob, summary)`` (:func:`lmpgel.analysis.knob_summary`); each panel
+    draws |error of the seed mean| (solid) and the seed spread (dotted, same colour) of ``properties``
+    (``(column, label)``) against the mean wall time, each point labelled with its knob value.
+    """
+    fig, axes = plt.subplots(1, len(properties), figsize=(4.6 * len(properties), 4.2), constrained_layout=True,
+                             squeeze=False)
+    for ax, (name, label) in zip(axes[0], properties):
+        for k, (curve, (knob, summary)) in enumerate(curves.items()):
+            rows, c = summary[~summary["reference"]], CYCLE[k % len(CYCLE)]
+            error = rows[f"error_{name}"].abs().astype(float)
+            ax.plot(rows["wall_time"], error.where(error > 0), "o-", color=c, lw=1.2, label=curve)
+            spread = summary[f"spread_{name}"].astype(float)
+            if spread.notna().any():
+                ax.plot(summary["wall_time"], spread, ":", color=c, lw=1.0, label=f"{curve}: seed spread")
+            for _, row in rows.iterrows():
+                ax.annotate(_knob_label(knob, row[knob]), (row["wall_time"], max(abs(row[f"error_{name}"]), 1e-6)),
+                            fontsize=6.5, color=c, xytext=(2, 2), textcoords="offset points")
+        ax.set(xscale="log", yscale="log", xlabel="wall time per run [s]",
+               ylabel=f"|relative error| of the {label}")
+        _style(ax)
+    axes[0][0].legend(fontsize=7, frameon=False)
+    fig.suptitle(title, fontsize=10)
     return fig
 
 

@@ -10,6 +10,7 @@ import pandas as pd
 from jinja2 import Environment, PackageLoader, StrictUndefined, select_autoescape
 
 from .. import __version__
+from ..fidelity import error_text
 from ..files import number
 
 
@@ -142,6 +143,15 @@ def _ensemble_rows(table) -> list[dict]:
     return rows
 
 
+def expected_error_lines(expected: dict | None) -> tuple[str, list[str]]:
+    """(the fidelity, one line per property: 'peak force: +-0.5 % (time step), +-9 % (packing)') of a
+    run's ``expected_error`` (lmpgel.fidelity); ('', []) for a run made before it was recorded."""
+    if not expected:
+        return "", []
+    return expected["fidelity"], [f"{name.replace('_', ' ')}: {error_text(terms)}" for name, terms in expected.items()
+                                  if isinstance(terms, dict) and name != "measured_with"]
+
+
 def render_html(items, names, shared, out: Path, comparisons, measured, units, ensemble=None,
                 findings=()) -> str:
     def rel(path) -> str:
@@ -159,6 +169,7 @@ def render_html(items, names, shared, out: Path, comparisons, measured, units, e
             "name": name, "folder": rel(item.run.folder), "scene": item.run.scene, "material": item.run.material,
             "dim": item.run.dim, "summary": item.summary, "reason": item.run.stop_reason,
             "runner": item.run.summary, "warnings": item.warnings, "figures": figs(item.figures),
+            "expected_error": expected_error_lines(item.run.summary.get("expected_error")),
             "sample": record.get("sample", {}), "title": record.get("title", name),
             "material_rows": [(k, v.get("value"), v.get("unit"), v.get("description", ""))
                               for k, v in material.items() if isinstance(v, dict)],

@@ -30,7 +30,7 @@ from dataclasses import replace
 from functools import cached_property
 from typing import TYPE_CHECKING
 
-from .. import __version__
+from .. import __version__, fidelity
 from ..gels import BondLaw, bond_law
 from ..materials import Material, material as make_material
 from ..parameters import Parameter, ParameterError, ParameterSet, with_reasons
@@ -47,8 +47,11 @@ COMMON: tuple[Parameter, ...] = (
     P("dim", "-", 2, "dimension: 2 (discs, the paper's figures) or 3 (spheres)", kind=int, choices=(2, 3)),
     P("packing", "-", "random", "sample packing: dense random polydisperse, or hexagonal (fcc in 3D)",
       kind=str, choices=("random", "hexagonal")),
-    P("resolution", "mm", None, "mean particle diameter (auto: 2 mm in 2D, 6 mm in 3D)",
-      low=0.05, high=100.0, auto="auto"),
+    P("fidelity", "-", "default", "numerical preset (docs/fidelity.md): the step budget and, for a gel the same at "
+      "every resolution, the resolution; an explicit step_budget or resolution wins", kind=str,
+      choices=("draft", "default", "fine")),
+    P("resolution", "mm", None, "mean particle diameter (auto: the fidelity's for a gel by measured properties or "
+      "bond moduli, else 2 mm in 2D, 6 mm in 3D)", low=0.05, high=100.0, auto="auto"),
     P("radius_ratio", "-", 2.0, "largest to smallest particle radius of the random packing", low=1.0, high=2.0),
     P("seed", "-", 1, "random seed of the packing", kind=int, low=0, high=2**31 - 1),
     P("width", "mm", 60.0, "sample width (3D cylinder: diameter)", low=0.1, high=1e4),
@@ -71,7 +74,8 @@ COMMON: tuple[Parameter, ...] = (
       low_open=True),
     P("mass_scale", "-", None, "density scaling factor (auto: smallest that fits the stroke in step_budget)",
       low=1.0, high=1e30, auto="auto"),
-    P("step_budget", "-", 150000, "steps the whole stroke may take when mass_scale is auto", kind=int, low=100, high=10**9),
+    P("step_budget", "-", None, "steps the whole stroke may take when mass_scale is auto (auto: the fidelity's)",
+      kind=int, low=100, high=10**9, auto="auto"),
     P("quasi_static_limit", "-", 0.05, "largest kinetic / strain energy before and after the peak for a quasi-static run",
       low=0.0, high=10.0, low_open=True),
     P("lowest_mode_damping", "-", 0.0, "damping ratio of the sample's lowest mode under density scaling: a "
@@ -102,6 +106,7 @@ RANGE_REASONS = {
     "timestep": "at most 1 s, and never above the stability limit (checked, with the limit in the message)",
     "safety": "a fraction of the stability limit",
     "mass_scale": "1 (none) to 1e30; a scaled run reports its quasi-static check",
+    "fidelity": "the presets the speed-against-error study measured (lmpgel/fidelity.py)",
     "step_budget": "100 steps at least for a curve; 1e9 at most (days of wall time)",
     "quasi_static_limit": "a ratio of energies; above 10 the check means nothing",
     "lowest_mode_damping": "0 (density scaling alone) to 10 (far past critical: the drag would then carry load "
@@ -177,7 +182,11 @@ class Scene:
 
     @property
     def resolution(self) -> float:
-        return self.params.resolution or (2.0 if self.dim == 2 else 6.0)
+        return self.params.resolution or fidelity.resolution(self.params.fidelity, self.dim, self.material)
+
+    @property
+    def step_budget(self) -> int:
+        return self.params.step_budget or fidelity.step_budget(self.params.fidelity, self.dim, self.material)
 
     @property
     def shape(self) -> str:
@@ -232,6 +241,7 @@ class Scene:
         described = self.params.describe()
         described["resolution"]["value"] = self.resolution
         described["stroke"]["value"] = self.stroke
+        described["step_budget"]["value"] = self.step_budget
         if self.dim == 3:
             described["shape"]["value"] = self.shape
             described["depth"]["value"] = self.depth
@@ -281,7 +291,7 @@ class Scene:
     def timestep(self) -> dict:
         """Time step, mass scale and the record of how they were chosen."""
         p, st = self.params, self.stability
-        target = self.stroke / (p.speed * p.step_budget)
+        target = self.stroke / (p.speed * self.step_budget)
         if p.mass_scale is not None:
             scale, remedy = p.mass_scale, ("density scaling (given)" if p.mass_scale > 1 else "none")
         else:

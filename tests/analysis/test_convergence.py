@@ -44,3 +44,19 @@ def test_only_up_to_stop_and_to_the_curve_s_end():
 def test_no_common_range_is_an_error():
     with pytest.raises(ValueError, match="no common displacement range"):
         curve_error(curve([-2.0, -1.0], [1.0, 2.0]), curve([0.5, 1.0], [1.0, 2.0]), stop=1.0)
+
+
+def test_knob_summary_sets_the_error_of_the_seed_mean_beside_the_seed_spread():
+    from lmpgel.analysis import knob_summary
+    # two seeds at two budgets: seed values (10, 12) at the reference, (11, 12) at the cheaper one
+    table = pd.DataFrame({
+        "seed": [1, 1, 2, 2], "step_budget": [100, 400, 100, 400], "reference": [False, True, False, True],
+        "particles": [10] * 4, "steps": [100, 400, 100, 400], "wall_time": [1.0, 4.0, 3.0, 4.0],
+        "particle_steps_per_second": [1e3, 1e3, 1e3, 1e3], "kinetic_over_strain": [0.02, 0.01, 0.03, 0.01],
+        "peak_force": [11.0, 10.0, 12.0, 12.0], "error_peak_force": [0.1, 0.0, 0.0, 0.0]})
+    s = knob_summary(table, "step_budget").set_index("step_budget")
+    assert s.loc[100, "error_peak_force"] == pytest.approx(11.5 / 11.0 - 1, rel=1e-12)   # means 11.5 against 11
+    assert s.loc[100, "worst_peak_force"] == pytest.approx(0.1) and s.loc[400, "worst_peak_force"] == 0.0
+    assert s.loc[400, "spread_peak_force"] == pytest.approx(np.std([10, 12], ddof=1) / 11.0, rel=1e-12)
+    assert s.loc[100, "wall_time_ratio"] == pytest.approx(0.5) and s.loc[100, "kinetic_over_strain"] == 0.03
+    assert bool(s.loc[400, "reference"]) and s.loc[100, "seeds"] == "1 2"

@@ -124,23 +124,30 @@ def test_bond_energy_map_accounts_for_all_of_the_strain_energy(paper_runs, tmp_p
 def test_speed_accuracy_workflow_errors_are_against_the_costliest_run(tmp_path, capsys):
     main = workflow("speed_accuracy")["main"]
     out = tmp_path / "sa"
-    assert main(["--budgets", "2000", "4000", "--set", "resolution=6", "--set", "stroke=30",
+    assert main(["--values", "2000", "4000", "--set", "resolution=6", "--set", "stroke=30",
                  "--set", "output_interval=0.5", "--out", str(out)]) == 0
     table = pd.read_csv(out / "speed_accuracy.csv")
     assert list(table["step_budget"]) == [2000, 4000] and table["steps"].is_monotonic_increasing
     for ext in ("png", "svg"):
         assert (out / f"speed_accuracy.{ext}").stat().st_size > 1000
     # the peak force error, recomputed from the runner's own results.json (its largest row of the series)
-    peaks = [json.loads((out / f"budget-{b}" / "results.json").read_text())["peak_force"] for b in (2000, 4000)]
+    results = [json.loads((out / f"step_budget-{b}-s1" / "results.json").read_text()) for b in (2000, 4000)]
+    peaks = [r["peak_force"] for r in results]
     assert table["error_peak_force"].iloc[0] == pytest.approx(peaks[0] / peaks[1] - 1, rel=1e-9)
+    assert table["particle_steps_per_second"].iloc[0] == pytest.approx(
+        results[0]["particles"] * results[0]["steps"] / results[0]["wall_time"], rel=1e-9)
     assert list(table["reference"]) == [False, True], "the run with the most steps"
     reference = table.iloc[-1]
     assert reference["curve_error"] == 0.0
     assert all(reference[c] == 0.0 for c in table.columns if c.startswith("error_"))
     assert table["mass_scale"].iloc[0] > table["mass_scale"].iloc[1], "a smaller budget scales the masses more"
+    summary = pd.read_csv(out / "speed_accuracy_summary.csv")
+    assert summary["error_peak_force"].iloc[0] == pytest.approx(peaks[0] / peaks[1] - 1, rel=1e-9), "one seed"
     assert "| 2,000 |" in capsys.readouterr().out
-    with pytest.raises(SystemExit, match="the budgets are this workflow's variable"):
-        main(["--budgets", "2000", "4000", "--set", "step_budget=10", "--out", str(out)])
+    with pytest.raises(SystemExit, match="the step budget is this workflow's variable"):
+        main(["--values", "2000", "4000", "--set", "step_budget=10", "--out", str(out)])
+    with pytest.raises(SystemExit, match="per-bond gel"):
+        main(["--knob", "resolution", "--values", "6", "8", "--out", str(out)])
 
 
 def test_speed_against_error_refuses_runs_of_different_cases(paper_runs):

@@ -1,0 +1,129 @@
+"""Fidelity presets ``draft``, ``default``, ``fine``: the numerical knobs, chosen from the speed-against-error study.
+
+A preset sets the step budget (the mass scale follows it) and, for a gel that
+is the same gel at every resolution (by measured properties or by bond
+moduli, docs/gels.md), the resolution. A per-bond gel (the presets ``high``,
+``low``) is another gel at another particle size, so for it a preset leaves
+the resolution at the dimension's default. An explicit ``step_budget`` or
+``resolution`` wins over the preset. The values and their measured errors:
+docs/fidelity.md (``workflows/fidelity_study.py``).
+
+>>> from lmpgel.materials import material
+>>> step_budget("draft", 2, material("high")), resolution("fine", 2, material("high"))
+(37500, 2.0)
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+LEVELS = ("draft", "default", "fine")
+#: The study's measured errors (package data, written by ``workflows/fidelity_study.py --write-data``).
+DATA = Path(__file__).resolve().parent / "data" / "fidelity.json"
+#: Steps the whole stroke may take, per preset (every scene and dimension).
+STEP_BUDGETS = {"draft": 37500, "default": 150000, "fine": 600000}
+#: Mean particle diameter [mm] of a gel that is the same at every resolution, per dimension and preset.
+RESOLUTIONS = {2: {"draft": 4.0, "default": 2.0, "fine": 1.0}, 3: {"draft": 6.0, "default": 6.0, "fine": 3.0}}
+#: Mean particle diameter [mm] of a per-bond gel (it is a gel of this particle size).
+PER_BOND_RESOLUTION = {2: 2.0, 3: 6.0}
+
+
+def same_at_every_resolution(mat) -> bool:
+    """Whether a material is one gel at every particle size (by measured properties, or bond moduli)."""
+    return mat.is_measured or mat["bond_scale"] == "radii"
+
+
+def _check(level: str) -> str:
+    if level not in LEVELS:
+        from .parameters import ParameterError  # noqa: PLC0415
+        raise ParameterError(f"fidelity = {level!r}: choose one of {', '.join(LEVELS)}")
+    return level
+
+
+def step_budget(level: str, dim: int, mat) -> int:
+    """The preset's step budget (the same for every gel: it leaves the gel unchanged)."""
+    return STEP_BUDGETS[_check(level)]
+
+
+def resolution(level: str, dim: int, mat) -> float:
+    """The preset's resolution [mm] for a gel the same at every resolution; else the dimension's default."""
+    return RESOLUTIONS[dim][_check(level)] if same_at_every_resolution(mat) else PER_BOND_RESOLUTION[dim]
+
+
+# -- the expected error of a run ------------------------------------------------------
+#: The terms of an expected error: the step budget's (time step), the resolution's, the packing seed's.
+TERMS = ("time step", "resolution", "packing")
+NOT_MEASURED = "not measured"
+REFERENCE = "reference"
+
+
+def study(path: Path | None = None) -> dict:
+    """The study's measured errors (default :data:`DATA`; ``{"series": []}`` where there are none)."""
+    import json  # noqa: PLC0415
+    path = DATA if path is None else path
+    return json.loads(path.read_text()) if path.exists() else {"series": []}
+
+
+def gel_key(mat) -> str:
+    """How the study names a gel: ``measured`` for one by measured properties, else the material's name."""
+    return "measured" if mat.is_measured else mat.name
+
+
+def expected_error(built, data: dict | None = None) -> dict:
+    """The expected relative error of a run's fracture properties, as the fidelity study measured it.
+
+    ``built`` is the run's :class:`~lmpgel.scenes.Scene`. Per property (the study's), per term:
+    ``time step`` -- the worst seed's error at this step budget against the study's finest budget
+    (same scene, dimension, packing, gel, resolution); ``resolution`` (a gel the same at every
+    resolution only) -- the seed mean's error at this resolution against the finest (measured at one
+    step budget, taken for every one); ``packing``
+    (random packings only) -- the sd over the seeds / mean at this resolution and budget. A value is a
+    fraction, ``"reference"`` where the run is the study's reference, ``"not measured"`` where the study
+    has no such point. ``measured_with`` names the study's gel, seeds and fixed knob of each term.
+    """
+    data = study() if data is None else data
+    p = built.params
+    case = {"scene": built.name, "dim": built.dim, "packing": p.packing, "gel": gel_key(built.material)}
+    series = [s for s in data["series"] if all(s[k] == v for k, v in case.items())]
+    at = {"step_budget": built.step_budget, "resolution": built.resolution}
+
+    def lookup(knob: str, kind: str):
+        """(values per property or a word, where measured) of the first series of ``knob`` with a point here.
+
+        A step budget's error is measured at one resolution and holds there only; a resolution's error,
+        measured at one step budget, is taken for every budget (the knobs add: docs/fidelity.md).
+        """
+        for s in series:
+            if s["knob"] != knob or (knob == "step_budget" and s["fixed"].get("resolution") != at["resolution"]):
+                continue
+            for point in s["points"]:
+                if point["value"] == at[knob]:
+                    return (REFERENCE if kind != "spread" and point["value"] == s["reference"]
+                            else point[kind]), {"gel": s["measured_with"], "seeds": s["seeds"], **s["fixed"]}
+        return NOT_MEASURED, None
+
+    terms = {"time step": lookup("step_budget", "worst")}
+    if same_at_every_resolution(built.material):
+        terms["resolution"] = lookup("resolution", "error")
+    if p.packing == "random":
+        terms["packing"] = lookup("step_budget", "spread")
+        if terms["packing"][0] == NOT_MEASURED:
+            terms["packing"] = lookup("resolution", "spread")
+    names = list(dict.fromkeys(q for value, _ in terms.values() if isinstance(value, dict) for q in value))
+    out = {"fidelity": p.fidelity, "resolution": built.resolution, "step_budget": built.step_budget,
+           "measured_by": data.get("command"), "measured": data.get("measured"),
+           "measured_with": {term: gel for term, (_, gel) in terms.items()}}
+    for name in names or ("peak_force",):
+        out[name] = {term: (value.get(name, NOT_MEASURED) if isinstance(value, dict) else value)
+                     for term, (value, _) in terms.items()}
+        out[name] = {term: (NOT_MEASURED if v is None else v) for term, v in out[name].items()}
+    return out
+
+
+def error_text(errors: dict) -> str:
+    """One property's expected error as a report says it: '+-0.5 % (time step), +-9 % (packing)'."""
+    def one(term, value):
+        if isinstance(value, str):
+            return f"{value} ({term})"
+        return f"±{100 * abs(value):.2g} % ({term})"
+    return ", ".join(one(term, value) for term, value in errors.items())

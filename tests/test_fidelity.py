@@ -1,0 +1,101 @@
+"""Fidelity presets and the expected error every run states (lmpgel/fidelity.py, docs/fidelity.md)."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+
+import lmpgel
+from lmpgel import fidelity
+from lmpgel.cli import main
+from lmpgel.scenes import scene
+
+GEL = {"youngs_modulus": 40.0, "fracture_strain": 0.2}
+TINY = dict(resolution=6.0, step_budget=2000, output_interval=0.5, restart_interval=0.0, stroke=30.0)
+
+
+@pytest.mark.parametrize("level", fidelity.LEVELS)
+def test_a_preset_sets_the_budget_and_only_for_a_gel_by_properties_the_resolution(level):
+    per_bond, measured = scene("puncture", "high", fidelity=level), scene("puncture", GEL, fidelity=level)
+    assert per_bond.step_budget == measured.step_budget == fidelity.STEP_BUDGETS[level]
+    assert per_bond.resolution == 2.0, "a per-bond gel is another gel at another resolution: left alone"
+    assert measured.resolution == fidelity.RESOLUTIONS[2][level]
+    assert scene("puncture", "high", fidelity=level, dim=3).resolution == 6.0
+
+
+def test_an_explicit_budget_or_resolution_wins_over_the_preset():
+    built = scene("puncture", GEL, fidelity="fine", resolution=3.0, step_budget=1234)
+    assert (built.resolution, built.step_budget) == (3.0, 1234)
+    assert built.parameters()["step_budget"]["value"] == 1234
+
+
+def test_an_unknown_preset_is_refused_naming_the_choices():
+    with pytest.raises(ValueError, match="fidelity.*draft"):
+        scene("puncture", "high", fidelity="ultra")
+
+
+def study(resolution=2.0, budgets=(1000, 2000, 8000)):
+    """A study of two series as workflows/fidelity_study.py writes it, with known numbers."""
+    def point(value, k):
+        return {"value": value, "error": {"peak_force": round(-0.01 * k, 6), "fracture_distance": round(0.02 * k, 6)},
+                "worst": {"peak_force": round(0.03 * k, 6), "fracture_distance": round(0.04 * k, 6)},
+                "spread": {"peak_force": round(0.05 * k, 6), "fracture_distance": None}}
+    case = {"scene": "puncture", "dim": 2, "packing": "random", "seeds": [1, 2, 3]}
+    return {"command": "python workflows/fidelity_study.py --write-data", "measured": "2026-12-16", "series": [
+        {**case, "gel": "high", "measured_with": "high", "knob": "step_budget", "fixed": {"resolution": resolution},
+         "reference": float(budgets[-1]), "points": [point(float(b), k + 1) for k, b in enumerate(budgets)]},
+        {**case, "gel": "measured", "measured_with": GEL, "knob": "resolution", "fixed": {"step_budget": 150000},
+         "reference": 2.0, "points": [point(6.0, 7), point(2.0, 8)]}]}
+
+
+def test_the_expected_error_is_the_study_s_point_or_says_not_measured():
+    data = study()
+    e = fidelity.expected_error(scene("puncture", "high", step_budget=2000), data)
+    # time step: the worst seed at this budget (point 2); packing: the spread over the seeds there
+    assert e["peak_force"] == {"time step": 0.06, "packing": 0.1}
+    assert e["fracture_distance"] == {"time step": 0.08, "packing": "not measured"}
+    assert e["measured_with"]["time step"] == {"gel": "high", "seeds": [1, 2, 3], "resolution": 2.0}
+    assert fidelity.expected_error(scene("puncture", "high", step_budget=8000), data)["peak_force"]["time step"] \
+        == "reference"
+    # another budget, another gel, another scene or dimension: nothing measured, no number made up
+    for other in (scene("puncture", "high", step_budget=3000), scene("puncture", "low", step_budget=2000),
+                  scene("tensile", "high", step_budget=2000), scene("puncture", "high", step_budget=2000, dim=3)):
+        assert set(fidelity.expected_error(other, data)["peak_force"].values()) == {"not measured"}
+    # a gel by properties: the resolution term (its seed mean's error), measured at another budget too
+    g = fidelity.expected_error(scene("puncture", GEL, resolution=6.0, step_budget=2000), data)
+    assert g["peak_force"] == {"time step": "not measured", "resolution": -0.07, "packing": 0.35}
+    assert fidelity.error_text(g["peak_force"]) == "not measured (time step), ±7 % (resolution), ±35 % (packing)"
+
+
+def test_a_run_carries_its_fidelity_s_expected_error_into_results_and_report(tmp_path, monkeypatch):
+    path = tmp_path / "fidelity.json"
+    path.write_text(json.dumps(study(resolution=6.0)))
+    monkeypatch.setattr(fidelity, "DATA", path)
+    done = lmpgel.run("puncture", "high", out=tmp_path / "run", progress=False, **TINY)
+    expected = json.loads((done.folder / "results.json").read_text())["expected_error"]
+    assert expected["fidelity"] == "default" and expected["step_budget"] == 2000
+    assert expected["peak_force"] == {"time step": 0.06, "packing": 0.1}
+    html = (done.folder / "report.html").read_text()
+    assert "peak force: ±6 % (time step), ±10 % (packing)" in html
+
+
+def test_the_cli_takes_the_preset_and_an_explicit_budget_wins(tmp_path, capsys):
+    out = tmp_path / "run"
+    assert main(["run", "--material", "high", "--fidelity", "draft", "--out", str(out), "--quiet", "--no-report",
+                 "--resolution", "6", "--set", "step_budget=2000", "--set", "stroke=30",
+                 "--set", "output_interval=0.5", "--set", "restart_interval=0"]) == 0
+    params = json.loads((out / "parameters.json").read_text())["parameters"]
+    assert params["fidelity"]["value"] == "draft" and params["step_budget"]["value"] == 2000
+    assert "expected error (fidelity draft" in capsys.readouterr().out
+
+
+def test_the_packaged_study_measures_every_preset_of_the_default_job():
+    """The default puncture's presets are points of the shipped study (workflows/fidelity_study.py)."""
+    for level in fidelity.LEVELS:
+        e = fidelity.expected_error(scene("puncture", "high", fidelity=level))
+        terms = e["peak_force"]
+        assert terms["time step"] != "not measured" and isinstance(terms["packing"], float), level
+        assert level != "fine" or terms["time step"] == "reference"
+    default = fidelity.expected_error(scene("puncture", "high"))
+    assert default["peak_force"]["time step"] <= 0.05 and default["fracture_distance"]["time step"] <= 0.10

@@ -1,0 +1,142 @@
+"""The fidelity study: speed against error on both knobs, and the measured errors of the fidelity presets.
+
+    python workflows/fidelity_study.py [--only SERIES ...] [--out DIR] [--write-data]
+
+Runs the series of :data:`SERIES` (each one knob of one case over seeds:
+workflows/speed_accuracy.py's ``series``), every run kept in
+``DIR/<scene>-<gel>/<resolution>mm-b<step budget>-s<seed>`` (a run two series
+share is run once; delete a folder to rerun it). Writes
+``DIR/fidelity_study.csv`` (one row per run), ``DIR/fidelity_study_summary.csv``
+(one row per knob value: error of the seed mean against the reference, the
+worst seed, the seed spread), ``DIR/fidelity_study.png`` / ``.svg`` (error
+against wall time, one curve per knob) and prints the tables of
+docs/fidelity.md. With ``--write-data`` it writes the summary into
+``lmpgel/data/fidelity.json``, the package data from which every run states
+its expected error (:func:`lmpgel.fidelity.expected_error`). ``--only`` runs
+some series (two invocations on two cores run in parallel; the last one,
+without ``--only``, keeps every finished run and writes the tables).
+"""
+
+from __future__ import annotations
+
+import argparse
+import datetime
+import json
+import sys
+from pathlib import Path
+
+import pandas as pd
+
+from lmpgel.analysis.curves import fracture_key
+from lmpgel.fidelity import DATA, LEVELS, PER_BOND_RESOLUTION, RESOLUTIONS, STEP_BUDGETS
+from lmpgel.materials import material
+from lmpgel.report.figures import pareto, save
+from lmpgel.scenes import scene_class
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from speed_accuracy import markdown, series  # noqa: E402
+
+#: The gels of the resolution knob: by measured properties, the same gel at every resolution. The puncture's
+#: fracture strain is low enough for a fracture within the stroke at 4 mm (0.28 breaks there only at 1.5 mm
+#: and finer, docs/gels.md); the tensile one is docs/gels.md's.
+GELS = {"puncture": {"name": "E40-fs0.2", "youngs_modulus": 40.0, "fracture_strain": 0.2},
+        "tensile": {"name": "E40-fs0.5", "youngs_modulus": 40.0, "fracture_strain": 0.5}}
+BUDGETS = (20000, 37500, 50000, 75000, 100000, 150000, 600000)
+#: name: (scene, gel (a preset name or a GELS key), knob, values, seeds, the other knob fixed)
+SERIES = {
+    "puncture-high-budget": ("puncture", "high", "step_budget", BUDGETS, (1, 2, 3), {"resolution": 2.0}),
+    "puncture-gel-resolution": ("puncture", "puncture", "resolution", (4.0, 3.0, 2.0, 1.5, 1.0), (1, 2, 3),
+                                {"step_budget": 150000}),
+    "puncture-gel-budget": ("puncture", "puncture", "step_budget", (20000, 37500, 50000, 75000, 150000, 600000),
+                            (1, 2, 3), {"resolution": 2.0}),
+    "tensile-high-budget": ("tensile", "high", "step_budget", (37500, 75000, 150000, 600000), (1,),
+                            {"resolution": 2.0}),
+    "tensile-gel-resolution": ("tensile", "tensile", "resolution", (4.0, 3.0, 2.0, 1.5, 1.0), (1,),
+                               {"step_budget": 150000}),
+}
+
+
+def gel_of(name: str):
+    return material(GELS[name]) if name in GELS else material(name)
+
+
+def parse(argv):
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--only", nargs="+", choices=tuple(SERIES), metavar="SERIES",
+                        help=f"run only these series (of {', '.join(SERIES)}); no tables")
+    parser.add_argument("--out", default="runs/fidelity-study")
+    parser.add_argument("--write-data", action="store_true", help=f"write the measured errors to {DATA}")
+    return parser.parse_args(argv)
+
+
+def run_series(name: str, out: Path):
+    scene, gel, knob, values, seeds, fixed = SERIES[name]
+    return series(scene, gel_of(gel), knob, values, seeds, out / f"{scene}-{gel if gel not in GELS else 'gel'}",
+                  params=fixed, name=lambda s: f"{s.resolution:g}mm-b{s.step_budget}-s{s.params.seed}")
+
+
+def data(summaries: dict) -> dict:
+    """What lmpgel/data/fidelity.json holds: the presets and, per series, every point's measured errors."""
+    out = {"command": "python workflows/fidelity_study.py --write-data",
+           "measured": datetime.date.today().isoformat(),
+           "presets": {"step_budget": STEP_BUDGETS, "resolution": RESOLUTIONS,
+                       "per_bond_resolution": PER_BOND_RESOLUTION, "levels": list(LEVELS)},
+           "series": []}
+    for name, summary in summaries.items():
+        scene, gel, knob, values, seeds, fixed = SERIES[name]
+        cls = scene_class(scene)
+        defaults = {p.name: p.default for p in cls.all_parameters()}
+        profile = cls.profile(defaults["dim"]).as_dict()
+        properties = ("peak_force", fracture_key(profile), profile["fit"]["name"], "strain_energy_at_fracture")
+        gel_values = GELS.get(gel)
+        out["series"].append({
+            "name": name, "scene": scene, "dim": defaults["dim"], "packing": defaults["packing"],
+            "gel": "measured" if gel_values else gel, "measured_with": gel_values or gel, "knob": knob,
+            "fixed": fixed, "seeds": list(seeds),
+            "reference": float(summary.loc[summary["reference"], knob].iloc[0]),
+            "points": [{"value": float(row[knob]), "wall_time": round(float(row["wall_time"]), 2),
+                        "wall_time_ratio": round(float(row["wall_time_ratio"]), 4),
+                        "particles": round(float(row["particles"])),
+                        "kinetic_over_strain": float(row["kinetic_over_strain"]),
+                        **{kind: {q: _number(row[f"{kind}_{q}"]) for q in properties}
+                           for kind in ("error", "worst", "spread")}}
+                       for _, row in summary.iterrows()]})
+    return out
+
+
+def _number(value):
+    return None if value is None or value != value else round(float(value), 6)
+
+
+def main(argv=None) -> int:
+    args = parse(argv)
+    out = Path(args.out)
+    for name in args.only or ():
+        run_series(name, out)
+    if args.only:
+        return 0
+    runs, summaries = [], {}
+    for name in SERIES:
+        table, summary = run_series(name, out)
+        runs.append(table.assign(series=name))
+        summaries[name] = summary
+        print(f"\n### {name}\n\n{markdown(summary, SERIES[name][2])}")
+    pd.concat(runs, ignore_index=True).to_csv(out / "fidelity_study.csv", index=False)
+    pd.concat([s.assign(series=n) for n, s in summaries.items()], ignore_index=True).to_csv(
+        out / "fidelity_study_summary.csv", index=False)
+    for scene in ("puncture", "tensile"):
+        curves = {f"{SERIES[n][1]}: {SERIES[n][2].replace('_', ' ')}": (SERIES[n][2], s)
+                  for n, s in summaries.items() if SERIES[n][0] == scene}
+        where = "fracture_strain" if scene == "tensile" else "fracture_distance"
+        save(pareto(curves, (("peak_force", "peak force"), (where, where.replace("_", " "))),
+                    f"{scene} (2D defaults): speed against error"), out, f"fidelity_study_{scene}")
+    if args.write_data:
+        Path(DATA).write_text(json.dumps(data(summaries), indent=1) + "\n")
+        print(f"measured errors: {DATA}")
+    print(f"tables: {out / 'fidelity_study.csv'}, {out / 'fidelity_study_summary.csv'}; "
+          f"figures: {out / 'fidelity_study_puncture.png'}, {out / 'fidelity_study_tensile.png'}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
