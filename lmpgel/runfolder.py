@@ -397,6 +397,11 @@ def finished_run(folder: str | Path, scene) -> "RunFolder | None":
     if not run.finished:
         return None
     differences = case_differences(run.record["spec"], spec_of(scene))
+    # what an auto value resolves to can change with lmpgel (the fidelity presets): compare the resolved ones
+    resolved = run.record.get("parameters", {})
+    differences += [f"{key} {resolved[key]['value']!r} there, {getattr(scene, key)!r} asked"
+                    for key in ("resolution", "step_budget")
+                    if key in resolved and resolved[key]["value"] != getattr(scene, key)]
     if differences:
         raise RunFolderError(f"{folder} holds a finished run of another case ({'; '.join(differences)}): "
                              f"delete it or choose another folder")

@@ -9,10 +9,11 @@ import pytest
 import lmpgel
 from lmpgel import fidelity
 from lmpgel.cli import main
+from lmpgel.report.html import expected_error_lines
 from lmpgel.scenes import scene
 
 GEL = {"youngs_modulus": 40.0, "fracture_strain": 0.2}
-TINY = dict(resolution=6.0, step_budget=2000, output_interval=0.5, restart_interval=0.0, stroke=30.0)
+TINY = dict(resolution=6.0, output_interval=0.5, restart_interval=0.0, stroke=30.0, dump_interval=100.0)
 
 
 @pytest.mark.parametrize("level", fidelity.LEVELS)
@@ -68,26 +69,26 @@ def test_the_expected_error_is_the_study_s_point_or_says_not_measured():
     assert fidelity.error_text(g["peak_force"]) == "not measured (time step), ±7 % (resolution), ±35 % (packing)"
 
 
-def test_a_run_carries_its_fidelity_s_expected_error_into_results_and_report(tmp_path, monkeypatch):
+def test_a_run_carries_its_fidelity_s_expected_error_into_results_and_its_summary(tmp_path, monkeypatch, capsys):
+    """lmpgel run --fidelity with an explicit budget (it wins); results.json and the printed summary carry the
+    study's numbers at that budget (the report's row: test_report.py)."""
     path = tmp_path / "fidelity.json"
     path.write_text(json.dumps(study(resolution=6.0)))
     monkeypatch.setattr(fidelity, "DATA", path)
-    done = lmpgel.run("puncture", "high", out=tmp_path / "run", progress=False, **TINY)
-    expected = json.loads((done.folder / "results.json").read_text())["expected_error"]
-    assert expected["fidelity"] == "default" and expected["step_budget"] == 2000
-    assert expected["peak_force"] == {"time step": 0.06, "packing": 0.1}
-    html = (done.folder / "report.html").read_text()
-    assert "peak force: ±6 % (time step), ±10 % (packing)" in html
-
-
-def test_the_cli_takes_the_preset_and_an_explicit_budget_wins(tmp_path, capsys):
     out = tmp_path / "run"
-    assert main(["run", "--material", "high", "--fidelity", "draft", "--out", str(out), "--quiet", "--no-report",
-                 "--resolution", "6", "--set", "step_budget=2000", "--set", "stroke=30",
-                 "--set", "output_interval=0.5", "--set", "restart_interval=0"]) == 0
+    assert main(["run", "--fidelity", "draft", "--out", str(out), "--quiet", "--no-report", "--resolution", "6",
+                 "--set", "stroke=30", "--set", "step_budget=2000", "--set", "output_interval=0.5",
+                 "--set", "restart_interval=0"]) == 0
     params = json.loads((out / "parameters.json").read_text())["parameters"]
     assert params["fidelity"]["value"] == "draft" and params["step_budget"]["value"] == 2000
-    assert "expected error (fidelity draft" in capsys.readouterr().out
+    expected = json.loads((out / "results.json").read_text())["expected_error"]
+    assert expected["fidelity"] == "draft" and expected["step_budget"] == 2000
+    assert expected["peak_force"] == {"time step": 0.06, "packing": 0.1}
+    assert expected["fracture_distance"] == {"time step": 0.08, "packing": "not measured"}
+    assert "peak force ±6 % (time step), ±10 % (packing)" in capsys.readouterr().out
+    lines = expected_error_lines(expected)
+    assert lines == ("draft", ["peak force: ±6 % (time step), ±10 % (packing)",
+                                 "fracture distance: ±8 % (time step), not measured (packing)"])
 
 
 def test_the_packaged_study_measures_every_preset_of_the_default_job():
@@ -99,3 +100,14 @@ def test_the_packaged_study_measures_every_preset_of_the_default_job():
         assert level != "fine" or terms["time step"] == "reference"
     default = fidelity.expected_error(scene("puncture", "high"))
     assert default["peak_force"]["time step"] <= 0.05 and default["fracture_distance"]["time step"] <= 0.10
+
+
+def test_a_kept_run_of_another_preset_value_is_not_taken_for_this_one(tmp_path, monkeypatch):
+    from lmpgel.runfolder import RunFolderError, finished_run
+    settings = TINY
+    monkeypatch.setitem(fidelity.STEP_BUDGETS, "default", 2000)
+    done = lmpgel.run("puncture", "high", out=tmp_path / "run", progress=False, report=False, **settings)
+    assert finished_run(done.folder, scene("puncture", "high", **settings)) is not None
+    monkeypatch.setitem(fidelity.STEP_BUDGETS, "default", 3000)       # the same spec ("auto"), another budget
+    with pytest.raises(RunFolderError, match="step_budget 2000 there, 3000 asked"):
+        finished_run(done.folder, scene("puncture", "high", **settings))

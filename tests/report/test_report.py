@@ -58,6 +58,9 @@ def test_single_run_report(paper_runs, tmp_path):
     assert "fracture distance" in text and "morphology" in text
     results = json.loads((folder / "results.json").read_text())
     assert runner_keys <= set(results), "the runner's keys are kept"
+    # the expected error of its fidelity: this cheap run (4 mm, 50 000 steps) is no point of the study
+    assert results["expected_error"]["peak_force"] == {"time step": "not measured", "packing": "not measured"}
+    assert "default: peak force: not measured (time step), not measured (packing)" in text
     for key in KEYS:
         assert key in results
     assert results["scene"] == "puncture" and results["material"] == "high" and results["dim"] == 2
