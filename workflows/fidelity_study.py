@@ -28,10 +28,10 @@ from pathlib import Path
 import pandas as pd
 
 from lmpgel.analysis.curves import fracture_key
-from lmpgel.fidelity import DATA, LEVELS, PER_BOND_RESOLUTION, RESOLUTIONS, STEP_BUDGETS
+from lmpgel.fidelity import DATA, LEVELS, PER_BOND_RESOLUTION, RESOLUTIONS, STEP_BUDGETS, error_text, expected_error
 from lmpgel.materials import material
 from lmpgel.report.figures import pareto, save
-from lmpgel.scenes import scene_class
+from lmpgel.scenes import scene as make_scene, scene_class
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from speed_accuracy import markdown, series  # noqa: E402
@@ -56,6 +56,10 @@ SERIES = {
 }
 
 
+#: The package data the study writes (this checkout's, whichever lmpgel is imported).
+DATA_FILE = Path(__file__).resolve().parents[1] / "lmpgel" / "data" / DATA.name
+
+
 def gel_of(name: str):
     return material(GELS[name]) if name in GELS else material(name)
 
@@ -65,7 +69,7 @@ def parse(argv):
     parser.add_argument("--only", nargs="+", choices=tuple(SERIES), metavar="SERIES",
                         help=f"run only these series (of {', '.join(SERIES)}); no tables")
     parser.add_argument("--out", default="runs/fidelity-study")
-    parser.add_argument("--write-data", action="store_true", help=f"write the measured errors to {DATA}")
+    parser.add_argument("--write-data", action="store_true", help=f"write the measured errors to {DATA_FILE}")
     return parser.parse_args(argv)
 
 
@@ -104,6 +108,33 @@ def data(summaries: dict) -> dict:
     return out
 
 
+def presets_table(study: dict) -> str:
+    """Each preset of each studied case with its expected error (:func:`lmpgel.fidelity.expected_error` of the
+    study just measured) and its wall time against ``fine``'s, where the study ran both."""
+    def cost(series_name, built):      # the wall time of the series' point at the preset's value of its knob
+        series = next((s for s in study["series"] if s["name"] == series_name), None)
+        point = next((p for p in series["points"] if p["value"] == getattr(built, series["knob"])), None) \
+            if series else None
+        return point["wall_time"] if point else None
+    lines = ["| case | preset | resolution | step budget | wall time [s] | / fine's | peak force | fracture point |",
+             "|---|---|---|---|---|---|---|---|"]
+    for case, (scene_name, gel, series_name) in {
+            "puncture, high": ("puncture", "high", "puncture-high-budget"),
+            "tensile, high": ("tensile", "high", "tensile-high-budget"),
+            f"puncture, {GELS['puncture']['name']}": ("puncture", "puncture", "puncture-gel-resolution"),
+            f"tensile, {GELS['tensile']['name']}": ("tensile", "tensile", "tensile-gel-resolution")}.items():
+        built = {level: make_scene(scene_name, gel_of(gel), fidelity=level) for level in LEVELS}
+        fine = cost(series_name, built["fine"])
+        where = "fracture_strain" if scene_name == "tensile" else "fracture_distance"
+        for level, b in built.items():
+            e, time = expected_error(b, study), cost(series_name, b)
+            ratio = f"{time / fine:.2f}" if time and fine else "not measured"
+            lines.append(f"| {case} | {level} | {b.resolution:g} mm | {b.step_budget:,} | "
+                         f"{'-' if time is None else f'{time:.1f}'} | {ratio} | "
+                         f"{error_text(e['peak_force'])} | {error_text(e.get(where, {'time step': 'not measured'}))} |")
+    return "\n".join(lines)
+
+
 def _number(value):
     return None if value is None or value != value else round(float(value), 6)
 
@@ -130,9 +161,11 @@ def main(argv=None) -> int:
         where = "fracture_strain" if scene == "tensile" else "fracture_distance"
         save(pareto(curves, (("peak_force", "peak force"), (where, where.replace("_", " "))),
                     f"{scene} (2D defaults): speed against error"), out, f"fidelity_study_{scene}")
+    measured = data(summaries)
+    print(f"\n### The presets\n\n{presets_table(measured)}")
     if args.write_data:
-        Path(DATA).write_text(json.dumps(data(summaries), indent=1) + "\n")
-        print(f"measured errors: {DATA}")
+        DATA_FILE.write_text(json.dumps(measured, indent=1) + "\n")
+        print(f"measured errors: {DATA_FILE}")
     print(f"tables: {out / 'fidelity_study.csv'}, {out / 'fidelity_study_summary.csv'}; "
           f"figures: {out / 'fidelity_study_puncture.png'}, {out / 'fidelity_study_tensile.png'}")
     return 0

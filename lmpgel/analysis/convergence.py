@@ -148,9 +148,13 @@ def knob_summary(table: pd.DataFrame, knob: str) -> pd.DataFrame:
 
 def _check_one_case(runs, knob: str = "step_budget") -> None:
     free = NUMERICS + (knob,)
-    def case(run):        # resolved values (an auto resolution equals its value given)
+    def case(run):        # resolved values (an auto resolution equals its value given) ...
         record = run.record
-        params = {k: v["value"] for k, v in record["parameters"].items() if k not in free}
+        given = record["spec"]["params"]
+        # ... but where the resolution is the knob, an auto value that follows it (a clamp length of two
+        # particles) is the same case: compared as given
+        params = {k: ("auto" if knob == "resolution" and given.get(k) is None else v["value"])
+                  for k, v in record["parameters"].items() if k not in free}
         gel = {f"material {k}": v["value"] for k, v in record["material"].items() if isinstance(v, dict)}
         return {"scene": record["scene"], **gel, **params}
     first = case(runs[0])
