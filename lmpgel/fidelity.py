@@ -10,7 +10,7 @@ docs/fidelity.md (``workflows/fidelity_study.py``).
 
 >>> from lmpgel.materials import material
 >>> step_budget("draft", 2, material("high")), resolution("fine", 2, material("high"))
-(37500, 2.0)
+(20000, 2.0)
 """
 
 from __future__ import annotations
@@ -20,10 +20,14 @@ from pathlib import Path
 LEVELS = ("draft", "default", "fine")
 #: The study's measured errors (package data, written by ``workflows/fidelity_study.py --write-data``).
 DATA = Path(__file__).resolve().parent / "data" / "fidelity.json"
-#: Steps the whole stroke may take, per preset (every scene and dimension).
-STEP_BUDGETS = {"draft": 37500, "default": 150000, "fine": 600000}
-#: Mean particle diameter [mm] of a gel that is the same at every resolution, per dimension and preset.
-RESOLUTIONS = {2: {"draft": 4.0, "default": 2.0, "fine": 1.0}, 3: {"draft": 6.0, "default": 6.0, "fine": 3.0}}
+#: Steps the whole stroke may take, per preset (every scene and dimension). ``default`` is the knee of the
+#: default puncture's curve: within 1.2 % (peak force) and 2.4 % (fracture distance) of ``fine`` on every seed
+#: measured, at under a tenth of its steps (docs/fidelity.md).
+STEP_BUDGETS = {"draft": 20000, "default": 50000, "fine": 600000}
+#: Mean particle diameter [mm] of a gel that is the same at every resolution, per dimension and preset. 2D:
+#: the tensile test converges within 0.3 % from 4 mm on, the puncture does not converge (docs/fidelity.md). 3D
+#: (errors not measured): the 3D puncture passes its quasi-static check at 3 mm, at 4 mm only just, at 6 mm not.
+RESOLUTIONS = {2: {"draft": 4.0, "default": 2.0, "fine": 1.0}, 3: {"draft": 6.0, "default": 3.0, "fine": 2.0}}
 #: Mean particle diameter [mm] of a per-bond gel (it is a gel of this particle size).
 PER_BOND_RESOLUTION = {2: 2.0, 3: 6.0}
 
@@ -98,8 +102,9 @@ def expected_error(built, data: dict | None = None) -> dict:
                 continue
             for point in s["points"]:
                 if point["value"] == at[knob]:
-                    return (REFERENCE if kind != "spread" and point["value"] == s["reference"]
-                            else point[kind]), {"gel": s["measured_with"], "seeds": s["seeds"], **s["fixed"]}
+                    reference = kind != "spread" and point["value"] == s["reference"]
+                    values = {q: REFERENCE for q in point[kind]} if reference else point[kind]
+                    return values, {"gel": s["measured_with"], "seeds": s["seeds"], **s["fixed"]}
         return NOT_MEASURED, None
 
     terms = {"time step": lookup("step_budget", "worst")}

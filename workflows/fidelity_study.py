@@ -49,8 +49,10 @@ SERIES = {
                                 {"step_budget": 150000}),
     "puncture-gel-budget": ("puncture", "puncture", "step_budget", (20000, 37500, 50000, 75000, 150000, 600000),
                             (1, 2, 3), {"resolution": 2.0}),
-    "tensile-high-budget": ("tensile", "high", "step_budget", (37500, 75000, 150000, 600000), (1,),
+    "tensile-high-budget": ("tensile", "high", "step_budget", (20000, 37500, 50000, 75000, 150000, 600000), (1,),
                             {"resolution": 2.0}),
+    "tensile-gel-budget": ("tensile", "tensile", "step_budget", (20000, 50000, 150000, 600000), (1,),
+                           {"resolution": 2.0}),
     "tensile-gel-resolution": ("tensile", "tensile", "resolution", (4.0, 3.0, 2.0, 1.5, 1.0), (1,),
                                {"step_budget": 150000}),
 }
@@ -58,6 +60,10 @@ SERIES = {
 
 #: The package data the study writes (this checkout's, whichever lmpgel is imported).
 DATA_FILE = Path(__file__).resolve().parents[1] / "lmpgel" / "data" / DATA.name
+
+
+def label(gel: str) -> str:
+    return GELS[gel]["name"] if gel in GELS else gel
 
 
 def gel_of(name: str):
@@ -156,7 +162,7 @@ def main(argv=None) -> int:
     pd.concat([s.assign(series=n) for n, s in summaries.items()], ignore_index=True).to_csv(
         out / "fidelity_study_summary.csv", index=False)
     for scene in ("puncture", "tensile"):
-        curves = {f"{SERIES[n][1]}: {SERIES[n][2].replace('_', ' ')}": (SERIES[n][2], s)
+        curves = {f"{label(SERIES[n][1])}: {SERIES[n][2].replace('_', ' ')}": (SERIES[n][2], s)
                   for n, s in summaries.items() if SERIES[n][0] == scene}
         where = "fracture_strain" if scene == "tensile" else "fracture_distance"
         save(pareto(curves, (("peak_force", "peak force"), (where, where.replace("_", " "))),
