@@ -55,8 +55,6 @@ def resolution(level: str, dim: int, mat) -> float:
 
 
 # -- the expected error of a run ------------------------------------------------------
-#: The terms of an expected error: the step budget's (time step), the resolution's, the packing seed's.
-TERMS = ("time step", "resolution", "packing")
 NOT_MEASURED = "not measured"
 REFERENCE = "reference"
 
@@ -80,8 +78,8 @@ def expected_error(built, data: dict | None = None) -> dict:
     ``time step`` -- the worst seed's error at this step budget against the study's finest budget
     (same scene, dimension, packing, gel, resolution); ``resolution`` (a gel the same at every
     resolution only) -- the seed mean's error at this resolution against the finest (measured at one
-    step budget, taken for every one); ``packing``
-    (random packings only) -- the sd over the seeds / mean at this resolution and budget. A value is a
+    step budget, taken for every one); ``packing`` (random packings only) -- the sd over the seeds /
+    mean at this resolution and budget. A value is a
     fraction, ``"reference"`` where the run is the study's reference, ``"not measured"`` where the study
     has no such point. ``measured_with`` names the study's gel, seeds and fixed knob of each term.
     """
