@@ -63,10 +63,10 @@ def test_a_budget_below_one_round_is_refused():
         calibrate.calibrate({"youngs_modulus": 40.0, "fracture_strain": 0.5}, budget=1)
 
 
-def _measured_curve(tmp_path, gel: dict, **params):
+def _measured_curve(tmp_path, gel: dict, scene_name: str = "tensile", **params):
     """A 'measurement': the stress-strain curve of a run of a known gel, as a CSV in % and kPa."""
     import lmpgel
-    series = lmpgel.run("tensile", gel, out=tmp_path / "truth", progress=False, report=False, **params).series
+    series = lmpgel.run(scene_name, gel, out=tmp_path / "truth", progress=False, report=False, **params).series
     path = tmp_path / "measured.csv"
     path.write_text("# a known gel\nstrain [%], stress [kPa]\n"
                     + "".join(f"{100 * e:.9g}, {s:.9g}\n" for e, s in zip(series.strain, series.stress)))
@@ -96,6 +96,26 @@ def test_a_measured_curve_gives_back_the_gel_that_made_it(tmp_path, capsys):
                      "--set", "step_budget=3000", "--set", "stroke=20", "--budget", "1",
                      "--work", str(tmp_path / "p"), "--out", str(tmp_path / "p.toml")]) == 2
     assert "cannot be compared with this scene" in capsys.readouterr().err
+
+
+def test_a_measured_compression_curve_gives_back_the_gel_that_made_it(tmp_path):
+    """The compression curve (lubricated platens to strain 0.8) of E = 40 kPa, fracture strain 0.55 (hexagonal 2D,
+    3 mm, 30 000 steps: 10 s a run; at 4 mm the lattice collapses dynamically, docs/gels.md). It starts from the
+    curve's slope and the strain at its failure, 0.679; measured: 3 runs, E 40.000, fracture strain 0.558 (+1.5 %),
+    peak +1.4 %. Tolerances: E 0.1 % (the slope is exactly linear in E); the fracture strain 3 %, the 2 % on the
+    peak divided by the peak's measured sensitivity to it (d ln peak / d ln fracture strain = 0.72 between 0.55 and
+    0.6). Not every gel is found: the compressive strength is flat for fracture strains 0.35-0.45 (docs/gels.md)."""
+    where = dict(packing="hexagonal", resolution=3.0, step_budget=30000, stroke=64.0)
+    measured = _measured_curve(tmp_path, {"name": "truth", "youngs_modulus": 40.0, "fracture_strain": 0.55},
+                               "compression", **where)
+    out = tmp_path / "gel.toml"
+    assert cli.main(["calibrate", "--curve", str(measured), "--scene", "compression", "--packing", "hexagonal",
+                     "--resolution", "3", "--set", "step_budget=30000", "--set", "stroke=64",
+                     "--work", str(tmp_path / "work"), "--out", str(out)]) == 0
+    fit = json.loads(out.with_suffix(".fit.json").read_text())
+    assert fit["stopped_by"] == "tolerance" and fit["runs"] <= 4
+    assert fit["inputs"]["youngs_modulus"] == pytest.approx(40.0, rel=0.001)
+    assert fit["inputs"]["fracture_strain"] == pytest.approx(0.55, rel=0.03)
 
 
 def test_the_resolution_for_a_fracture_energy_gives_it(tmp_path):
