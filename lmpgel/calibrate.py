@@ -86,10 +86,11 @@ def quantity(text: str, what: str, kind: str) -> float:
 
 
 def elastic_steps(resolution: float) -> int:
-    """10 000 steps down to 2 mm, then as 1 / resolution: the sample's slowest (mass-scaled) mode has to settle
-    within the pull, and its period in steps grows with the particles across (measured at 1 mm with 10 000
-    steps: kinetic / strain energy 0.13 at clamp strain 0.01, the secant modulus ringing from 28 to 42 kPa)."""
-    return int(round(ELASTIC_STEPS * max(1.0, 2.0 / resolution)))
+    """10 000 steps down to 2 mm, then as 1 / resolution^2: the pull must pass its own quasi-static check
+    (kinetic / strain energy below 0.05). Measured on the random 2D packing (seed 2): with steps as 1 /
+    resolution, 0.055 at 1.5 mm and 0.063 at 1 mm; as 1 / resolution^2, 0.034 at 1.5 mm and 0.032 at 1 mm,
+    the extensometer modulus within 2 % of the slower pulls' (32.95 against 33.31 kPa at 1.5 mm)."""
+    return int(round(ELASTIC_STEPS * max(1.0, 2.0 / resolution) ** 2))
 
 
 def measure(gel, dim: int, packing: str, resolution: float, folder: Path, seed: int = 1, keep: bool = False) -> dict:
@@ -187,7 +188,7 @@ def calibrate(targets: dict, dim: int = 2, packing: str = "hexagonal", resolutio
     kept = fitted + (["poisson_ratio"] if targets.get("poisson_ratio") is not None else [])
     return _report({k: targets[k] for k in kept}, rounds, stopped, tolerance, 2, start,
                    {"scene": "tensile", "dim": dim, "packing": packing, "resolution": resolution,
-                    "fracture_steps": FRACTURE_STEPS, "elastic_steps": ELASTIC_STEPS}, work)
+                    "fracture_steps": FRACTURE_STEPS, "elastic_steps": elastic_steps(resolution)}, work)
 
 
 #: Features of a curve a calibration compares: the initial slope, the peak value and its position.

@@ -139,12 +139,25 @@ MICRO_MACRO: dict[tuple[str, int], dict] = {
         'alpha': (0.1, 0.25, 0.5, 1.0),
         'modulus': (0.4951, 0.6155, 0.7633, 0.919),
         'poisson': (0.384, 0.2831, 0.1895, 0.0623),
-        'break_strain': (0.1, 0.25, 0.5, 1.0),
-        'fracture_strain': (0.0612, 0.1483, 0.283, 0.5731),
-        'strength': (0.0536, 0.1309, 0.26, 0.5284),
+        'break_strain': (0.1, 0.25, 0.5, 1.0, 1.5, 2.0),
+        'fracture_strain': (0.0612, 0.1483, 0.283, 0.5731, 0.8662, 1.166),
+        'strength': (0.0536, 0.1309, 0.26, 0.5284, 0.7988, 1.071),
         'fracture_factor': (1.1262, 1.1408, 1.0485, 1.0),
-        'command': 'python workflows/micro_macro.py', 'note': 'tensile scene at 2 mm, seed 1',
-        'resolution': 2.0, 'width': 60.0},
+        'command': 'python workflows/micro_macro.py (break strains 1.5, 2: --kinds random-2d --alphas 1 '
+                   '--break-strains 1.5,2)', 'note': 'tensile scene at 2 mm, seed 1',
+        'resolution': 2.0, 'width': 60.0,
+        # the seed mean over seeds 1-10 at each resolution, relative to the table (its seed 1 at 2 mm): the
+        # disordered network's modulus, fracture strain and strength move as it is refined (docs/gels.md, "Size
+        # effect"); spread: the seeds' standard deviation of the fracture strain over its mean
+        'size': {'resolution': (1.0, 1.5, 2.0, 3.0, 4.0),
+                 'modulus': (0.9382, 0.9544, 0.9902, 1.0417, 1.0407),
+                 'fracture_strain': (0.7085, 0.8367, 0.9004, 1.0986, 1.1775),
+                 'strength': (0.6536, 0.7829, 0.8516, 1.0801, 1.1314),
+                 'spread': (0.181, 0.173, 0.098, 0.112, 0.061),
+                 'seeds': 10, 'data': 'docs/data/random_2d_size_effect.csv',
+                 'command': 'python workflows/gel_convergence.py --packing random --resolutions 4,3,2,1.5,1 '
+                            '--seeds 1,2,3,4,5 (without the size table) and --seeds 6,7,8,9,10 (with the table of '
+                            'seeds 1-5)'}},
     ('hexagonal', 3): {
         'alpha': (0.1, 0.25, 0.5, 1.0),
         'modulus': (0.7575, 0.9595, 1.2538, 1.7328),
@@ -164,7 +177,15 @@ MICRO_MACRO: dict[tuple[str, int], dict] = {
         'strength': (0.0625, 0.1549, 0.3177, 0.6422),
         'fracture_factor': (1.3099, 1.1942, 1.1074, 1.0),
         'command': 'python workflows/micro_macro.py', 'note': 'tensile scene at 6 mm, seed 1',
-        'resolution': 6.0, 'width': 60.0, 'depth': 60.0},
+        'resolution': 6.0, 'width': 60.0, 'depth': 60.0,
+        'size': {'resolution': (3.0, 4.0, 6.0),
+                 'modulus': (0.8447, 0.9371, 0.9941),
+                 'fracture_strain': (0.7913, 0.9024, 1.0055),
+                 'strength': (0.6789, 0.8246, 0.9671),
+                 'spread': (0.037, 0.054, 0.025),
+                 'seeds': 3, 'data': 'docs/data/random_3d_size_effect.csv',
+                 'command': 'python workflows/gel_convergence.py --dim 3 --packing random --resolutions 6,4 '
+                            '--seeds 1,2,3; --resolutions 3 --seeds 1,2 (without the size table)'}},
 }
 
 
@@ -187,6 +208,28 @@ class Coefficients:
     width: float = 60.0
     depth: float | None = None
     dim: int = 2
+    #: the size effect of a disordered packing: the seed-mean fracture strain and strength at each mean diameter
+    #: ``resolution`` of the table's sample, as factors on the table's; ``spread``: the seeds' standard deviation
+    #: over their mean (none for the lattices, whose fracture properties are the same at every resolution)
+    size: dict | None = None
+
+    def size_factors(self, resolution: float | None) -> dict[str, float]:
+        """Factors on the table's modulus, fracture strain and strength at mean diameter ``resolution`` [mm].
+
+        Linear in log d between the measured diameters and constant beyond them; 1 for a packing without a
+        size table and for ``resolution=None`` (the table as measured: one seed at its resolution).
+        """
+        names = ("modulus", "fracture_strain", "strength")
+        if self.size is None or resolution is None:
+            return dict.fromkeys(names, 1.0)
+        x, at = np.log(self.size["resolution"]), math.log(resolution)
+        return {name: float(np.interp(at, x, self.size[name])) for name in names}
+
+    def seed_spread(self, resolution: float) -> float | None:
+        """The seeds' relative standard deviation of the fracture strain at ``resolution`` (None: a lattice)."""
+        if self.size is None:
+            return None
+        return float(np.interp(math.log(resolution), np.log(self.size["resolution"]), self.size["spread"]))
 
     @property
     def measured_edge(self) -> float:
@@ -194,13 +237,15 @@ class Coefficients:
         return edge_factor(self.resolution, self.width, self.depth, self.dim)
 
     # -- elastic ---------------------------------------------------------
-    def modulus_at(self, alpha: float, edge: float | None = None) -> float:
+    def modulus_at(self, alpha: float, edge: float | None = None, resolution: float | None = None) -> float:
         """E / k_n at k_s / k_n = alpha (linear in log alpha between measured points).
 
         ``edge``: the :func:`edge_factor` of the sample it is for (default: the measured sample's, i.e. the
         table as measured); the bulk value is the measured one divided by the measured sample's factor.
+        ``resolution``: :meth:`size_factors`.
         """
         measured = float(np.interp(math.log(alpha), np.log(self.alpha), self.modulus))
+        measured *= self.size_factors(resolution)["modulus"]
         return measured if edge is None else measured / self.measured_edge * edge
 
     def bulk_modulus_at(self, alpha: float) -> float:
@@ -232,42 +277,47 @@ class Coefficients:
     def _factor(self, alpha: float) -> float:
         return float(np.interp(math.log(alpha), np.log(self.alpha), self.fracture_factor))
 
-    def fracture_strain_at(self, break_strain: float, alpha: float = 1.0) -> float:
-        """The packing's fracture strain for a bond break strain sigma_n / k_n (through the origin)."""
-        s = (0.0,) + tuple(self.break_strain)
-        e = (0.0,) + tuple(self.fracture_strain)
-        return float(np.interp(break_strain, s, e)) * self._factor(alpha)
+    def _fracture_curve(self, alpha: float, resolution: float | None) -> tuple[np.ndarray, np.ndarray]:
+        """Bond break strains and the packing's fracture strains at them (through the origin)."""
+        factor = self._factor(alpha) * self.size_factors(resolution)["fracture_strain"]
+        return np.array((0.0,) + tuple(self.break_strain)), np.array((0.0,) + tuple(self.fracture_strain)) * factor
 
-    def strength_at(self, break_strain: float, alpha: float = 1.0, edge: float | None = None) -> float:
-        """The packing's tensile strength / k_n for a bond break strain sigma_n / k_n (``edge``: as modulus_at)."""
-        s = (0.0,) + tuple(self.break_strain)
-        g = (0.0,) + tuple(self.strength)
-        measured = float(np.interp(break_strain, s, g)) * self._factor(alpha)
-        return measured if edge is None else measured / self.measured_edge * edge
+    def _strength_curve(self, alpha: float, resolution: float | None, edge: float | None):
+        """Bond break strains and the packing's strength / k_n at them (``edge``: as modulus_at)."""
+        factor = self._factor(alpha) * self.size_factors(resolution)["strength"]
+        if edge is not None:
+            factor *= edge / self.measured_edge
+        return np.array((0.0,) + tuple(self.break_strain)), np.array((0.0,) + tuple(self.strength)) * factor
 
-    def break_strain_for_fracture_strain(self, strain: float, alpha: float) -> float:
-        largest = self.fracture_strain[-1] * self._factor(alpha)
-        if not strain <= largest * (1 + 1e-12):
+    def fracture_strain_at(self, break_strain: float, alpha: float = 1.0, resolution: float | None = None) -> float:
+        """The packing's fracture strain for a bond break strain sigma_n / k_n (``resolution``: size_factors)."""
+        return float(np.interp(break_strain, *self._fracture_curve(alpha, resolution)))
+
+    def strength_at(self, break_strain: float, alpha: float = 1.0, edge: float | None = None,
+                    resolution: float | None = None) -> float:
+        """The packing's tensile strength / k_n for a bond break strain sigma_n / k_n."""
+        return float(np.interp(break_strain, *self._strength_curve(alpha, resolution, edge)))
+
+    def _at(self, resolution: float | None) -> str:
+        return "" if resolution is None or self.size is None else f" at {resolution:g} mm"
+
+    def break_strain_for_fracture_strain(self, strain: float, alpha: float, resolution: float | None = None) -> float:
+        s, e = self._fracture_curve(alpha, resolution)
+        if not strain <= e[-1] * (1 + 1e-12):
             raise ParameterError(
                 f"fracture_strain = {strain:g}: beyond the measured table of the {self.kind} packing (largest "
-                f"{largest:.3g} at k_s / k_n = {alpha:.3g}, bond break strain {self.break_strain[-1]:g}); "
+                f"{e[-1]:.3g}{self._at(resolution)} at k_s / k_n = {alpha:.3g}, bond break strain {s[-1]:g}); "
                 f"docs/gels.md")
-        s = (0.0,) + tuple(self.break_strain)
-        e = np.array((0.0,) + tuple(self.fracture_strain)) * self._factor(alpha)
         return float(np.interp(strain, e, s))
 
     def break_strain_for_strength(self, strength_over_kn: float, alpha: float, what: str,
-                                  edge: float | None = None) -> float:
-        scale = 1.0 if edge is None else edge / self.measured_edge
-        strength_over_kn = strength_over_kn / scale
-        largest = self.strength[-1] * self._factor(alpha)
-        if not strength_over_kn <= largest * (1 + 1e-12):
+                                  edge: float | None = None, resolution: float | None = None) -> float:
+        s, g = self._strength_curve(alpha, resolution, edge)
+        if not strength_over_kn <= g[-1] * (1 + 1e-12):
             raise ParameterError(
                 f"{what}: tensile strength / bond modulus {strength_over_kn:.3g} is beyond the measured table of the "
-                f"{self.kind} packing (largest {largest:.3g}, fracture strain {self.fracture_strain[-1]:.3g}); "
-                f"docs/gels.md")
-        s = (0.0,) + tuple(self.break_strain)
-        g = np.array((0.0,) + tuple(self.strength)) * self._factor(alpha)
+                f"{self.kind} packing (largest {g[-1]:.3g}{self._at(resolution)}, fracture strain "
+                f"{self.fracture_strain_at(s[-1], alpha, resolution):.3g}); docs/gels.md")
         return float(np.interp(strength_over_kn, g, s))
 
 
@@ -454,14 +504,15 @@ def _moduli(values: Mapping, packing: str, dim: int, resolution: float, width: f
     if not min(c.alpha) <= alpha <= max(c.alpha):
         raise ParameterError(f"k_s / k_n = {alpha:g} is outside the measured table of the {c.kind} packing")
     E = values["youngs_modulus"]
-    kn = E / c.modulus_at(alpha, edge)
+    kn = E / c.modulus_at(alpha, edge, resolution)
     if values.get("fracture_strain") is not None:
-        s = c.break_strain_for_fracture_strain(values["fracture_strain"], alpha)
-        strength = kn * c.strength_at(s, alpha, edge)
+        s = c.break_strain_for_fracture_strain(values["fracture_strain"], alpha, resolution)
+        strength = kn * c.strength_at(s, alpha, edge, resolution)
     else:
         strength = values["tensile_strength"]
         s = c.break_strain_for_strength(strength / kn, alpha,
-                                        f"tensile_strength = {strength:g} kPa with youngs_modulus = {E:g} kPa", edge)
+                                        f"tensile_strength = {strength:g} kPa with youngs_modulus = {E:g} kPa", edge,
+                                        resolution)
     sigma_n = s * kn
     # shear: not measured (no shear scene). Assumed: the packing's shear strength is to the bond's as its
     # tensile strength to the bond's tensile strength.
@@ -471,10 +522,12 @@ def _moduli(values: Mapping, packing: str, dim: int, resolution: float, width: f
     if values.get("viscous_time") is not None:
         moduli["eta_n"] = moduli["eta_s"] = values["viscous_time"]
     origin = {"given": {k: values.get(k) for k in MEASURED_KEYS}, "packing": c.kind, "ks_over_kn": alpha,
-              "modulus_over_kn": c.modulus_at(alpha, edge),
+              "modulus_over_kn": c.modulus_at(alpha, edge, resolution),
               "edge_factor": c.measured_edge if edge is None else edge, "bond_break_strain": s, "expected_poisson_ratio": c.poisson_at(alpha),
-              "expected_fracture_strain": c.fracture_strain_at(s, alpha), "expected_tensile_strength": strength}
-    return moduli, origin, {"modulus": c.modulus_at(alpha, edge), "command": c.command}
+              "expected_fracture_strain": c.fracture_strain_at(s, alpha, resolution),
+              "expected_tensile_strength": strength, "size_factors": c.size_factors(resolution),
+              "seed_spread": c.seed_spread(resolution)}
+    return moduli, origin, {"modulus": c.modulus_at(alpha, edge, resolution), "command": c.command}
 
 
 def docs_table() -> str:
@@ -491,4 +544,12 @@ def docs_table() -> str:
     for key, entry in MICRO_MACRO.items():
         for s, e, g in zip(entry["break_strain"], entry["fracture_strain"], entry["strength"]):
             rows.append(f"| {KINDS[key]} | {s:g} | {e:.4g} | {g:.4g} |")
+    rows += ["", "| packing (seeds) | mean diameter [mm] | particles across | modulus factor | fracture strain "
+             "factor | strength factor | seed spread of the fracture strain |", "|---|---|---|---|---|---|---|"]
+    for key, entry in MICRO_MACRO.items():
+        size = entry.get("size")
+        for d, m, e, g, sd in zip(*(size[k] for k in ("resolution", "modulus", "fracture_strain", "strength",
+                                                         "spread"))) if size else ():
+            rows.append(f"| {KINDS[key]} ({size['seeds']}) | {d:g} | {entry['width'] / d:.3g} | {m:.4g} | {e:.4g} | "
+                        f"{g:.4g} | {100 * sd:.0f} % |")
     return "\n".join(rows)

@@ -342,7 +342,7 @@ def prepare(scene, out: str | Path | None = None, force: bool = False, templates
     sample = scene.sample
     record = {
         "scene": scene.name, "title": scene.title(), "spec": spec_of(scene),
-        "material": scene.material.describe(), "parameters": scene.parameters(),
+        "material": scene.material.describe(), "bond_law": scene.bonds.describe(), "parameters": scene.parameters(),
         "timestep": scene.timestep, "steps": scene.steps(), **scene.record(),   # profile and geometry
         "sample": {"particles": sample.n_particles, "bonds": sample.n_bonds,
                    "description": scene.sample_description()},

@@ -33,10 +33,11 @@ def test_a_measured_file_round_trips_into_bond_moduli(tmp_path):
         kn = law.bonds.kn
         edge = (1 - d / 60.0) ** (dim - 1)                                   # free faces of the 60 mm sample
         assert law.origin["edge_factor"] == pytest.approx(edge, rel=1e-12)
-        assert kn * c.bulk_modulus_at(1.0) * edge == pytest.approx(40.0, rel=1e-12)
+        size = c.size_factors(d)["modulus"]                                 # 1 for the lattices
+        assert kn * c.bulk_modulus_at(1.0) * edge * size == pytest.approx(40.0, rel=1e-12)
         assert law.bonds.ks == pytest.approx(kn, rel=1e-12)                 # no poisson_ratio: k_s = k_n
         strain = law.bonds.n_bond / kn
-        assert c.fracture_strain_at(strain) == pytest.approx(0.5, rel=1e-9)
+        assert c.fracture_strain_at(strain, resolution=d) == pytest.approx(0.5, rel=1e-9)
         assert law.bonds.s_bond == law.bonds.n_bond                          # as the presets: s_bond = n_bond
         # bond_coeff: moduli and strengths; in 2D times the thickness (the plugin's A is per unit thickness)
         factor = s.params.thickness if dim == 2 else 1.0
@@ -111,10 +112,10 @@ def test_a_poisson_ratio_beyond_the_packing_is_refused_with_its_limit(kind):
     nu = 0.5 * (low + high)
     alpha = c.alpha_for(nu)
     assert c.poisson_at(alpha) == pytest.approx(nu, abs=1e-9)
-    law = scene("tensile", material({**GEL, "poisson_ratio": nu}), packing=kind[0], dim=kind[1],
-                resolution=4.0 if kind[1] == 2 else 8.0).bonds
+    d = 4.0 if kind[1] == 2 else 8.0
+    law = scene("tensile", material({**GEL, "poisson_ratio": nu}), packing=kind[0], dim=kind[1], resolution=d).bonds
     assert law.bonds.ks / law.bonds.kn == pytest.approx(alpha, rel=1e-9)
-    assert law.bonds.kn * c.modulus_at(alpha, law.origin["edge_factor"]) == pytest.approx(40.0, rel=1e-9)
+    assert law.bonds.kn * c.modulus_at(alpha, law.origin["edge_factor"], d) == pytest.approx(40.0, rel=1e-9)
 
 
 def test_targets_beyond_the_table_are_refused_with_the_limit():
@@ -161,6 +162,37 @@ def test_per_bond_presets_are_unchanged():
     s = scene("tensile", "high", resolution=4.0)
     assert s.bonds.scale == "none" and s.bonds.pair is s.bonds.bonds
     assert "scale radii" not in s.render() and "bond_coeff      1 9000.0 9000.0 9000.0 9000.0" in s.render()
+
+
+@pytest.mark.parametrize("dim", [2, 3])
+def test_a_random_packing_is_the_seed_mean_gel_at_every_tabulated_resolution(dim):
+    """A random packing's fracture strain falls as it is refined (2D: seed means 0.586 at 4 mm, 0.376 at 1 mm for
+    bonds that give 0.5 on the table's seed at 2 mm) and its modulus moves by a few % (3D: -15 % from 6 to 3 mm):
+    its size table scales the bond modulus and raises the bond break strain to match, so the asked modulus and
+    fracture strain are the expected ones at every resolution, and the seeds' spread travels with them. The
+    lattices have no size table: their properties are the table's at every resolution (docs/gels.md)."""
+    gel = material(GEL)
+    c = gels.coefficients("random", dim)
+    breaks = []
+    for d, modulus, fracture in zip(*(c.size[k] for k in ("resolution", "modulus", "fracture_strain"))):
+        law = gels.bond_law(gel, "random", dim, resolution=d, width=60.0, depth=60.0 if dim == 3 else None)
+        origin = law.origin
+        assert origin["expected_fracture_strain"] == pytest.approx(0.5, rel=1e-9)
+        assert origin["size_factors"]["fracture_strain"] == pytest.approx(fracture, rel=1e-12)
+        assert c.fracture_strain_at(origin["bond_break_strain"]) == pytest.approx(0.5 / fracture, rel=1e-9)
+        assert law.bonds.kn * c.modulus_at(1.0, origin["edge_factor"]) * modulus == pytest.approx(40.0, rel=1e-9)
+        assert 0 < origin["seed_spread"] < 0.3
+        breaks.append(origin["bond_break_strain"])
+    assert breaks == sorted(breaks, reverse=True)                 # finer packing (first): stronger bonds
+    # beyond the measured diameters the nearest factor holds
+    lo, hi = min(c.size["resolution"]), max(c.size["resolution"])
+    assert c.size_factors(lo / 2) == c.size_factors(lo) and c.size_factors(2 * hi) == c.size_factors(hi)
+    lattice = gels.bond_law(gel, "hexagonal", dim, resolution=4.0 * dim - 2, width=60.0).origin
+    assert set(lattice["size_factors"].values()) == {1.0} and lattice["seed_spread"] is None
+    # the reachable fracture strain shrinks with the factor, and the refusal says where
+    largest = c.fracture_strain[-1] * c.size["fracture_strain"][0]
+    with pytest.raises(ParameterError, match=rf"largest {largest:.3g} at {lo:g} mm"):
+        gels.bond_law(material({"youngs_modulus": 40.0, "fracture_strain": 0.95}), "random", dim, resolution=lo)
 
 
 def test_the_docs_hold_the_table_of_the_code():

@@ -1,8 +1,8 @@
 """Convergence of a gel given by measured properties: the same gel at every resolution?
 
     python workflows/gel_convergence.py [--gel E=40,fracture_strain=0.5] [--resolutions 4,3,2] [--dim 2]
-                                        [--packing hexagonal] [--seed 1] [--scene tensile|compression|puncture]
-                                        [--out DIR]
+                                        [--packing hexagonal] [--seeds 1,2,3] [--scene tensile|compression|puncture]
+                                        [--stroke MM] [--out DIR]
 
 For each resolution, the tensile scene twice: a short pull of the gel with unbreakable
 bonds (clamp strain 0.04: Young's modulus and Poisson ratio by the virtual extensometer,
@@ -11,9 +11,12 @@ the peak stress, tensile strength = the peak stress); each against the asked val
 modulus, the fracture strain or strength, and the strength the micro-macro table expects).
 With ``--scene puncture`` the puncture scene instead (random packing, 2D): peak force,
 fracture distance and the fracture energy (elastic energy released by broken bonds per new
-crack area, the summed cross-sections of the broken bonds, J/m^2). With ``--scene compression``
-the compression test to platen strain 0.8 (compressive modulus, strength and failure strain). Writes
-``DIR/gel_convergence.csv`` and prints the markdown tables of docs/gels.md.
+crack area, the summed cross-sections of the broken bonds, J/m^2; ``--stroke``: the punch's,
+default the scene's). With ``--scene compression`` the compression test to platen strain 0.8
+(compressive modulus, strength and failure strain). ``--seeds``: packing seeds of the tensile runs
+(a random packing's seed-to-seed spread); with more than one, also the seed means and standard
+deviations. Writes ``DIR/gel_convergence_<case>.csv`` and ``DIR/gel_convergence.png`` and prints
+the markdown tables of docs/gels.md.
 """
 
 from __future__ import annotations
@@ -65,10 +68,10 @@ def tensile(out: Path, gel, dim: int, packing: str, resolution: float, seed: int
             "quasi_static": m["quasi_static"], "reason": m["stop"], "wall_time": round(time.time() - start, 1)}
 
 
-def puncture(out: Path, gel, resolution: float) -> dict:
+def puncture(out: Path, gel, resolution: float, stroke: float | None = None) -> dict:
     start = time.time()
     folder = out / f"puncture-random-2d-{resolution:g}mm"
-    result = _run(folder, "puncture", gel, resolution=resolution)
+    result = _run(folder, "puncture", gel, resolution=resolution, stroke=stroke)
     s = result.summary
     energy = fracture_energy(folder)
     return {"scene": "puncture", "dim": 2, "packing": "random", "resolution": resolution,
@@ -119,36 +122,62 @@ def main(argv=None) -> int:
     parser.add_argument("--resolutions", default="4,3,2")
     parser.add_argument("--dim", type=int, default=2)
     parser.add_argument("--packing", default="hexagonal")
-    parser.add_argument("--seed", type=int, default=1, help="packing seed of the tensile runs (random packing)")
+    parser.add_argument("--seeds", default="1", help="packing seeds of the tensile runs, comma-separated")
     parser.add_argument("--scene", default="tensile", choices=("tensile", "compression", "puncture"))
+    parser.add_argument("--stroke", type=float, default=None, help="puncture: the punch's stroke [mm]")
     parser.add_argument("--out", default="runs/gel-convergence")
     args = parser.parse_args(argv)
     out = Path(args.out).resolve()
     out.mkdir(parents=True, exist_ok=True)
     gel = material({"name": "gel", **parse_gel(args.gel)})
     rows = []
-    seed = f"_seed{args.seed}" if args.seed != 1 else ""
-    tag = {"puncture": "puncture_random_2d", "tensile": f"{args.packing}_{args.dim}d{seed}"}.get(
+    seeds = [int(s) for s in args.seeds.split(",")]
+    tag = {"puncture": "puncture_random_2d", "tensile": f"{args.packing}_{args.dim}d"}.get(
         args.scene, f"{args.scene}_{args.packing}_{args.dim}d")
     csv = out / f"gel_convergence_{tag}.csv"
-    for resolution in [float(r) for r in args.resolutions.split(",")]:
-        if args.scene == "puncture":
-            rows.append(puncture(out, gel, resolution))
-        elif args.scene == "compression":
-            rows.append(compression(out, gel, args.dim, args.packing, resolution))
-        else:
-            rows.append(tensile(out, gel, args.dim, args.packing, resolution, args.seed))
-        print(rows[-1], flush=True)
-        pd.DataFrame(rows).to_csv(csv, index=False)
+    for seed in seeds if args.scene == "tensile" else [1]:
+        for resolution in [float(r) for r in args.resolutions.split(",")]:
+            if args.scene == "puncture":
+                rows.append(puncture(out, gel, resolution, args.stroke))
+            elif args.scene == "compression":
+                rows.append(compression(out, gel, args.dim, args.packing, resolution))
+            else:
+                rows.append(tensile(out, gel, args.dim, args.packing, resolution, seed))
+            print(rows[-1], flush=True)
+            pd.DataFrame(rows).to_csv(csv, index=False)
     table = pd.DataFrame(rows)
-    for scene_name, (header, cells) in TABLES.items():
-        rows = table[table.scene == scene_name]
-        if len(rows):
-            print(f"\n| {' | '.join(header)} |\n" + "|---" * len(header) + "|")
-            for _, r in rows.iterrows():
-                print(f"| {' | '.join(cells(r))} |")
+    header, cells = TABLES[args.scene]
+    many = len(seeds) > 1 and args.scene == "tensile"
+    print(f"\n| {'seed | ' if many else ''}{' | '.join(header)} |\n" + "|---" * (len(header) + many) + "|")
+    for _, r in table.iterrows():
+        print(f"| {f'{r.seed} | ' if many else ''}{' | '.join(cells(r))} |")
+    if many:
+        print(seed_means(table))
     figure(out)
     return 0
+
+
+#: The seed statistics of a tensile table: each quantity's mean and standard deviation over the seeds.
+MEAN_COLUMNS = (("youngs_modulus", "E [kPa]"), ("modulus_error", "error"), ("fracture_strain", "fracture strain"),
+                ("fracture_strain_error", "error"), ("tensile_strength", "strength [kPa]"),
+                ("strength_error", "error"))
+
+
+def seed_means(table: pd.DataFrame) -> str:
+    """The markdown table of seed means (+- standard deviation; errors +- the standard error of the mean)."""
+    groups = table.groupby("resolution", sort=False)
+    lines = ["", "| resolution [mm] | seeds | " + " | ".join(name for _, name in MEAN_COLUMNS) + " |",
+             "|---" * (2 + len(MEAN_COLUMNS)) + "|"]
+    for resolution, g in groups:
+        cells = []
+        for column, _ in MEAN_COLUMNS:
+            mean, sd = g[column].mean(), g[column].std()
+            if column.endswith("error"):
+                cells.append(f"{100 * mean:+.1f} +- {100 * sd / len(g) ** 0.5:.1f} %")
+            else:
+                cells.append(f"{mean:.4g} +- {sd:.2g}")
+        lines.append(f"| {resolution:g} | {len(g)} | " + " | ".join(cells) + " |")
+    return "\n".join(lines)
 
 
 def figure(out: Path) -> Path | None:
@@ -157,7 +186,7 @@ def figure(out: Path) -> Path | None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt  # noqa: PLC0415
     tables = [pd.read_csv(p) for p in sorted(out.glob("gel_convergence_*.csv"))
-              if "puncture" not in p.name and "compression" not in p.name and "seed" not in p.name]
+              if "puncture" not in p.name and "compression" not in p.name]
     if not tables:
         return None
     fig, axes = plt.subplots(1, 3, figsize=(11, 3.4), sharey=True)
@@ -166,7 +195,11 @@ def figure(out: Path) -> Path | None:
                                     ("strength_error", "tensile strength")), axes):
         for t in tables:
             label = KINDS[t.packing.iloc[0], int(t.dim.iloc[0])]
-            ax.plot(t.resolution, 100 * t[column], "o-", label=label)
+            g = t.groupby("resolution")[column]
+            seeds = int(g.size().max())
+            sem = (g.std() / g.size() ** 0.5).fillna(0.0)
+            ax.errorbar(g.mean().index, 100 * g.mean(), yerr=100 * sem, fmt="o-", capsize=3,
+                        label=label + (f" (mean of {seeds} seeds)" if seeds > 1 else ""))
         ax.axhspan(-5, 5, color="0.9", zorder=0)
         ax.axhline(0, color="0.5", lw=0.8)
         ax.set(title=title, xlabel="resolution (mean diameter) [mm]")
