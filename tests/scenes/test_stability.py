@@ -10,8 +10,16 @@ the same run at every modulus: same steps, same peak force / K_n at the
 same displacement, same quasi-static ratio, to round-off (1e-9 relative:
 the numbers pass through different exponents only). A choice that failed
 to track the stiffness would blow up (NaN, lost atoms) at one end or
-crawl at the other; an instability shows as kinetic energy beyond the
-work the punch has done.
+crawl at the other. An instability creates energy: it shows as kinetic
+energy beyond the work the punch has done, and, more finely, as an energy
+budget that no longer closes (work = stored + dissipated, every term
+measured on its own; docs/verification.md, rung 4). The closure must stay
+within 5e-3 of the work, the whole-run bound of the energy-budget test
+(measured 1.1e-3 without the post-peak drag, 7.2e-4 with it, the same at
+every modulus). No particle may be lost: every dump holds every particle
+at a finite position, none farther from its start than twice the stroke
+(an escaping particle goes without bound; measured at most 1.2 x the
+stroke, debris the punch pushes aside).
 """
 
 from __future__ import annotations
@@ -25,7 +33,10 @@ import lmpgel
 from lmpgel.materials import material
 
 MODULI = [1.0, 1e3, 1e5]     # 2D modulus per 1 mm thickness [kPa]
-SETTINGS = dict(resolution=6.0, step_budget=12000, output_interval=0.5, dump_interval=10.0, restart_interval=0.0)
+SETTINGS = dict(resolution=6.0, step_budget=12000, output_interval=0.5, dump_interval=10.0, restart_interval=0.0,
+                report=False)
+#: largest energy-budget closure over the work (tests/report/test_energy_budget.py, whole run)
+CLOSURE = 5e-3
 
 
 #: How each run ends, with the post-peak drag (lowest_mode_damping 1) and without it (0, the default).
@@ -56,6 +67,22 @@ def test_every_modulus_runs_to_its_end_without_blowing_up(runs):
         assert np.isfinite(series.to_numpy(dtype=float)).all(), f"{modulus} kPa: non-finite output"
         # an instability creates energy: the kinetic energy would outgrow the work the punch put in
         assert (series.kinetic_energy <= series.work).all(), f"{modulus} kPa: kinetic energy exceeds the work done"
+        assert result.summary["energy_closure_error"] < CLOSURE, f"{modulus} kPa: the energy budget does not close"
+
+
+def test_no_particle_is_lost(runs):
+    _, runs = runs
+    for modulus, (_, result) in runs.items():
+        frames = result.frames()
+        start, stroke = frames[0]["columns"], result.summary["last_displacement"]
+        assert len(frames) >= 3, f"{modulus} kPa: {len(frames)} dumps"
+        for frame in frames:
+            atoms = frame["columns"]
+            assert np.array_equal(atoms["id"], np.arange(1, result.summary["particles"] + 1)), \
+                f"{modulus} kPa, step {frame['step']}: particles missing"
+            travel = np.hypot(atoms["x"] - start["x"], atoms["y"] - start["y"])
+            assert np.isfinite(travel).all() and travel.max() < 2 * stroke, \
+                f"{modulus} kPa, step {frame['step']}: a particle travelled {travel.max():g} mm"
 
 
 def test_the_run_is_the_same_at_every_modulus_once_forces_are_scaled(runs):
