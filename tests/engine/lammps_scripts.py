@@ -24,8 +24,10 @@ LMP = BIN / "lmp"
 STATE_COLUMNS = " ".join(DUMP_COLUMNS)
 
 
-def header(data: Path, dim: int, cutoff: float = 3.0) -> str:
-    """Units, box, atom style and data file of an engine test (bonds off in newton)."""
+def header(data: Path, dim: int, cutoff: float = 3.0, density: float = 1.0) -> str:
+    """Units, box, atom style and data file of an engine test (bonds off in newton).
+
+    In 2D the discs get mass ``density`` x pi r^2; in 3D the data file's density stands."""
     lines = [
         "units           lj",
         f"dimension       {dim}",
@@ -37,7 +39,7 @@ def header(data: Path, dim: int, cutoff: float = 3.0) -> str:
         f"read_data       {data}",
     ]
     if dim == 2:
-        lines.append("set             group all density/disc 1.0")
+        lines.append(f"set             group all density/disc {density!r}")
     return "\n".join(lines) + "\n"
 
 
@@ -79,9 +81,10 @@ def read_state(path: Path) -> dict[str, np.ndarray]:
     return {name: table[:, k] for k, name in enumerate(names)}
 
 
-def thermo_last(log: str, name: str) -> float:
-    """Last value of thermo column ``name`` in a LAMMPS log (rows between "Step" and "Loop time")."""
-    columns, value = None, None
+def thermo_table(log: str, name: str) -> np.ndarray:
+    """Every value of thermo column ``name`` in a LAMMPS log, over all runs that print it
+    (rows between "Step" and "Loop time")."""
+    columns, values = None, []
     for line in log.splitlines():
         words = line.split()
         if words and words[0] == "Step":
@@ -89,7 +92,12 @@ def thermo_last(log: str, name: str) -> float:
         elif line.startswith("Loop time"):
             columns = None
         elif columns and len(words) == len(columns) and name in columns:
-            value = float(words[columns.index(name)])
-    if value is None:
+            values.append(float(words[columns.index(name)]))
+    if not values:
         raise ValueError(f"no thermo column {name!r} in log")
-    return value
+    return np.array(values)
+
+
+def thermo_last(log: str, name: str) -> float:
+    """Last value of thermo column ``name`` in a LAMMPS log."""
+    return float(thermo_table(log, name)[-1])

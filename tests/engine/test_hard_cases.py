@@ -1,0 +1,174 @@
+"""Hard cases for the integrator and the bond (verification ladder, rung 5; docs/verification.md).
+
+Small bonded packings in raw LAMMPS with ``bond_style gel`` and ``fix
+nve/sphere``, in model units (mm, kg, s, mN: a material's numbers go in as
+they are). The time step comes from :func:`lmpgel.timestep.stability` on the
+same sample and material, as the scenes take it; contacts are given a
+negligible stiffness there (``contact_kn_ratio`` 1e-9) where the run has
+``pair_style zero``, and no walls, so the bound is that of the run.
+
+Velocity Verlet does not conserve the energy E = kinetic + bond energy
+itself: for a linear undamped system it conserves exactly the shadow
+energy E - dt^2/8 (sum |f|^2/m + |t|^2/I) (full-step velocities, forces and
+torques), and E oscillates about it by up to x/(1-x) of E, x = (omega_max
+dt / 2)^2 = safety^2. Both are checked where the bonds are undamped.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from lmpgel.materials import material
+from lmpgel.samples import Sample, face_centred_cubic, hexagonal, touching_pairs
+from lmpgel.timestep import stability
+from lammps_scripts import header, gel, integrate, run_lmp, thermo_table
+
+SAFETY = 0.5        # the scenes' automatic time step: 0.5 x the stability limit
+#: thermo keywords LAMMPS prints under another name
+PRINTED = {"step": "Step", "ebond": "E_bond"}
+
+
+def gel_material(**values):
+    """The paper's high cross-link gel, unbreakable unless told, without contacts (``pair_style zero``)."""
+    return material("high", **{"n_bond": 1e12, "s_bond": 1e12, "contact_kn_ratio": 1e-9,
+                               "contact_damping_time": 0.0, **values})
+
+
+def vibration(sample, speed, seed=1):
+    """Random velocities [mm/s] and spins [rad/s] of rms ``speed`` and ``speed / r`` (plane motion in 2D)."""
+    rng = np.random.default_rng(seed)
+    v = speed * rng.standard_normal((sample.n_particles, 3))
+    w = speed / sample.radii.min() * rng.standard_normal((sample.n_particles, 3))
+    if sample.dim == 2:
+        v[:, 2] = 0.0
+        w[:, :2] = 0.0
+    return v, w
+
+
+def energy_commands(dim):
+    """Variables ``energy`` (kinetic with the integrator's inertia + bond) and ``shadow`` (see module doc)."""
+    inertia = 0.5 if dim == 2 else 0.4
+    return (
+        "compute ke all ke\ncompute rot all erotate/sphere\n"     # erotate assumes I = 2/5 m r^2: rescaled
+        f"variable energy equal c_ke+{inertia / 0.4!r}*c_rot+ebond\n"
+        "compute torque all property/atom tqx tqy tqz\n"
+        f"variable push atom (fx^2+fy^2+fz^2)/mass+(c_torque[1]^2+c_torque[2]^2+c_torque[3]^2)/({inertia!r}*mass*radius^2)\n"
+        "compute push all reduce sum v_push\n"
+        "variable shadow equal v_energy-dt^2/8*c_push\n"
+    )
+
+
+def run_cluster(directory, sample, mat, dt, steps, every, v, w, pair="pair_style zero 1.0\npair_coeff * *\n",
+                before="", after="", columns=""):
+    """Run ``sample`` free for ``steps`` (after ``before``, then ``after``); the thermo table by column."""
+    directory.mkdir(parents=True, exist_ok=True)
+    data = sample.write_lammps_data(directory / "sample.data", density=mat.density, velocities=v, omegas=w)
+    columns = f"step ebond v_energy v_shadow f_GEL_BONDS[1] f_GEL_BONDS[2] f_GEL_BONDS[5] {columns}".split()
+    script = (header(data, sample.dim, cutoff=float(4 * sample.radii.max()), density=mat.density)
+              + gel(mat.bond_coeff(1).split(None, 1)[1], mat.criterion) + pair
+              + f"neighbor {float(0.2 * sample.radii.min())!r} nsq\n"      # a few dozen particles; a pair has no room for bins
+              + integrate(sample.dim, dt)
+              + energy_commands(sample.dim)
+              + f"thermo {every}\nthermo_style custom {' '.join(columns)}\n"
+              + "thermo_modify norm no format float %.17g\n" + before + f"run {steps}\n" + after)
+    log = run_lmp(directory, script)
+    return {name: thermo_table(log, PRINTED.get(name, name)) for name in columns}
+
+
+# -- 2. no dashpot, no breaking: energy is conserved ------------------------------------------------
+
+@pytest.mark.parametrize("sample", [hexagonal(6, 6), face_centred_cubic(2, 2, 2)], ids=["2d", "3d"])
+def test_undamped_bonds_conserve_energy(tmp_path, sample):
+    """eta = 0, unbreakable, 1e5 steps at 0.5 x the limit of a cluster vibrating in every mode.
+
+    Bound on the energy E: x / (1 - x) = 1/3 of E0 at safety 0.5 (linear theory). Bound on the
+    drift of the shadow energy: 2e-4 of E0. It is what the linear system conserves exactly; what
+    the bond adds is its geometric nonlinearity (the increments v_n dt along the current normal
+    differ from the change of length by |v_perp dt|^2 / 2r, docs/physics.md step 3), quadratic in
+    the amplitude: measured 5e-5 (2D), 4e-5 (3D) at 1 mm/s rms (bond strains ~1e-5); 2e-3 and
+    5e-3 at 10 mm/s; 0.21 and 0.41 at 100 mm/s (strains ~1e-3, every mode excited at once).
+    """
+    mat = gel_material(eta_n=0.0, eta_s=0.0)
+    dt = SAFETY * stability(sample, mat, walls=False).limit()
+    v, w = vibration(sample, speed=1.0)
+    table = run_cluster(tmp_path, sample, mat, dt, 100_000, 500, v, w)
+    energy, shadow = table["v_energy"], table["v_shadow"]
+    assert np.isfinite(energy).all() and table["f_GEL_BONDS[5]"][-1] == sample.n_bonds
+    assert table["f_GEL_BONDS[1]"][-1] == 0.0                  # no dashpot did any work
+    x = SAFETY**2
+    assert np.abs(energy - energy[0]).max() < x / (1 - x) * energy[0]
+    assert np.abs(shadow - shadow[0]).max() < 2e-4 * energy[0]
+
+
+# -- 3. strongly overdamped bonds at the automatic step -----------------------------------------------
+
+def test_overdamped_bonds_decay_monotonically_at_the_automatic_step(tmp_path):
+    """The paper's gel (eta = 0.01 s) on 1 mm discs: the stiffest mode's damping ratio is 2400, the
+    limit is the dashpots' (about 2 / lambda_c), 2e-4 of the undamped one. At 0.5 x the limit a
+    vibrating cluster loses energy at every output (every 10 steps), and what it loses the
+    dashpots dissipated: E + dissipated = E0 up to the start. The tally sums c u^2 dt with the
+    half-step velocity u; for a purely damped mode (g = c dt / m) started at v0 it sums to
+    (1 - g/2) m v0^2 / 2, so the closure is at most lambda_c dt / 2 of the initial (kinetic)
+    energy, an offset of the first steps. Measured 0.119 of E0 at lambda_c dt = 1 (0.060 and 0.030
+    at half and a quarter of the step: first order), set in the first 10 steps (the energy falls
+    to 0.16 of E0 there) and constant within 4e-3 after."""
+    sample = hexagonal(6, 6)
+    mat = gel_material()
+    st = stability(sample, mat, walls=False)
+    assert st.damping_ratio() > 100 and st.limit() < 0.05 * st.undamped_limit()
+    v, w = vibration(sample, speed=1.0)
+    dt = SAFETY * st.limit()
+    table = run_cluster(tmp_path, sample, mat, dt, 20_000, 10, v, w)
+    energy, dissipated = table["v_energy"], table["f_GEL_BONDS[1]"]
+    assert np.isfinite(energy).all()
+    assert (np.diff(energy) < 0).all(), "the energy grew between two outputs"
+    assert energy[-1] < 1e-3 * energy[0]
+    assert np.abs(energy + dissipated - energy[0]).max() < st.lambda_c * dt / 2 * energy[0]
+
+
+# -- 7. the limit is honest: a pair, above and below it ------------------------------------------------
+
+def bonded_pair(radius=0.5):
+    return Sample(np.array([[0.0, 0.0, 0.0], [2 * radius, 0.0, 0.0]]), np.full(2, radius), np.array([[0, 1]]), dim=2)
+
+
+@pytest.mark.parametrize("eta", [0.0, 0.01], ids=["undamped", "overdamped"])
+def test_the_pairs_limit_is_its_true_limit(tmp_path, eta):
+    """Two bonded discs have three relative modes, decoupled (orthogonal in the mass metric):
+    normal 2 K_n / m, bending (K_n r^2) 2 / I = 4 K_n / m, and shear with spin
+    K_s (2/m + 2 r^2/I) = 6 K_s / m with its dashpot 6 eta K_s / m. The shear mode is the
+    stiffest and the most damped, and its damping is proportional to its stiffness, so the
+    single-mode condition lambda_k dt^2 + 2 lambda_c dt < 4 is exact: the bound is the true
+    limit. LAMMPS's nve/sphere (dashpots on half-step velocities) must agree. At 1.1 x the limit
+    the energy grows, run for the steps in which the largest characteristic root z predicts a
+    growth |z|^2N of 1e12, and it must grow by at least 1e3 (a random start puts little energy
+    into the parasitic root of an overdamped mode: measured 2e-6 of E0, which still grows by 2e6;
+    undamped 1.8e14). At 0.9 x it does not, over 20,000 steps: undamped at most 1 / (1 - 0.81) of
+    E0, the linear bound (measured 1.28); overdamped never up by more than round-off, 1e-12 of E0
+    (measured 6e-14; the free pair's rigid motion and undamped bending keep 0.58 of E0).
+    Measured around the limit, undamped: 2.5e32 x E0 after 50 steps at 1.02 x, polynomial growth
+    (x 600 after 300 steps) at 1.0 x, bounded at 0.98 x."""
+    pair = bonded_pair()
+    mat = gel_material(eta_n=eta, eta_s=eta)
+    st = stability(pair, mat, walls=False)
+    mass = mat.density * math.pi * 0.25
+    assert st.lambda_k == pytest.approx(6 * mat.ks / mass, rel=1e-12)
+    assert st.lambda_c == pytest.approx(6 * eta * mat.ks / mass, rel=1e-12, abs=1e-300)
+    v, w = vibration(pair, speed=1.0)
+    for factor in (1.1, 0.9):
+        dt = factor * st.limit()
+        a, g = st.lambda_k * dt * dt, st.lambda_c * dt
+        growth = np.abs(np.roots([1.0, a + g - 2.0, 1.0 - g])).max() ** 2     # of the energy, per step
+        steps = int(np.ceil(np.log(1e12) / np.log(growth))) if factor > 1 else 20_000
+        energy = run_cluster(tmp_path / f"x{factor}", pair, mat, dt, steps, 1, v, w)["v_energy"]
+        if factor > 1:
+            assert energy[-1] > 1e3 * energy[0], f"{factor} x the limit: no growth"
+            continue
+        assert np.isfinite(energy).all()
+        if eta == 0:
+            assert energy.max() < energy[0] / (1 - 0.81)
+        else:
+            assert np.diff(energy).max() < 1e-12 * energy[0]
