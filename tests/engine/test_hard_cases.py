@@ -172,3 +172,41 @@ def test_the_pairs_limit_is_its_true_limit(tmp_path, eta):
             assert energy.max() < energy[0] / (1 - 0.81)
         else:
             assert np.diff(energy).max() < 1e-12 * energy[0]
+
+
+# -- 4. radius ratio 1:5 ----------------------------------------------------------------------------
+
+def one_to_five_cluster():
+    """A disc of radius 2.5 mm in two rings of 0.5 mm discs (18 touching it, 24 outside), bonded where the
+    gap is below 5 % of the contact distance, as the random packings are: 43 discs, 78 bonds, radius
+    ratio 5 (the random packing stops at 2)."""
+    def ring(count, distance):
+        angle = 2 * np.pi * np.arange(count) / count
+        return np.column_stack([distance * np.cos(angle), distance * np.sin(angle), np.zeros(count)])
+    positions = np.vstack([np.zeros((1, 3)), ring(18, 3.0), ring(24, 4.0)])
+    radii = np.concatenate([[2.5], np.full(42, 0.5)])
+    return Sample(positions, radii, touching_pairs(positions, radii, tolerance=0.05), dim=2)
+
+
+def test_radius_ratio_five_takes_its_step_from_the_smallest_particles(tmp_path):
+    """The bound takes every particle's own mass, so the step is set by the small discs: the
+    cluster's limit is below that of a pair of small discs (a subsystem: adding springs only raises
+    the top eigenvalue; measured 0.59 of it) and 8.5 x below that of a pair of large ones. At 0.5 x
+    the cluster's limit, undamped, 20,000 steps keep every bond and the energy bounds of
+    test_undamped_bonds_conserve_energy (measured: E within 0.032, shadow within 8e-6 of E0); at the
+    automatic step of the large discs alone (4.3 x the limit) it blows up (x 8e27 in 5 steps)."""
+    cluster = one_to_five_cluster()
+    assert (cluster.n_particles, cluster.n_bonds) == (43, 78)
+    mat = gel_material(eta_n=0.0, eta_s=0.0)
+    limit = stability(cluster, mat, walls=False).limit()
+    small, large = (stability(bonded_pair(r), mat, walls=False).limit() for r in (0.5, 2.5))
+    assert limit <= small and large > 5 * limit
+    v, w = vibration(cluster, speed=1.0)
+    table = run_cluster(tmp_path / "own", cluster, mat, SAFETY * limit, 20_000, 100, v, w)
+    energy, shadow = table["v_energy"], table["v_shadow"]
+    assert np.isfinite(energy).all() and table["f_GEL_BONDS[5]"][-1] == cluster.n_bonds
+    x = SAFETY**2
+    assert np.abs(energy - energy[0]).max() < x / (1 - x) * energy[0]
+    assert np.abs(shadow - shadow[0]).max() < 2e-4 * energy[0]
+    energy = run_cluster(tmp_path / "large", cluster, mat, SAFETY * large, 5, 1, v, w)["v_energy"]
+    assert energy[-1] > 1e3 * energy[0]

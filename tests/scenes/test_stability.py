@@ -94,3 +94,21 @@ def test_the_run_is_the_same_at_every_modulus_once_forces_are_scaled(runs):
         ratio = "max_kinetic_over_strain_energy_before_peak"
         assert result.summary["quasi_static"][ratio] == pytest.approx(first.summary["quasi_static"][ratio], rel=1e-9)
         assert result.summary["mass_scale"] / kn == pytest.approx(first.summary["mass_scale"] / kn0, rel=1e-9)
+
+
+def test_a_time_step_above_the_limit_is_refused_and_one_below_runs(tmp_path):
+    """``timestep`` 10 % above the scene's stability limit is refused before anything runs, with the
+    limit in the message; 10 % below it the run (the same density scaling) reaches its end with a
+    closed energy budget. That the limit is the true one for a system where both are known is
+    tests/engine/test_hard_cases.py (a bonded pair, above and below)."""
+    from lmpgel.parameters import ParameterError
+    from lmpgel.scenes import scene
+    limit = scene("puncture", **{k: v for k, v in SETTINGS.items() if k != "report"}).timestep["limit"]
+    with pytest.raises(ParameterError, match=r"timestep = \S+ s is above the stability limit") as refusal:
+        lmpgel.run("puncture", out=tmp_path / "above", progress=False, timestep=1.1 * limit, **SETTINGS)
+    assert f"{limit:.6g} s" in str(refusal.value)
+    below = lmpgel.run("puncture", out=tmp_path / "below", progress=False, timestep=0.9 * limit, **SETTINGS)
+    assert below.summary["timestep"] == pytest.approx(0.9 * limit, rel=1e-12)
+    assert below.reason in ("fracture", "stroke")
+    assert np.isfinite(below.series.to_numpy(dtype=float)).all()
+    assert below.summary["energy_closure_error"] < CLOSURE
