@@ -28,7 +28,7 @@ from lammps_scripts import header, gel, integrate, run_lmp, thermo_table
 
 SAFETY = 0.5        # the scenes' automatic time step: 0.5 x the stability limit
 #: thermo keywords LAMMPS prints under another name
-PRINTED = {"step": "Step", "ebond": "E_bond"}
+PRINTED = {"step": "Step", "ebond": "E_bond", "atoms": "Atoms"}
 
 
 def gel_material(**values):
@@ -210,3 +210,48 @@ def test_radius_ratio_five_takes_its_step_from_the_smallest_particles(tmp_path):
     assert np.abs(shadow - shadow[0]).max() < 2e-4 * energy[0]
     energy = run_cluster(tmp_path / "large", cluster, mat, SAFETY * large, 5, 1, v, w)["v_energy"]
     assert energy[-1] > 1e3 * energy[0]
+
+
+# -- 5. most bonds break in one step -----------------------------------------------------------------
+
+def test_most_bonds_breaking_in_one_step(tmp_path):
+    """A vibrating 8 x 8 hexagonal block of the paper's gel with contacts (``pair_style granular``,
+    one spring per pair: every broken bond becomes a contact), 200 steps at the automatic step, then
+    both strengths lowered to 1 uN (the least a material takes): in the next step 137 of its 161
+    bonds break (98 in tension, 39 in shear, by the Mohr-Coulomb rule; compressed bonds with little
+    shear hold), one more over the following 2000 steps. Checked: no atom lost and nothing non-finite; more than half the bonds
+    broken in that one step, every one counted as tension or shear; from the break on the energy
+    (kinetic + bond + contact elastic) less what the contacts supplied (onset, arm work) never
+    rises (a broken bond's energy leaves as released; measured: never above its value at the
+    break), and the budget's closure stays within the start-up bound of the dashpot tally
+    (lambda_c dt / 2 of E0, test_overdamped_bonds_decay_monotonically_at_the_automatic_step;
+    measured 0.145, moved by 8e-6 of E0 across the break). The contacts are undamped: with
+    damping, LAMMPS's Coulomb cap loads their tangential springs against the dashpot at the first
+    touch of a fast-sliding pair (negative sliding dissipation, docs/contact.md), and the elastic
+    energy then grows from nothing by 60 x E0, which is the contact law's and not the break's."""
+    sample = hexagonal(8, 8)
+    mat = material("high", n_bond=1e12, s_bond=1e12, contact_damping_time=0.0)
+    weak = material("high", n_bond=1e-6, s_bond=1e-6, contact_damping_time=0.0)
+    st = stability(sample, mat, walls=False)
+    dt = SAFETY * st.limit()
+    law = mat.contact["args"]
+    pair = f"pair_style granular\npair_coeff * * {law}\nfix contact_energy all gel/contact/energy pair {law}\n"
+    terms = {k: f"f_contact_energy[{k}]" for k in (1, 3, 8, 15)}   # elastic, dissipated, arm work, onset
+    columns = f"atoms f_GEL_BONDS[3] f_GEL_BONDS[4] {' '.join(terms.values())}"
+    v, w = vibration(sample, speed=1.0)
+    table = run_cluster(tmp_path, sample, mat, dt, 2000, 1, v, w, pair=pair, columns=columns,
+                        before=f"run 200\nbond_coeff {weak.bond_coeff(1)}\n")
+    assert (table["atoms"] == sample.n_particles).all()
+    assert all(np.isfinite(column).all() for column in table.values())
+    step, intact = table["step"], table["f_GEL_BONDS[5]"]
+    before, after = intact[step == 200][-1], intact[step == 201][0]
+    assert before == sample.n_bonds and after < sample.n_bonds / 2, f"{sample.n_bonds - after:g} broke in the step"
+    assert table["f_GEL_BONDS[3]"][-1] + table["f_GEL_BONDS[4]"][-1] + intact[-1] == sample.n_bonds
+    energy = table["v_energy"] + table[terms[1]]
+    supplied = table[terms[8]] + table[terms[15]]
+    dissipated = table["f_GEL_BONDS[1]"] + table["f_GEL_BONDS[2]"] + table[terms[3]]
+    broken = np.nonzero(step == 201)[0][0]
+    net = energy - supplied
+    assert net[broken:].max() <= net[broken] + 1e-12 * energy[0], "the energy grew after the break"
+    closure = energy + dissipated - supplied - energy[0]
+    assert np.abs(closure).max() < st.lambda_c * dt / 2 * energy[0]
