@@ -24,7 +24,7 @@ import pytest
 from lmpgel.materials import material
 from lmpgel.samples import Sample, face_centred_cubic, hexagonal, touching_pairs
 from lmpgel.timestep import stability
-from lammps_scripts import header, gel, integrate, run_lmp, thermo_table
+from lammps_scripts import header, gel, integrate, read_state, run_lmp, thermo_table, write_state
 
 SAFETY = 0.5        # the scenes' automatic time step: 0.5 x the stability limit
 #: thermo keywords LAMMPS prints under another name
@@ -255,3 +255,97 @@ def test_most_bonds_breaking_in_one_step(tmp_path):
     assert net[broken:].max() <= net[broken] + 1e-12 * energy[0], "the energy grew after the break"
     closure = energy + dissipated - supplied - energy[0]
     assert np.abs(closure).max() < st.lambda_c * dt / 2 * energy[0]
+
+
+# -- 6. strain 0.8 with large rotations ---------------------------------------------------------------
+
+def rotation(axis, angle):
+    """Rotation matrix by ``angle`` about ``axis`` (Rodrigues)."""
+    a = np.asarray(axis, float) / np.linalg.norm(axis)
+    cross = np.array([[0, -a[2], a[1]], [a[2], 0, -a[0]], [-a[1], a[0], 0]])
+    return np.eye(3) + math.sin(angle) * cross + (1 - math.cos(angle)) * cross @ cross
+
+
+def stretch_and_turn(dim, rate, spin):
+    """``fix move variable`` of every atom: x = R(spin t) diag(1 + rate t, 1, 1) X about the origin
+    (a uniaxial stretch along x, turned about z), and its exact velocity; spins stay as set."""
+    z = "v_zero" if dim == 3 else "NULL"          # 2D: LAMMPS keeps z itself
+    e, t = f"(1+{rate!r}*time)", f"({spin!r}*time)"
+    X, Y = "f_store[1]", "f_store[2]"
+    return (f"fix store all store/state 0 x y\nvariable zero atom 0.0\n"
+            f"variable dx atom cos{t}*{e}*{X}-sin{t}*{Y}-{X}\n"
+            f"variable dy atom sin{t}*{e}*{X}+cos{t}*{Y}-{Y}\n"
+            f"variable vx atom {rate!r}*cos{t}*{X}-{spin!r}*(sin{t}*{e}*{X}+cos{t}*{Y})\n"
+            f"variable vy atom {rate!r}*sin{t}*{X}+{spin!r}*(cos{t}*{e}*{X}-sin{t}*{Y})\n"
+            f"fix pull all move variable v_dx v_dy {z} v_vx v_vy {z}\n")
+
+
+def prescribed(directory, sample, coeffs, dt, motion, steps):
+    """Run ``sample`` under a prescribed ``motion`` (no integrator) and write its final state."""
+    data = sample.write_lammps_data(directory / "sample.data", density=1e-6)
+    return run_lmp(directory, header(data, sample.dim, density=1e-6) + gel(coeffs)
+                   + "pair_style zero 1.0\npair_coeff * *\nneighbor 0.1 nsq\n" + f"timestep {dt!r}\n" + motion
+                   + "thermo_style custom step ebond\nthermo_modify norm no format float %.17g\n"
+                   + f"run {steps}\n" + write_state(directory / "final.dump"))
+
+
+def test_a_chain_stretched_to_08_while_turning_carries_what_its_bonds_carry(tmp_path):
+    """A chain of 10 touching 1 mm discs stretched uniformly to strain 0.8 while it turns rigidly
+    by 90 degrees, in 10,000 steps, each disc spinning with the chain (the paper's gel, unbreakable).
+    Every bond's relative velocity is then a pure elongation rate, so every bond must carry
+    F_n = K_n 0.8 d, no shear force and no moment, and the end discs (the clamps) feel
+    K_n d (0.8 + eta strain rate) along the turned chain, the interior discs nothing. 1e-9 of F_n
+    (prescribed motion: round-off; measured 8e-14). A stored force that did not turn with the bond,
+    or lever arms that did not follow the stretch, would give a shear force of order F_n."""
+    n, steps, dt = 10, 10_000, 1e-4
+    chain = Sample(np.column_stack([np.arange(n), np.zeros(n), np.zeros(n)]).astype(float), np.full(n, 0.5),
+                   np.column_stack([np.arange(n - 1), np.arange(1, n)]), dim=2)
+    mat = material("high", n_bond=1e12, s_bond=1e12)
+    duration = steps * dt
+    rate, spin = 0.8 / duration, (math.pi / 2) / duration
+    motion = stretch_and_turn(2, rate, spin) + f"set group all omega 0 0 {spin!r}\n"
+    log = prescribed(tmp_path, chain, mat.bond_coeff(1).split(None, 1)[1], dt, motion, steps)
+    fn = mat.kn * 0.8
+    assert thermo_table(log, "E_bond")[-1] == pytest.approx((n - 1) * fn**2 / (2 * mat.kn), rel=1e-9)
+    state = read_state(tmp_path / "final.dump")
+    force = np.column_stack([state["fx"], state["fy"]])
+    assert np.column_stack([state["x"], state["y"]]) == pytest.approx(
+        np.column_stack([np.zeros(n), 1.8 * np.arange(n)]), abs=1e-9)
+    clamp = mat.kn * (0.8 + mat.eta_n * rate)
+    assert force[0] == pytest.approx([0.0, clamp], abs=1e-9 * fn)      # pulled towards the chain: +y
+    assert force[-1] == pytest.approx([0.0, -clamp], abs=1e-9 * fn)
+    assert np.abs(force[1:-1]).max() < 1e-9 * fn
+    torque = np.column_stack([state["tqx"], state["tqy"], state["tqz"]])
+    assert np.abs(torque).max() < 1e-9 * fn * 0.5
+
+
+@pytest.mark.parametrize("sample, axis", [(hexagonal(8, 4), (0, 0, 1)), (face_centred_cubic(3, 2, 2), (1, 2, 3))],
+                         ids=["2d", "3d"])
+def test_a_sample_stretched_to_08_turned_rigidly_keeps_its_energy_and_turns_its_forces(tmp_path, sample, axis):
+    """A block stretched uniaxially (affinely) to strain 0.8 in 10,000 steps (K_s = K_n / 2, no
+    dashpots, unbreakable): its bonds turn by up to 16 degrees and carry normal and shear forces.
+    Then turned rigidly by 90 degrees in 1000 steps (``fix move rotate``: exact rigid positions,
+    velocities and spins), about z (2D) or an oblique axis (3D). The bond energy must not change
+    (magnitudes are kept by the projection of step 2: 1e-12; measured: the same to the last digit) and every force
+    and torque must turn with the sample. In 2D the projection turns the stored vectors exactly
+    (1e-12 of the largest; measured 1e-15); in 3D it follows the turning of each bond to first
+    order, an error of order the angle times the turn per step, theta omega dt = 2.5e-3 (measured
+    1.1e-4 on forces, 7e-4 on torques; a quarter of that at 4 x the steps)."""
+    steps, turn, dt = 10_000, 1000, 1e-4
+    centre = np.array([3.5, 1.3, 1.4 if sample.dim == 3 else 0.0])
+    motion = stretch_and_turn(sample.dim, 0.8 / (steps * dt), 0.0)
+    c, a = (" ".join(repr(float(x)) for x in v) for v in (centre, axis))
+    motion += (f"thermo {steps}\nrun {steps}\n" + write_state(tmp_path / "stretched.dump")
+               + f"unfix pull\nfix turn all move rotate {c} {a} {4 * turn * dt!r}\n")
+    log = prescribed(tmp_path, sample, "9000 4500 1e12 1e12 0 0 30 1.0", dt, motion, turn)
+    energy = thermo_table(log, "E_bond")
+    assert energy[-1] == pytest.approx(energy[1], rel=1e-12) and energy[1] > 0
+    before, after = read_state(tmp_path / "stretched.dump"), read_state(tmp_path / "final.dump")
+    turned = rotation(axis, math.pi / 2)
+    tolerance = 1e-12 if sample.dim == 2 else (math.pi / 2) ** 2 / turn
+    for names in (("x", "y", "z"), ("fx", "fy", "fz"), ("tqx", "tqy", "tqz")):
+        old, new = (np.column_stack([state[k] for k in names]) for state in (before, after))
+        if names[0] == "x":
+            assert new == pytest.approx(centre + (old - centre) @ turned.T, abs=1e-9)
+        else:
+            assert np.abs(new - old @ turned.T).max() < tolerance * np.abs(old).max(), names
