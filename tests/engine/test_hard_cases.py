@@ -3,9 +3,22 @@
 Small bonded packings in raw LAMMPS with ``bond_style gel`` and ``fix
 nve/sphere``, in model units (mm, kg, s, mN: a material's numbers go in as
 they are). The time step comes from :func:`lmpgel.timestep.stability` on the
-same sample and material, as the scenes take it; contacts are given a
-negligible stiffness there (``contact_kn_ratio`` 1e-9) where the run has
-``pair_style zero``, and no walls, so the bound is that of the run.
+same sample and material, as the scenes take it, at the scenes' safety 0.5;
+where the run has ``pair_style zero`` the contacts get a negligible stiffness
+there (``contact_kn_ratio`` 1e-9), and there are no walls, so the bound is
+that of the run. The checks (each test's docstring derives its tolerance and
+gives what was measured):
+
+- no dashpot, no breaking: energy is conserved over 1e5 steps (2D, 3D);
+- strongly overdamped bonds (the paper's gel, damping ratio 2400): stable at
+  the automatic step, the energy falls at every output, as the dashpots say;
+- the bound is the true limit of a bonded pair: 1.1 x grows, 0.9 x does not,
+  undamped and overdamped;
+- radius ratio 1:5: the step comes from the small particles;
+- 137 of 161 bonds breaking in one step: no atom lost, counts, no energy gain;
+- strain 0.8 with large rotations: a chain stretched while turning carries
+  exactly what its bonds carry; a stretched block turned rigidly keeps its
+  energy and turns its forces.
 
 Velocity Verlet does not conserve the energy E = kinetic + bond energy
 itself: for a linear undamped system it conserves exactly the shadow
@@ -163,7 +176,8 @@ def test_the_pairs_limit_is_its_true_limit(tmp_path, eta):
         a, g = st.lambda_k * dt * dt, st.lambda_c * dt
         growth = np.abs(np.roots([1.0, a + g - 2.0, 1.0 - g])).max() ** 2     # of the energy, per step
         steps = int(np.ceil(np.log(1e12) / np.log(growth))) if factor > 1 else 20_000
-        energy = run_cluster(tmp_path / f"x{factor}", pair, mat, dt, steps, 1, v, w)["v_energy"]
+        every = 1 if factor > 1 else 10
+        energy = run_cluster(tmp_path / f"x{factor}", pair, mat, dt, steps, every, v, w)["v_energy"]
         if factor > 1:
             assert energy[-1] > 1e3 * energy[0], f"{factor} x the limit: no growth"
             continue
