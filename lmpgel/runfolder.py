@@ -402,6 +402,9 @@ def finished_run(folder: str | Path, scene) -> "RunFolder | None":
     differences += [f"{key} {resolved[key]['value']!r} there, {getattr(scene, key)!r} asked"
                     for key in ("resolution", "step_budget")
                     if key in resolved and resolved[key]["value"] != getattr(scene, key)]
+    law = run.record.get("bond_law")        # how a gel maps to bonds can change too (a size table)
+    if law is not None and law != json.loads(json.dumps(scene.bonds.describe(), default=jsonable)):
+        differences.append("the bond law there is not the one this lmpgel makes of the gel")
     if differences:
         raise RunFolderError(f"{folder} holds a finished run of another case ({'; '.join(differences)}): "
                              f"delete it or choose another folder")

@@ -111,3 +111,10 @@ def test_a_kept_run_of_another_preset_value_is_not_taken_for_this_one(tmp_path, 
     monkeypatch.setitem(fidelity.STEP_BUDGETS, "default", 3000)       # the same spec ("auto"), another budget
     with pytest.raises(RunFolderError, match="step_budget 2000 there, 3000 asked"):
         finished_run(done.folder, scene("puncture", "high", **settings))
+    # nor one whose gel this lmpgel maps to other bonds (the same spec)
+    monkeypatch.setitem(fidelity.STEP_BUDGETS, "default", 2000)
+    record = json.loads((done.folder / "parameters.json").read_text())
+    record["bond_law"]["coefficients"] = "older"
+    (done.folder / "parameters.json").write_text(json.dumps(record))
+    with pytest.raises(RunFolderError, match="bond law there is not the one"):
+        finished_run(done.folder, scene("puncture", "high", **settings))
