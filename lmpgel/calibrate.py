@@ -32,8 +32,10 @@ start (its slope and the strain at its peak); a puncture curve starts from
 ``--modulus`` and ``--fracture-strain`` (default 40 kPa, 0.5).
 
 ``--fracture-energy G``: brittle bonds have no fracture energy of their own;
-the energy released per unit of broken cross-section grows in proportion to
-the particle size (docs/gels.md, "The puncture"). It is measured on the
+the energy released per unit of broken cross-section grows with the
+particle size, as d s(d)^2 (docs/gels.md, "The puncture"; s, the bond break
+strain, is the same at every d in a lattice and grows as d falls in a
+random packing). It is measured on the
 calibration's last fracture run (:mod:`lmpgel.analysis.fracture_energy`),
 and the fit report gives the resolution at which the calibrated gel has
 fracture energy G (``resolution_for_fracture_energy``): the modulus and
@@ -49,6 +51,7 @@ the tolerance (or the fracture energy) was not reached.
 from __future__ import annotations
 
 import argparse
+import math
 import re
 import tempfile
 import time
@@ -276,7 +279,7 @@ def with_fracture_energy(report: dict, target: float) -> dict:
     if not measured.energy > 0:
         raise ParameterError(f"--fracture-energy: no bond broke in {run}; "
                              f"the fracture energy cannot be measured there")
-    needed = resolution * target / measured.energy
+    needed = resolution_for_energy_ratio(report, target / measured.energy)
     ok = RESOLUTION_RANGE[0] <= needed <= RESOLUTION_RANGE[1]
     report["fracture_energy"] = {"target": target, "measured": measured.energy, "at_resolution": resolution,
                                  "resolution_for_fracture_energy": needed, "reachable": ok,
@@ -286,6 +289,34 @@ def with_fracture_energy(report: dict, target: float) -> dict:
 
 #: The resolutions a scene accepts [mm] (lmpgel parameters: 50 um to 100 mm).
 RESOLUTION_RANGE = (0.05, 100.0)
+
+
+def resolution_for_energy_ratio(report: dict, ratio: float) -> float:
+    """The mean diameter at which the calibrated gel releases ``ratio`` times the energy it did in the fit.
+
+    A broken bond releases s^2 k_n L A / 2 (docs/gels.md, "The puncture"), so per area the energy grows as
+    d s(d)^2: as d where the bond break strain s is the same at every resolution (the lattices), more slowly
+    in a random packing, whose size table raises s as d falls. Beyond the scenes' range: extrapolated as d.
+    """
+    import numpy as np  # noqa: PLC0415
+    from .gels import bond_law  # noqa: PLC0415
+    from .materials import material  # noqa: PLC0415
+    f = report["fidelity"]
+    gel = material(report["inputs"])
+
+    def released(d):
+        try:
+            return d * bond_law(gel, f["packing"], f["dim"], resolution=d).origin["bond_break_strain"] ** 2
+        except ParameterError:           # the asked fracture strain is beyond the packing's table there
+            return float("nan")
+
+    grid = np.geomspace(*RESOLUTION_RANGE, 241)
+    energy = np.array([released(d) for d in grid]) / released(f["resolution"])
+    grid, energy = grid[np.isfinite(energy)], energy[np.isfinite(energy)]
+    if not energy[0] <= ratio <= energy[-1]:
+        edge = grid[0] if ratio < energy[0] else grid[-1]
+        return float(edge * ratio / (energy[0] if ratio < energy[0] else energy[-1]))
+    return float(np.exp(np.interp(math.log(ratio), np.log(energy), np.log(grid))))
 
 
 def write(report: dict, out: Path) -> Path:

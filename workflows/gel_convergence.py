@@ -96,6 +96,11 @@ def compression(out: Path, gel, dim: int, packing: str, resolution: float) -> di
             "wall_time": round(time.time() - start, 1)}
 
 
+def _strain(value) -> str:
+    """A failure strain, or 'none' where the sample did not fail within the stroke."""
+    return "none" if value is None or value != value else f"{value:.4g}"
+
+
 #: The markdown table of docs/gels.md for each scene's rows: its header, and the cells of a row.
 TABLES = {
     "tensile": (("resolution [mm]", "particles", "E [kPa]", "error", "nu", "fracture strain", "error",
@@ -112,7 +117,7 @@ TABLES = {
                      "failure strain", "stop", "quasi-static"),
                     lambda r: (f"{r.resolution:g}", f"{r.particles}", f"{r.compressive_modulus:.4g}",
                                f"{100 * r.modulus_error:+.1f} %", f"{r.compressive_strength:.4g}",
-                               f"{r.fracture_strain:.4g}", f"{r.reason}", f"{r.quasi_static:.3g}")),
+                               _strain(r.fracture_strain), f"{r.reason}", f"{r.quasi_static:.3g}")),
 }
 
 
