@@ -135,3 +135,20 @@ def test_the_resolution_for_a_fracture_energy_gives_it(tmp_path):
     lmpgel.run("tensile", gel, out=tmp_path / "fine", progress=False, report=False, step_budget=10000,
                resolution=g["resolution_for_fracture_energy"])
     assert fracture_energy(tmp_path / "fine").energy == pytest.approx(2.0, rel=0.10)
+
+
+@pytest.mark.parametrize("packing", ["hexagonal", "random"])
+def test_the_energy_per_area_scales_as_d_times_the_break_strain_squared(packing):
+    """A broken bond releases s^2 k_n L A / 2: per area d s(d)^2. A lattice's s is the same at every d, so half
+    the energy is at half the resolution; a random packing's size table raises s as d falls, so half the energy
+    needs a finer packing than that, and the named d gives the asked ratio (to the 1 % of the log grid)."""
+    from lmpgel.gels import bond_law
+    gel = {"youngs_modulus": 40.0, "fracture_strain": 0.5}
+    report = {"fidelity": {"packing": packing, "dim": 2, "resolution": 4.0}, "inputs": gel}
+    d = calibrate.resolution_for_energy_ratio(report, 0.5)
+    s = {x: bond_law(material(gel), packing, 2, resolution=x).origin["bond_break_strain"] for x in (d, 4.0)}
+    assert d * s[d] ** 2 / (4.0 * s[4.0] ** 2) == pytest.approx(0.5, rel=0.01)
+    if packing == "hexagonal":
+        assert d == pytest.approx(2.0, rel=1e-9)
+    else:
+        assert d < 1.5
