@@ -37,8 +37,8 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from speed_accuracy import markdown, series  # noqa: E402
 
 #: The gels of the resolution knob: by measured properties, the same gel at every resolution. The puncture's
-#: fracture strain is low enough for a fracture within the stroke at 4 mm (0.28 breaks there only at 1.5 mm
-#: and finer, docs/gels.md); the tensile one is docs/gels.md's.
+#: fracture strain gives a fracture point within the stroke in every run, from 4 to 1 mm (docs/fidelity.md);
+#: the tensile one is docs/gels.md's.
 GELS = {"puncture": {"name": "E40-fs0.2", "youngs_modulus": 40.0, "fracture_strain": 0.2},
         "tensile": {"name": "E40-fs0.5", "youngs_modulus": 40.0, "fracture_strain": 0.5}}
 BUDGETS = (20000, 37500, 50000, 75000, 100000, 150000, 600000)
