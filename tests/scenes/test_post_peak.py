@@ -110,7 +110,7 @@ def post_peak():
 
 
 #: The cheap case of the step-budget check: a 30 x 40 mm 2D puncture at 4 mm (75 discs), high gel, seed 1,
-#: 75 000 and 300 000 steps for its 20 mm stroke (mass scales 4x apart, as between the default 150 000 and
+#: 75 000 and 300 000 steps for its 20 mm stroke (mass scales 4x apart, as between the former default 150 000 and
 #: 600 000 at 2 mm; about 35 s for the three runs; docs/reports.md, "The post-peak remedy", has the 2 mm numbers)
 CHEAP = dict(resolution=4.0, width=30.0, height=40.0, seed=1)
 BUDGETS = (75000, 300000)
