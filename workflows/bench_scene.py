@@ -47,7 +47,7 @@ import numpy as np
 
 from lmpgel.lammps import start
 from lmpgel.execution import execute
-from lmpgel.runfolder import SCRIPT, prepare
+from lmpgel.runfolder import CHUNK_SCRIPT as CHUNK, SCRIPT, prepare
 from lmpgel.scenes import scene as make_scene
 
 #: case -> (scene, scene parameters, default window [steps]; 0 = the whole run)
@@ -131,13 +131,20 @@ def floor_data(folder: Path, kn: float) -> None:
     (folder / "floor.coeff").write_text("\n".join(coeff) + "\n")
 
 
+def timed(folder: Path, steps: int | None) -> None:
+    """Edit a prepared run folder to stop after ``steps`` (if given) and print each chunk's timings (post yes)."""
+    if steps:
+        script = (folder / SCRIPT).read_text()
+        (folder / SCRIPT).write_text(replace_line(script, "variable        max_steps equal ",
+                                                  f"variable        max_steps equal {steps}"))
+    chunk = folder / CHUNK
+    chunk.write_text(chunk.read_text().replace(" post no", " post yes"))
+
+
 def lmpgel_run(built, folder: Path, steps: int) -> dict:
     """The scene run as ``lmpgel run`` runs it, over ``steps`` (chunk timings printed: post yes)."""
     prepare(built, out=folder, force=True)
-    script = (folder / SCRIPT).read_text().replace(" post no", " post yes")
-    if steps:
-        script = replace_line(script, "variable        max_steps equal ", f"variable        max_steps equal {steps}")
-    (folder / SCRIPT).write_text(script)
+    timed(folder, steps)
     started = time.perf_counter()
     execute(folder, progress=False)
     result = timings(folder / "log.lammps")

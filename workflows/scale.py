@@ -41,7 +41,7 @@ from lmpgel.runfolder import prepare
 from lmpgel.scenes import scene as make_scene
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from bench_scene import lmpgel_run, replace_line, timings  # noqa: E402
+from bench_scene import lmpgel_run, timed, timings  # noqa: E402
 
 #: dim -> (scene, resolutions [mm], fixed scene parameters)
 SIZES = {2: ("puncture", (4.0, 2.8, 2.0, 1.4, 1.0, 0.7), {}),
@@ -81,15 +81,12 @@ def mpi(args, tmp: Path) -> None:
     if n < 50_000:
         raise SystemExit(f"--resolution {args.resolution}: {n:,} particles; strong scaling wants >= 50,000")
     folder = tmp / "mpi"
-    prepare(built, out=folder, force=True)
-    script = replace_line(folder.joinpath("in.lammps").read_text(), "variable        max_steps equal ",
-                          f"variable        max_steps equal {args.steps}").replace(" post no", " post yes")
     variants = {"serial": (1, {}), "--np 2": (2, {}), "--np 2, busy polling": (2, BUSY_POLLING)}
     best = {}
     for _ in range(args.rounds):
         for name, (nprocs, environment) in variants.items():
             prepare(built, out=folder, force=True)
-            folder.joinpath("in.lammps").write_text(script)
+            timed(folder, args.steps)
             saved = {key: os.environ.get(key) for key in environment}
             os.environ.update(environment)
             load = os.getloadavg()[0]
