@@ -314,8 +314,8 @@ def resolution_for_energy_ratio(report: dict, ratio: float) -> float:
     energy = np.array([released(d) for d in grid]) / released(f["resolution"])
     grid, energy = grid[np.isfinite(energy)], energy[np.isfinite(energy)]
     if not energy[0] <= ratio <= energy[-1]:
-        edge = grid[0] if ratio < energy[0] else grid[-1]
-        return float(edge * ratio / (energy[0] if ratio < energy[0] else energy[-1]))
+        end = 0 if ratio < energy[0] else -1
+        return float(grid[end] * ratio / energy[end])
     return float(np.exp(np.interp(math.log(ratio), np.log(energy), np.log(grid))))
 
 

@@ -117,9 +117,8 @@ def expected_error(built, data: dict | None = None) -> dict:
            "measured_by": data.get("command"), "measured": data.get("measured"),
            "measured_with": {term: gel for term, (_, gel) in terms.items()}}
     for name in names or ("peak_force",):
-        out[name] = {term: (value.get(name, NOT_MEASURED) if isinstance(value, dict) else value)
-                     for term, (value, _) in terms.items()}
-        out[name] = {term: (NOT_MEASURED if v is None else v) for term, v in out[name].items()}
+        values = {term: value.get(name) if isinstance(value, dict) else value for term, (value, _) in terms.items()}
+        out[name] = {term: NOT_MEASURED if v is None else v for term, v in values.items()}
     return out
 
 

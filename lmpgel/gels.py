@@ -208,28 +208,29 @@ class Coefficients:
     width: float = 60.0
     depth: float | None = None
     dim: int = 2
-    #: the size effect of a disordered packing: the seed-mean fracture strain and strength at each mean diameter
-    #: ``resolution`` of the table's sample, as factors on the table's; ``spread``: the seeds' standard deviation
-    #: over their mean (none for the lattices, whose fracture properties are the same at every resolution)
+    #: the size effect of a disordered packing: the seed-mean modulus, fracture strain and strength at each mean
+    #: diameter ``resolution`` of the table's sample, as factors on the table's; ``spread``: the seeds' standard
+    #: deviation of the fracture strain over its mean (none for the lattices, the same at every resolution)
     size: dict | None = None
+
+    def _size_at(self, name: str, resolution: float) -> float:
+        """The size table's ``name`` at ``resolution``: linear in log d, constant beyond the measured ones."""
+        return float(np.interp(math.log(resolution), np.log(self.size["resolution"]), self.size[name]))
 
     def size_factors(self, resolution: float | None) -> dict[str, float]:
         """Factors on the table's modulus, fracture strain and strength at mean diameter ``resolution`` [mm].
 
-        Linear in log d between the measured diameters and constant beyond them; 1 for a packing without a
-        size table and for ``resolution=None`` (the table as measured: one seed at its resolution).
+        1 for a packing without a size table and for ``resolution=None`` (the table as measured: one seed at
+        its resolution).
         """
         names = ("modulus", "fracture_strain", "strength")
         if self.size is None or resolution is None:
             return dict.fromkeys(names, 1.0)
-        x, at = np.log(self.size["resolution"]), math.log(resolution)
-        return {name: float(np.interp(at, x, self.size[name])) for name in names}
+        return {name: self._size_at(name, resolution) for name in names}
 
     def seed_spread(self, resolution: float) -> float | None:
         """The seeds' relative standard deviation of the fracture strain at ``resolution`` (None: a lattice)."""
-        if self.size is None:
-            return None
-        return float(np.interp(math.log(resolution), np.log(self.size["resolution"]), self.size["spread"]))
+        return None if self.size is None else self._size_at("spread", resolution)
 
     @property
     def measured_edge(self) -> float:
@@ -504,7 +505,8 @@ def _moduli(values: Mapping, packing: str, dim: int, resolution: float, width: f
     if not min(c.alpha) <= alpha <= max(c.alpha):
         raise ParameterError(f"k_s / k_n = {alpha:g} is outside the measured table of the {c.kind} packing")
     E = values["youngs_modulus"]
-    kn = E / c.modulus_at(alpha, edge, resolution)
+    modulus = c.modulus_at(alpha, edge, resolution)
+    kn = E / modulus
     if values.get("fracture_strain") is not None:
         s = c.break_strain_for_fracture_strain(values["fracture_strain"], alpha, resolution)
         strength = kn * c.strength_at(s, alpha, edge, resolution)
@@ -522,12 +524,12 @@ def _moduli(values: Mapping, packing: str, dim: int, resolution: float, width: f
     if values.get("viscous_time") is not None:
         moduli["eta_n"] = moduli["eta_s"] = values["viscous_time"]
     origin = {"given": {k: values.get(k) for k in MEASURED_KEYS}, "packing": c.kind, "ks_over_kn": alpha,
-              "modulus_over_kn": c.modulus_at(alpha, edge, resolution),
+              "modulus_over_kn": modulus,
               "edge_factor": c.measured_edge if edge is None else edge, "bond_break_strain": s, "expected_poisson_ratio": c.poisson_at(alpha),
               "expected_fracture_strain": c.fracture_strain_at(s, alpha, resolution),
               "expected_tensile_strength": strength, "size_factors": c.size_factors(resolution),
               "seed_spread": c.seed_spread(resolution)}
-    return moduli, origin, {"modulus": c.modulus_at(alpha, edge, resolution), "command": c.command}
+    return moduli, origin, {"modulus": modulus, "command": c.command}
 
 
 def docs_table() -> str:
