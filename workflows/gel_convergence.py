@@ -47,8 +47,14 @@ def parse_gel(text: str) -> dict:
     return values
 
 
+#: The step budget of the puncture and compression runs: the one docs/gels.md's tables were measured at (the
+#: scenes' default before the fidelity presets; their default budget is no longer it).
+STEP_BUDGET = 150000
+
+
 def _run(folder: Path, name, gel, **params):
-    return lmpgel.run(name, gel, out=folder, keep=True, progress=False, report=False, restart_interval=0.0, **params)
+    return lmpgel.run(name, gel, out=folder, keep=True, progress=False, report=False, restart_interval=0.0,
+                      step_budget=STEP_BUDGET, **params)
 
 
 def tensile(out: Path, gel, dim: int, packing: str, resolution: float, seed: int = 1) -> dict:
@@ -109,10 +115,11 @@ TABLES = {
                            f"{100 * r.modulus_error:+.1f} %", f"{r.poisson_ratio:.3f}", f"{r.fracture_strain:.4g}",
                            f"{100 * r.fracture_strain_error:+.1f} %", f"{r.tensile_strength:.4g}",
                            f"{100 * r.strength_error:+.1f} %", f"{r.quasi_static:.3g}")),
-    "puncture": (("resolution [mm]", "particles", "peak force [N]", "at [mm]", "broken bonds",
+    "puncture": (("resolution [mm]", "particles", "peak force [N]", "at [mm]", "stop", "broken bonds",
                   "fracture energy [J/m^2]"),
                  lambda r: (f"{r.resolution:g}", f"{r.particles}", f"{r.peak_force_N:.4g}",
-                            f"{r.fracture_distance:.3g}", f"{r.broken_bonds}", f"{r.fracture_energy:.3g}")),
+                            f"{r.fracture_distance:.3g}", f"{r.reason}", f"{r.broken_bonds}",
+                            f"{r.fracture_energy:.3g}")),
     "compression": (("resolution [mm]", "particles", "compressive modulus [kPa]", "error", "strength [kPa]",
                      "failure strain", "stop", "quasi-static"),
                     lambda r: (f"{r.resolution:g}", f"{r.particles}", f"{r.compressive_modulus:.4g}",
@@ -128,7 +135,7 @@ def main(argv=None) -> int:
     parser.add_argument("--dim", type=int, default=2)
     parser.add_argument("--packing", default="hexagonal")
     parser.add_argument("--seeds", default="1", help="packing seeds of the tensile runs, comma-separated")
-    parser.add_argument("--scene", default="tensile", choices=("tensile", "compression", "puncture"))
+    parser.add_argument("--scene", default="tensile", choices=tuple(TABLES))
     parser.add_argument("--stroke", type=float, default=None, help="puncture: the punch's stroke [mm]")
     parser.add_argument("--out", default="runs/gel-convergence")
     args = parser.parse_args(argv)
