@@ -17,8 +17,9 @@ fracture strain 52.12 +- 0.33 %. Steps:
    measurement to compare).
 
 Writes ``DIR/gelma.csv`` (quantity, measured, its standard deviation, simulated, the difference in
-standard deviations) and prints the markdown table of docs/gels.md. ``--set`` applies to every run of
-steps 2-4 (e.g. ``step_budget=20000`` for a quick look). Runs are kept in ``DIR/<scene>`` (a finished run
+standard deviations) and prints the markdown table of docs/gels.md. Steps 2-4 run at a step budget of
+150,000 (:data:`STEP_BUDGET`, the one docs/gels.md's table was measured at); ``--set`` applies to every run of
+steps 2-4 and wins (e.g. ``step_budget=20000`` for a quick look). Runs are kept in ``DIR/<scene>`` (a finished run
 of another case there is refused).
 """
 
@@ -43,6 +44,10 @@ MEASURED = {"tension": {"modulus": (33.0, 6.0), "fracture_strain": (0.4843, 0.04
 #: The compression stroke as a platen strain.
 COMPRESSION_STRAIN = 0.8
 
+
+#: The step budget of steps 2-4: docs/gels.md's table was measured at it (the compressive failure strain moves
+#: with the budget: 57.89 % at 150,000 steps, 65.82 % at the default fidelity's 50,000).
+STEP_BUDGET = 150000
 
 def parse(argv):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
@@ -76,7 +81,7 @@ def main(argv=None) -> int:
                     dim=args.dim, resolution=resolution, work=out / "calibration")
     write(fit, out / "gelma.toml")
     gel = material(out / "gelma.toml")
-    common = dict(dim=args.dim, **({"resolution": resolution} if resolution else {}))
+    common = dict(dim=args.dim, step_budget=STEP_BUDGET, **({"resolution": resolution} if resolution else {}))
     summaries = {}
     for name in ("tensile", "compression", "puncture"):
         params, _ = split_settings(name, args.set)
