@@ -74,8 +74,10 @@ def set_up(lmp, script: str = SCRIPT) -> None:
 def run_script(folder: Path, script: str, report=None) -> dict:
     """Run ``script`` of ``folder`` in this process (on every rank under MPI).
 
-    ``report(step, max_steps, displacement, force)`` is called after every
-    chunk on rank 0. Returns the stop reason and LAMMPS version.
+    ``report(step, loaded, max_steps, displacement, force)`` is called after every
+    chunk on rank 0 (``loaded``: the steps the loader moved, ``step`` less the
+    steps it was held; the stroke takes ``max_steps`` of them). Returns the stop
+    reason and LAMMPS version.
     """
     from .lammps import start  # noqa: PLC0415
     folder = Path(folder).resolve()
@@ -86,14 +88,16 @@ def run_script(folder: Path, script: str, report=None) -> dict:
             lmp.command("log log.lammps append")
             set_up(lmp, script)
             max_steps = int(lmp.extract_variable("max_steps"))
+            holds = "held_steps" in lmp.available_ids("variable")
             copied = time.monotonic()
             while True:
                 lmp.file(CHUNK_SCRIPT)
                 stopped = lmp.extract_variable("stopped")
                 # on every rank: a variable may be collective (tensile's force is fcm(), an MPI_Allreduce
                 # on every evaluation), and rank 0 alone would wait in it for ever
-                status = (int(lmp.get_thermo("step")), max_steps, lmp.extract_variable("displacement"),
-                          lmp.extract_variable("force"))
+                step = int(lmp.get_thermo("step"))
+                loaded = step - int(lmp.extract_variable("held_steps")) if holds else step
+                status = (step, loaded, max_steps, lmp.extract_variable("displacement"), lmp.extract_variable("force"))
                 if rank == 0:
                     if time.monotonic() - copied >= CSV_EVERY:
                         write_csv(folder)
@@ -199,10 +203,10 @@ def execute(folder: str | Path, script: str = SCRIPT, nprocs: int = 1, progress:
     folder = Path(folder)
     bar = Progress(progress, folder.name)
 
-    def report(step, max_steps, displacement, force):
+    def report(step, loaded, max_steps, displacement, force):
         if clock is not None:
             clock.tick(step)
-        bar(step, max_steps, displacement, force)
+        bar(loaded, max_steps, displacement, force)
     try:
         if nprocs <= 1:
             return run_script(folder, script, report)
@@ -225,7 +229,7 @@ def _run_mpi(folder: Path, script: str, nprocs: int, report) -> dict:
     for line in process.stdout:
         words = line.split()
         if words[:1] == [PROGRESS_TAG]:
-            report(int(words[1]), int(words[2]), float(words[3]), float(words[4]))
+            report(int(words[1]), int(words[2]), int(words[3]), float(words[4]), float(words[5]))
         elif words[:1] == [DONE_TAG]:
             result = json.loads(line.split(None, 1)[1])
     stderr = process.stderr.read()
@@ -237,8 +241,8 @@ def _run_mpi(folder: Path, script: str, nprocs: int, report) -> dict:
 def _child(argv: list[str]) -> int:
     """Entry of the MPI ranks: ``python -m lmpgel.execution FOLDER SCRIPT``."""
     folder, script = Path(argv[0]), argv[1]
-    def report(step, max_steps, displacement, force):
-        print(PROGRESS_TAG, step, max_steps, repr(float(displacement)), repr(float(force)), flush=True)
+    def report(step, loaded, max_steps, displacement, force):
+        print(PROGRESS_TAG, step, loaded, max_steps, repr(float(displacement)), repr(float(force)), flush=True)
     result = run_script(folder, script, report)
     if result["rank"] == 0:
         print(DONE_TAG, json.dumps(result), flush=True)

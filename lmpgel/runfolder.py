@@ -45,6 +45,7 @@ from .files import atomic_write, jsonable, make_staging_folder, write_json
 SCRIPT = "in.lammps"
 CHUNK_SCRIPT = "in.chunk.lammps"
 FINISH_SCRIPT = "in.finish.lammps"
+HOLD_SCRIPT = "in.hold.lammps"
 SERIES = "series.txt"
 RESULTS = "results.json"
 PARTIAL_RESULTS = "results.partial.json"
@@ -307,7 +308,8 @@ def resume_script(step: int) -> str:
 
 
 def scripts(scene, templates=None, resume: dict | None = None, versions_: dict | None = None) -> dict[str, str]:
-    """The rendered scripts of a run by file name: the main script, and the loop body and finish it includes.
+    """The rendered scripts of a run by file name: the main script, and the loop body and finish it includes
+    (and the held relaxation the loop body includes, if the run holds its loader).
 
     A resume's main script is ``in.resume.<step>.lammps`` (the set-up from the
     restart file, then the same loop); its loop files are rendered again (the
@@ -318,7 +320,8 @@ def scripts(scene, templates=None, resume: dict | None = None, versions_: dict |
     main = resume_script(resume["step"]) if resume else SCRIPT
     return {main: scene.render(user_templates=templates, resume=resume, versions=versions_),
             **{name: scene.render(user_templates=templates, versions=versions_, template=part)
-               for name, part in ((CHUNK_SCRIPT, "parts/chunk.j2"), (FINISH_SCRIPT, "parts/finish.j2"))}}
+               for name, part in ((CHUNK_SCRIPT, "parts/chunk.j2"), (FINISH_SCRIPT, "parts/finish.j2"),
+                                  *(((HOLD_SCRIPT, "parts/hold.j2"),) if scene.hold else ()))}}
 
 
 def prepare(scene, out: str | Path | None = None, force: bool = False, templates=None) -> Path:

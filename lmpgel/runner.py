@@ -21,6 +21,7 @@ from .files import atomic_write, write_json
 from .runfolder import (FAILED, PARTIAL_RESULTS, SCRIPT, SERIES, RunError, RunFolder, RunFolderError, check_out,
                         default_folder, is_run_folder, prepare, restart_points, scene_from_spec, series_rows,
                         template_folder)
+from .scenes import INITIAL_STATE
 
 #: What :func:`run` returns: the run folder it made (the name this API has always had).
 RunResult = RunFolder
@@ -233,18 +234,30 @@ def run_record(run: RunFolder, outcome: dict, nprocs: int, segments: list[dict])
             "remedy": record["timestep"]["remedy"], "expected_error": expected_error(scene_from_spec(record["spec"]))}
 
 
-def loop_state(folder: Path, step: int, fraction: float) -> dict:
-    """The run loop's variables (peak, since, work) at ``step``, replayed from the series."""
+def loop_state(folder: Path, step: int, scene) -> dict:
+    """The run loop's variables (:data:`~lmpgel.scenes.INITIAL_STATE`) at ``step``, replayed from the series.
+
+    A run that holds its loader has held it for the steps its displacement does not account for.
+    """
     header, rows = series_rows(folder)
-    k_step, k_force, k_disp, k_work = (header.index(c) for c in ("step", "force", "displacement", "work"))
-    peak, since, work = 0.0, -1.0, 0.0
+    k_step, k_force, k_disp, k_work, k_tension, k_shear = (header.index(c) for c in (
+        "step", "force", "displacement", "work", "broken_tension", "broken_shear"))
+    fraction = scene.params.stop_fraction
+    state = dict(INITIAL_STATE)
     for row in rows:
         if int(float(row[k_step])) > step:
             break
-        force, displacement, work = float(row[k_force]), float(row[k_disp]), float(row[k_work])
-        peak = max(peak, force)
-        since = (since if since >= 0 else displacement) if force < fraction * peak else -1.0
-    return {"peak": peak, "since": since, "work": work}
+        force, displacement = float(row[k_force]), float(row[k_disp])
+        state["work"] = float(row[k_work])
+        state["peak"] = max(state["peak"], force)
+        since = state["since"]
+        state["since"] = (since if since >= 0 else displacement) if force < fraction * state["peak"] else -1.0
+        state["broken"] = round(float(row[k_tension]) + float(row[k_shear]))
+        if scene.hold:
+            loaded = round(displacement / (scene.params.speed * scene.timestep["dt"]))
+            state["held_steps"] = int(row[k_step]) - loaded
+            state["dissipated_hold"] = float(row[header.index("dissipated_hold")])
+    return state
 
 
 def resume(folder: str | Path, nprocs: int = 1, progress: bool = True, templates=None,
@@ -277,7 +290,7 @@ def resume(folder: str | Path, nprocs: int = 1, progress: bool = True, templates
         step = 0
     else:
         step = points[-1]
-        state = loop_state(folder, step, scene.params.stop_fraction)
+        state = loop_state(folder, step, scene)
         header, rows = series_rows(folder)
         kept = [r for r in rows if int(float(r[0])) <= step]
         atomic_write(folder / SERIES, "\n".join(" ".join(r) for r in [header] + kept) + "\n")

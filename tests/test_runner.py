@@ -99,8 +99,12 @@ def test_a_sample_that_tips_over_is_unloaded_not_fractured(tmp_path):
     assert abs(last.mean() - first.mean()) > 2.0 and np.abs(last - first).max() > 5.0
 
 
-def test_kill_then_resume_equals_uninterrupted(tmp_path):
-    settings = dict(step_budget=30000, output_interval=0.5, dump_interval=8.0, restart_interval=8.0, stroke=30.0)
+@pytest.mark.parametrize("hold", [0.0, 1e-7], ids=["moving", "held"])
+def test_kill_then_resume_equals_uninterrupted(tmp_path, hold):
+    # "held": the loader is held after breaks (hold_tolerance): restart files at loading steps, the held
+    # steps and the drag's energy replayed from the series (runner.loop_state)
+    settings = dict(step_budget=30000, output_interval=0.5, dump_interval=8.0, restart_interval=8.0, stroke=30.0,
+                    hold_tolerance=hold)
     straight = lmpgel.run("puncture", out=tmp_path / "straight", progress=False, **COARSE[2], **settings)
     folder = tmp_path / "killed"
     command = [sys.executable, "-m", "lmpgel.cli", "run", "--out", str(folder), "--quiet", "--resolution", "6"]
@@ -110,7 +114,8 @@ def test_kill_then_resume_equals_uninterrupted(tmp_path):
     deadline = time.time() + 120
     # kill once a restart file is complete, i.e. its step's row is in the series (a fixed sleep after the
     # file appears is not enough on a loaded machine: the resume would start from scratch)
-    while not (folder / "parameters.json").exists() or not runfolder.restart_points(folder):
+    # (held: the second restart file, at 16 mm, after the first holds)
+    while not (folder / "parameters.json").exists() or len(runfolder.restart_points(folder)) < (2 if hold else 1):
         assert process.poll() is None and time.time() < deadline, "the run ended before its first restart file"
         time.sleep(0.02)
     process.kill()
@@ -118,6 +123,10 @@ def test_kill_then_resume_equals_uninterrupted(tmp_path):
     assert not (folder / "results.json").exists(), "killed before it finished"
     resumed = lmpgel.resume(folder, progress=False)
     assert resumed.summary["resumed_from_steps"][0] > 0
+    if hold:   # the resume starts after holds: 10,665 held steps at the restart of 16 mm (measured)
+        state = runner.loop_state(folder, resumed.summary["resumed_from_steps"][0], scene("puncture", **COARSE[2],
+                                                                                            **settings))
+        assert state["held_steps"] > 0 and state["dissipated_hold"] > 0
     # the contact cutoff after read_restart is the one of the run (LAMMPS leaves pair granular's global
     # cutoff uninitialised in read_restart; the resume script sets it again with pair_style granular)
     cutoffs = set(re.findall(r"master list distance cutoff = (\S+)", (folder / "log.lammps").read_text()))

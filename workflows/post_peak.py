@@ -98,6 +98,7 @@ def observables(folder) -> dict:
         "folder": str(folder), "material": run.material, "resolution": run.parameter("resolution"),
         "seed": run.parameter("seed"), "step_budget": run.parameter("step_budget"),
         "lowest_mode_damping": run.parameter("lowest_mode_damping", 0.0),
+        "hold_tolerance": run.parameter("hold_tolerance", 0.0),
         "mass_scale": done["mass_scale"], "drag_time": record.get("drag_time"), "steps": done["steps"],
         "wall_time": done["wall_time"], "stop": done["reason"], "last_displacement": summary["last_displacement"],
         "peak_force": summary["peak_force"], "fracture_distance": r.fracture.position,

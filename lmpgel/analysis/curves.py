@@ -311,8 +311,9 @@ class EnergyBudget(Analysis):
     DISSIPATED = ("dissipated_dashpots", "dissipated_contacts", "dissipated_walls", "released_broken")
     SUPPLIED = ("arm_work", "contact_onset")
     TERMS = STORED + DISSIPATED
-    #: terms of runs that have them: the post-peak drag (``lowest_mode_damping`` > 0)
-    OPTIONAL = ("dissipated_drag",)
+    #: terms of runs that have them: the post-peak drag (``lowest_mode_damping`` > 0) and the drag of
+    #: the held relaxations (``hold_tolerance`` > 0)
+    OPTIONAL = ("dissipated_drag", "dissipated_hold")
 
     def _conclude(self) -> None:
         r = self._results
@@ -349,7 +350,8 @@ class EnergyBudget(Analysis):
                  "wall_energy": "elastic: walls", "kinetic_energy": "kinetic",
                  "dissipated_dashpots": "dissipated: dashpots", "dissipated_contacts": "dissipated: contacts",
                  "dissipated_walls": "dissipated: walls", "released_broken": "released by breaking",
-                 "dissipated_drag": "dissipated: drag (post-peak remedy)"}
+                 "dissipated_drag": "dissipated: drag (post-peak remedy)",
+                 "dissipated_hold": "dissipated: drag of the held relaxations"}
         shown = [t for t in names if t in b]
         ax.stackplot(b["displacement"], *[b[t].clip(lower=0) for t in shown], labels=[names[t] for t in shown],
                      alpha=0.8)

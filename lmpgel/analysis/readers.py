@@ -38,6 +38,7 @@ ENERGY_COLUMNS = {
     "dissipated_walls": "dissipated by wall contacts (the same), cumulative",
     "released_broken": "elastic energy of bonds when they broke, cumulative",
     "dissipated_drag": "taken out by the post-peak drag (lowest_mode_damping > 0 only), cumulative",
+    "dissipated_hold": "taken out by the drag of the held relaxations (hold_tolerance > 0 only), cumulative",
     "arm_work": "work the contact laws do on the particles beyond their own balance (torque arms), cumulative",
     "contact_onset": "elastic energy contacts hold when they start (a bond broken under compression), cumulative",
     "work": "work of the punch or clamps, summed from the power every step",

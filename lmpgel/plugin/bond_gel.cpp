@@ -35,6 +35,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <limits>
 #include <type_traits>
 
 #if defined(__x86_64__) || defined(__SSE2__)
@@ -194,7 +195,7 @@ static GelBlockFn gel_block_fn(int &lanes)
 /* ---------------------------------------------------------------------- */
 
 BondGel::BondGel(LAMMPS *_lmp) :
-    Bond(_lmp), kn(nullptr), ks(nullptr), nbond(nullptr), sbond(nullptr), etan(nullptr),
+    Bond(_lmp), kn(nullptr), ks(nullptr), nbond(nullptr), sbond(nullptr), unbreakable(nullptr), etan(nullptr),
     etas(nullptr), phi(nullptr), lambda(nullptr), cn(nullptr), cs(nullptr), tanphi(nullptr),
     lam2(nullptr), half_inv_kn(nullptr), half_inv_ks(nullptr), id_fix(nullptr),
     fix(nullptr), r_estimate(nullptr), ord_n(nullptr), ord_t(nullptr), ord_i(nullptr),
@@ -213,7 +214,7 @@ BondGel::BondGel(LAMMPS *_lmp) :
   scale = NONE;
   r_estimate_done = 0;
 
-  single_extra = 3;
+  single_extra = 4;
   svector = new double[single_extra];
 
   id_fix = utils::strdup(ID_FIX);
@@ -246,6 +247,7 @@ BondGel::~BondGel()
     memory->destroy(ks);
     memory->destroy(nbond);
     memory->destroy(sbond);
+    memory->destroy(unbreakable);
     memory->destroy(etan);
     memory->destroy(etas);
     memory->destroy(phi);
@@ -288,6 +290,8 @@ void BondGel::allocate()
   memory->create(ks, np1, "bond:ks");
   memory->create(nbond, np1, "bond:nbond");
   memory->create(sbond, np1, "bond:sbond");
+  memory->create(unbreakable, np1, "bond:unbreakable");
+  for (int i = 0; i < np1; i++) unbreakable[i] = std::numeric_limits<double>::infinity();
   memory->create(etan, np1, "bond:etan");
   memory->create(etas, np1, "bond:etas");
   memory->create(phi, np1, "bond:phi");
@@ -621,8 +625,10 @@ template <int DIM, int SETUP, int CRIT, int ONE, int SCALE> void BondGel::eval()
   a.lam2 = lam2;
   a.cn = cn;
   a.cs = cs;
-  a.nbond = nbond;
-  a.sbond = sbond;
+  // breaking suspended (fix_modify GEL_BONDS breaking no): infinite strengths,
+  // so that eqs 4-5 hold for no bond and nothing else changes
+  a.nbond = fix->breaking ? nbond : unbreakable;
+  a.sbond = fix->breaking ? sbond : unbreakable;
   a.tanphi = tanphi;
   a.hkn = half_inv_kn;
   a.hks = half_inv_ks;
@@ -877,13 +883,17 @@ void BondGel::write_data(FILE *fp)
    atom j as stored at the last force evaluation.
    fforce * (x_i - x_j) = elastic normal force on i (LAMMPS convention, so
    'force' = -F_n: negative in tension, like bond_style harmonic);
-   returns the strain energy (step 7); svector = F_n, |F_s|, |M|.
+   returns the strain energy (step 7); svector = F_n, |F_s|, |M| and the
+   load ratio: eqs 4-5 as load over strength, max(F_n / n_bond [criterion
+   total] or (F_n + |M| / (lambda r_min)) / n_bond [spring],
+   |F_s| / (s_bond - F_n tan phi)); the bond breaks when it reaches 1
+   (+inf where the shear strength is gone).
 ------------------------------------------------------------------------- */
 
 double BondGel::single(int type, double rsq, int i, int j, double &fforce)
 {
   fforce = 0.0;
-  svector[0] = svector[1] = svector[2] = 0.0;
+  svector[0] = svector[1] = svector[2] = svector[3] = 0.0;
   if (type <= 0 || !fix) return 0.0;
 
   const double *h = nullptr;
@@ -905,6 +915,11 @@ double BondGel::single(int type, double rsq, int i, int j, double &fforce)
   svector[0] = fn;
   svector[1] = sqrt(s2);
   svector[2] = sqrt(m2);
+  const double nb = nbond[type] * area;
+  const double tension = (criterion == TOTAL) ? fn / nb : (fn + svector[2] / (sqrt(lam2[type]) * rmin)) / nb;
+  const double strength = sbond[type] * area - fn * tanphi[type];
+  const double shear = (strength > 0.0) ? svector[1] / strength : std::numeric_limits<double>::infinity();
+  svector[3] = (tension > shear) ? tension : shear;
 
   return (fn * fn * half_inv_kn[type] + s2 * half_inv_ks[type]) * length_per_area + 0.5 * m2 / kb;
 }

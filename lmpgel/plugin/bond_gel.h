@@ -48,6 +48,7 @@ class BondGel : public Bond {
 
   // per-type coefficients as given
   double *kn, *ks, *nbond, *sbond, *etan, *etas, *phi, *lambda;
+  double *unbreakable;    // +inf per type: the strengths while breaking is suspended
   // derived per-type constants of the kernel
   double *cn, *cs, *tanphi, *lam2, *half_inv_kn, *half_inv_ks;
 

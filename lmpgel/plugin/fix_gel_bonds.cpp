@@ -72,6 +72,7 @@ FixGelBonds::FixGelBonds(LAMMPS *lmp, int narg, char **arg) :
   n_tension = n_shear = 0.0;
   nevents = maxevents = 0;
   exclude_bonded = 0;
+  breaking = 1;
 
   grow_arrays(atom->nmax);
   atom->add_callback(Atom::GROW);
@@ -470,6 +471,20 @@ double FixGelBonds::count_intact() const
     for (int m = 0; m < num_bond[i]; m++)
       if (bond_type[i][m] > 0 && tag[i] < bond_atom[i][m]) count++;
   return (double) count;
+}
+
+/* ----------------------------------------------------------------------
+   fix_modify GEL_BONDS breaking yes|no: "no" suspends eqs 4-5 (the bonds
+   keep their forces, dashpots and history), so that a packing relaxed
+   under a held loader is judged for breaks only once it is at rest
+------------------------------------------------------------------------- */
+
+int FixGelBonds::modify_param(int narg, char **arg)
+{
+  if (strcmp(arg[0], "breaking") != 0) return 0;
+  if (narg < 2) error->all(FLERR, "Illegal fix_modify {} breaking: expected yes or no", id);
+  breaking = utils::logical(FLERR, arg[1], false, lmp);
+  return 2;
 }
 
 /* ----------------------------------------------------------------------

@@ -62,6 +62,7 @@ class FixGelBonds : public Fix {
   void pre_force(int) override;
 
   double compute_vector(int) override;
+  int modify_param(int, char **) override;
 
   void write_restart(FILE *) override;
   void restart(char *) override;
@@ -106,6 +107,11 @@ class FixGelBonds : public Fix {
   // pairs (atom IDs) broken since the last pre_force
   int exclude_bonded;
   std::vector<std::pair<tagint, tagint>> newly_broken;
+
+  // 0 while 'fix_modify GEL_BONDS breaking no' (the held relaxation of a
+  // loader, docs/scenes.md): no bond breaks; they keep their forces,
+  // dashpots and history
+  int breaking;
 
   // break events recorded by this rank
   int nevents, maxevents;

@@ -34,7 +34,7 @@ from .. import __version__, fidelity
 from ..gels import BondLaw, bond_law
 from ..materials import Material, material as make_material
 from ..parameters import Parameter, ParameterError, ParameterSet, with_reasons
-from ..runfolder import CHUNK_SCRIPT, FINISH_SCRIPT
+from ..runfolder import CHUNK_SCRIPT, FINISH_SCRIPT, HOLD_SCRIPT
 from .profile import COMMON_COLUMNS, Profile
 
 if TYPE_CHECKING:       # the packing and the time step load scipy: imported where they are used
@@ -81,6 +81,9 @@ COMMON: tuple[Parameter, ...] = (
     P("lowest_mode_damping", "-", 0.0, "damping ratio of the sample's lowest mode under density scaling: a "
       "mass-proportional drag adds what the scaled dashpots lack (0, the default: no drag; it fails "
       "DESIGN decision 10 after the peak, docs/scenes.md)", low=0.0, high=10.0),
+    P("hold_tolerance", "-", 0.0, "hold the loader after every output interval in which bonds broke and relax "
+      "with breaking suspended until kinetic / strain energy is below this, then judge the breaks at rest (0, the "
+      "default: no hold; docs/scenes.md, 'Holding the loader')", low=0.0, high=0.01),
     P("min_breaks", "-", 3, "fewest broken bonds that make a fall of the load a fracture (the stop rule and the "
       "analysis; with fewer the run is 'unloaded')", kind=int, low=1, high=10**6),
 )
@@ -111,6 +114,8 @@ RANGE_REASONS = {
     "quasi_static_limit": "a ratio of energies; above 10 the check means nothing",
     "lowest_mode_damping": "0 (density scaling alone) to 10 (far past critical: the drag would then carry load "
                            "before the peak)",
+    "hold_tolerance": "0 (no hold) to 0.01 (above that the relaxed state is no closer to rest than the loading "
+                      "itself: kinetic / strain energy 0.004 before the peak of the default puncture)",
     "min_breaks": "at least one bond; at most a million (more than any sample lmpgel runs has)",
     "punch_width": "narrower than the sample and wider than a particle (checked)",
     "punch_height": "any body height up to 10 m",
@@ -122,6 +127,12 @@ MAX_PARTICLES = 2_000_000
 #: Particles per (volume of the sample / volume of a particle of the mean diameter), measured on the packings.
 FILL = {("random", 2): 0.78, ("hexagonal", 2): 0.89, ("random", 3): 0.52, ("hexagonal", 3): 0.60}
 COMMON = with_reasons(COMMON, RANGE_REASONS)
+
+#: The run loop's variables at step 0 (a resume replays them from the series: runner.loop_state).
+INITIAL_STATE = {"peak": 0.0, "since": -1.0, "work": 0.0, "held_steps": 0, "dissipated_hold": 0.0, "broken": 0}
+
+#: Most relaxation intervals (quarter e-folds of the lowest mode) of one held relaxation: e^-60 of the start.
+HOLD_MAX_CHECKS = 240
 
 #: Particle-wall and bond gap tolerance used by the random packing.
 BOND_GAP = 0.05
@@ -300,9 +311,10 @@ class Scene:
         # the post-peak half of the remedy: a mass-proportional drag that gives the lowest mode the
         # damping ratio lowest_mode_damping at this mass scale (docs/scenes.md, "The post-peak remedy")
         mode, drag = None, 0.0
+        if p.lowest_mode_damping > 0 or p.hold_tolerance > 0:
+            mode = self.lowest_mode
         if p.lowest_mode_damping > 0:
             from ..timestep import drag_rate  # noqa: PLC0415
-            mode = self.lowest_mode
             drag = drag_rate(mode, scale, p.lowest_mode_damping)
         limit = st.limit(scale, drag)
         if not (math.isfinite(scale) and math.isfinite(limit) and limit > 0 and scale <= 1e30):
@@ -324,13 +336,42 @@ class Scene:
             "damping_ratio_stiffest": st.damping_ratio(scale), "lambda_k": st.lambda_k, "lambda_c": st.lambda_c,
             "drag_rate": drag, "drag_time": (1.0 / drag) if drag > 0 else None,
         }
-        if mode is not None:    # the lowest mode is computed only for the drag
+        if mode is not None:    # the lowest mode is computed only for the drag and the hold
             record.update({
                 "lowest_mode_omega": mode.omega, "lowest_mode_omega_scaled": mode.omega / math.sqrt(scale),
                 "lowest_mode_damping_dashpots": mode.damping_ratio / math.sqrt(scale),
                 "lowest_mode_damping": mode.damping_ratio / math.sqrt(scale) + (
                     drag / (2 * mode.omega / math.sqrt(scale)))})
         return record
+
+    @cached_property
+    def hold(self) -> dict | None:
+        """How a held loader relaxes the sample after breaks (``hold_tolerance`` > 0; docs/scenes.md).
+
+        The real gel's dashpots bring every mode to rest in about 0.01 s, while the loader moves a
+        few hundredths of a millimetre: after a break the gel is at rest before the load moves on,
+        and the next bond breaks from that rest. The held relaxation gives the scaled model that
+        rest: the loader stops, breaking is suspended (the bonds keep their forces and dashpots),
+        a mass-proportional drag damps the lowest mode critically (``drag_time`` 1 / (2 omega),
+        omega its scaled frequency), and every ``check_every`` steps (a quarter e-fold of that
+        mode) the kinetic over strain energy is compared with the tolerance. At rest the most
+        loaded bond breaks if its load ratio is 1 or more, and the sample relaxes again. What is
+        judged is a state of rest, which neither the drag nor the mass scale chooses.
+        """
+        p = self.params
+        if p.hold_tolerance <= 0:
+            return None
+        t = self.timestep
+        omega = t["lowest_mode_omega_scaled"]
+        return {"tolerance": p.hold_tolerance, "drag_time": 1.0 / (2.0 * omega),
+                "check_every": max(1, math.ceil(0.25 / (omega * t["dt"]))), "max_checks": HOLD_MAX_CHECKS}
+
+    def dump_format(self) -> dict:
+        """The particle dumps' columns and dump_modify options (zero-padded steps: sorted names are in time order)."""
+        steps = self.steps()["max_steps"]
+        digits = len(str(steps)) + (2 if self.hold else 0)    # a held run takes more steps than its stroke
+        return {"columns": "id type radius x y z c_nbond v_ux v_uy v_uz",
+                "modify": f"sort id pad {digits} format float %.17g"}
 
     def steps(self) -> dict:
         """Step counts of the output, dumps, restarts and the whole stroke."""
@@ -369,7 +410,8 @@ class Scene:
                 "contact_energy", "wall_energy", "kinetic_energy", "dissipated_dashpots",
                 "dissipated_contacts", "dissipated_walls", "released_broken", "arm_work", "contact_onset", "work",
                 "bonds_intact", "broken_tension", "broken_shear"] + (
-                    ["dissipated_drag"] if self.timestep["drag_rate"] > 0 else [])
+                    ["dissipated_drag"] if self.timestep["drag_rate"] > 0 else []) + (
+                    ["dissipated_hold"] if self.hold else [])
 
     @property
     def cross_section(self) -> float:
@@ -411,8 +453,10 @@ class Scene:
             "integrate_group": "all", "speed": p.speed, "geometry": self.geometry(),
             "loader": "punch", "columns": self.columns(), "contact_walls": list(self.contact_walls),
             "stop": {"fraction": p.stop_fraction, "displacement": p.stop_displacement, "min_breaks": p.min_breaks},
-            "state": (resume or {}).get("state", {"peak": 0.0, "since": -1.0, "work": 0.0}),
+            "state": (resume or {}).get("state", INITIAL_STATE),
             "resume": resume, "chunk_script": CHUNK_SCRIPT, "finish_script": FINISH_SCRIPT, **self.steps(),
+            "hold": self.hold, "hold_script": HOLD_SCRIPT, "dump": self.dump_format(),
+            "load_time": "v_load_time" if self.hold else "step*dt",
         }
 
     def title(self) -> str:

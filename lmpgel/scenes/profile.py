@@ -23,7 +23,7 @@ COMMON_COLUMNS = {
     "strain_energy": "uJ", "bond_energy": "uJ", "contact_energy": "uJ", "wall_energy": "uJ",
     "kinetic_energy": "uJ", "dissipated_dashpots": "uJ", "dissipated_contacts": "uJ", "dissipated_walls": "uJ",
     "released_broken": "uJ", "arm_work": "uJ", "contact_onset": "uJ", "work": "uJ",
-    "bonds_intact": "-", "broken_tension": "-", "broken_shear": "-", "dissipated_drag": "uJ",
+    "bonds_intact": "-", "broken_tension": "-", "broken_shear": "-", "dissipated_drag": "uJ", "dissipated_hold": "uJ",
 }
 
 

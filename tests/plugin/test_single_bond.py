@@ -17,6 +17,7 @@ import math
 import numpy as np
 import pytest
 from conftest import coeff_line, spin
+from lammps import LMP_STYLE_LOCAL, LMP_TYPE_VECTOR
 
 RTOL = 1e-9
 
@@ -241,3 +242,76 @@ def test_spring_criterion_breaks_by_bending(pair_factory):
         else:
             assert (p.gel(3), p.gel(4), p.gel(5)) == (0.0, 0.0, 1.0)
             assert len(p.events()) == 0
+
+
+@pytest.mark.parametrize("dim", [2, 3])
+def test_breaking_suspended_keeps_the_bond_and_judges_it_when_resumed(pair_factory, dim):
+    """``fix_modify GEL_BONDS breaking no`` (the held relaxation, docs/scenes.md) suspends eqs 4-5 only.
+
+    The pull of test_constant_velocity_pull (dF = 0.1 per step, n_bond = 5.05) runs 60 steps with
+    breaking suspended: the bond is intact at F_n = 6.0, past its strength, with exactly the force and
+    energy of an unbreakable bond. With breaking back on, the next step's F_n = 6.1 breaks it in tension
+    and releases 6.1^2 / (2 K_n).
+    """
+    kn, v, dt = 100.0, 0.1, 0.01
+    p = pair_factory(coeff_line(kn=kn, nbond=5.05), dim=dim, dt=dt)
+    p.cmd("fix hold one move linear 0 0 0", f"fix pull two move linear {v!r} 0 0",
+          "fix_modify GEL_BONDS breaking no")
+    p.run(60)
+    fn = kn * (p.atom("x", 2)[0] - p.atom("x", 1)[0] - 1.0)
+    assert fn == pytest.approx(6.0, rel=1e-12)
+    assert p.gel(5) == 1 and p.gel(3) == 0
+    assert p.atom("f", 1) == pytest.approx([fn, 0.0, 0.0], rel=RTOL, abs=1e-12)
+    assert p.ebond() == pytest.approx(fn**2 / (2 * kn), rel=RTOL)
+    p.cmd("fix_modify GEL_BONDS breaking yes")
+    p.run(1)
+    assert p.gel(5) == 0 and p.gel(3) == 1
+    assert p.gel(2) == pytest.approx(6.1**2 / (2 * kn), rel=RTOL)
+    assert p.atom("f", 1) == pytest.approx([0.0, 0.0, 0.0], abs=1e-12)
+
+
+@pytest.mark.parametrize("criterion", ["total", "spring"])
+def test_load_ratio_is_load_over_strength(pair_factory, criterion):
+    """compute bond/local b4 is eqs 4-5 as load over strength (the held relaxation breaks a bond at 1).
+
+    Tension: a pull to F_n = 3.0 (n_bond = 5.05: ratio 3 / 5.05; no moment, so both tension criteria
+    agree); 21 steps more with breaking suspended take it past 1 (F_n = 5.1: 5.1 / 5.05). Shear: a
+    sideways slide to |F_s| = 2.0 under a small normal force, s_bond = 4.05, phi = 30 deg.
+    """
+    kn, v, dt = 100.0, 0.1, 0.01
+    p = pair_factory(coeff_line(kn=kn, nbond=5.05, sbond=4.05), dim=2, dt=dt, criterion=criterion)
+    p.cmd("fix hold one move linear 0 0 0", f"fix pull two move linear {v!r} 0 0")
+    p.run(30)
+    assert p.bond_local()[3] == pytest.approx(3.0, rel=1e-9)
+    assert ratio(p) == pytest.approx(3.0 / 5.05, rel=1e-9)
+    p.cmd("fix_modify GEL_BONDS breaking no")
+    p.run(21)
+    assert ratio(p) == pytest.approx(5.1 / 5.05, rel=1e-9)
+    s = pair_factory(coeff_line(kn=kn, ks=kn, nbond=5.05, sbond=4.05), dim=2, dt=dt, criterion=criterion)
+    s.cmd("fix hold one move linear 0 0 0", f"fix slide two move linear 0 {v!r} 0")
+    s.run(20)
+    fs = s.bond_local()[4]
+    assert fs == pytest.approx(2.0, rel=1e-3)     # 2.0 less the turn of the bond axis (0.01 rad)
+    assert ratio(s) == pytest.approx(max(fs / (4.05 - s.bond_local()[3] * math.tan(math.radians(30))),
+                                         ratio_tension(s, criterion)), rel=1e-9)
+
+
+def ratio(p) -> float:
+    """The bond's load ratio, compute bond/local b4."""
+    p.cmd("compute ratio all bond/local b4", "run 0 post no")
+    value = float(p.lmp.numpy.extract_compute("ratio", LMP_STYLE_LOCAL, LMP_TYPE_VECTOR)[0])
+    p.cmd("uncompute ratio")
+    return value
+
+
+def ratio_tension(p, criterion: str) -> float:
+    fn, moment = p.bond_local()[3], p.bond_local()[5]
+    return (fn if criterion == "total" else fn + moment / 0.5) / 5.05    # lambda r_min = 1 x 0.5
+
+
+def test_breaking_takes_yes_or_no(pair_factory):
+    p = pair_factory(coeff_line())
+    with pytest.raises(Exception, match="breaking: expected yes or no"):
+        p.cmd("fix_modify GEL_BONDS breaking")
+    with pytest.raises(Exception, match="[Ee]xpected boolean"):
+        p.cmd("fix_modify GEL_BONDS breaking maybe")

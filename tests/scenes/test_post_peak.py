@@ -162,6 +162,52 @@ def test_post_peak_observables_agree_between_step_budgets(cheap_runs, post_peak)
     assert not failed, f"post-peak observables at {BUDGETS[0]} / {BUDGETS[1]} steps: {failed}"
 
 
+#: The held loader (hold_tolerance; docs/scenes.md, "Holding the loader") on the same cheap case and budgets
+HOLD = 1e-5
+
+
+@pytest.fixture(scope="module")
+def held_runs(tmp_path_factory, post_peak):
+    base = tmp_path_factory.mktemp("held")
+    runs = {}
+    for budget in BUDGETS:
+        folder = base / f"held-b{budget}"
+        lmpgel.run("puncture", "high", out=folder, progress=False, step_budget=budget, hold_tolerance=HOLD, **CHEAP)
+        runs[budget] = post_peak.observables(folder)
+    frames = post_peak.last_common_frames(*(Path(runs[budget]["folder"]) for budget in BUDGETS))
+    runs["picture"] = moved_apart(frames[0]["positions"], frames[1]["positions"],
+                                  post_peak.MOVED * runs[BUDGETS[0]]["diameter"])
+    return runs
+
+
+def test_holding_the_loader_brings_the_pieces_to_rest(held_runs, cheap_runs):
+    # kinetic / strain energy after the peak: 3.9e-6 / 8.7e-6 held (measured), 1.18 with the loader never held
+    for budget in BUDGETS:
+        assert held_runs[budget]["kinetic_over_strain_after_peak"] < 1e-3
+    assert cheap_runs[0.0, BUDGETS[0]]["kinetic_over_strain_after_peak"] > 0.5
+
+
+def test_holding_the_loader_leaves_the_pre_peak_numbers(held_runs, cheap_runs):
+    # held against never held at the cheap budget: peak force +0.6 %, fracture distance +0.3 %, stiffness
+    # +0.3 % (measured); 2 %, the size of the step budget's own effect on them (1-2 % here)
+    held, moving = held_runs[BUDGETS[0]], cheap_runs[0.0, BUDGETS[0]]
+    for key in ("peak_force", "fracture_distance", "stiffness"):
+        assert held[key] == pytest.approx(moving[key], rel=0.02), key
+
+
+def test_held_post_peak_observables_agree_between_step_budgets(held_runs, post_peak):
+    # DESIGN decision 10 on the held loader at the cheap case (measured at 75 000 / 300 000 steps: strain
+    # energy left 0.0233 / 0.0223 of its peak, 4.6 %; bonds broken 17 / 17; crack length 32.94 / 32.98 mm;
+    # no particle moved in the last common picture). One case of 75 discs whose last bonds decide whether the
+    # sample breaks through: with hold_tolerance 1e-6 the 4 x budget run keeps one bond more (16) and fails
+    # it, and at 2 mm the held runs do not meet it either (docs/findings.md, "Holding the loader")
+    rows = {r["observable"]: r for r in post_peak.agreement(held_runs[BUDGETS[1]], held_runs[BUDGETS[0]],
+                                                            held_runs["picture"])}
+    failed = {key: (rows[key]["default"], rows[key]["gentle"])
+              for key in post_peak.PRE_PEAK + post_peak.POST_PEAK + ("picture_moved",) if not rows[key]["agrees"]}
+    assert not failed, f"held post-peak observables at {BUDGETS[0]} / {BUDGETS[1]} steps: {failed}"
+
+
 @pytest.fixture(scope="module")
 def dashpot_limits():
     yield from workflow("dashpot_limits")

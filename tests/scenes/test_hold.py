@@ -1,0 +1,85 @@
+"""Holding the loader after breaks (``hold_tolerance``; docs/scenes.md, "Holding the loader"): what the
+scripts hold, and that a held run judges its breaks at rest. The post-peak check of DESIGN decision 10 on
+it is in test_post_peak.py; kill-and-resume of a held run in tests/test_runner.py."""
+
+import math
+
+import pytest
+
+import lmpgel
+from lmpgel import runfolder
+from lmpgel.analysis import EnergyBudget
+from lmpgel.parameters import ParameterError
+from lmpgel.scenes import scene
+
+SMALL = dict(resolution=6.0, width=30.0, stroke=20.0)
+
+
+def commands(script: str, name: str) -> list[list[str]]:
+    return [line.split() for line in script.splitlines() if line.split()[:1] == [name]]
+
+
+def test_a_run_that_does_not_hold_has_none_of_it():
+    # model only what a scene needs: without hold_tolerance no hold script, loading time or load ratio
+    s = scene("puncture", "high", **SMALL)
+    scripts = runfolder.scripts(s)
+    assert set(scripts) == {runfolder.SCRIPT, runfolder.CHUNK_SCRIPT, runfolder.FINISH_SCRIPT}
+    text = "\n".join(scripts.values())
+    for absent in ("load_time", "most_loaded", "GEL_BONDS breaking", "hold"):
+        assert absent not in text.replace("threshold", "")
+    assert ["variable", "displacement", "equal", "2.0*step*dt"] in commands(scripts[runfolder.SCRIPT], "variable")
+
+
+def test_a_held_run_stops_its_loader_and_suspends_breaking():
+    s = scene("puncture", "high", hold_tolerance=1e-7, **SMALL)
+    t, hold = s.timestep, s.hold
+    # the drag damps the lowest mode critically; a check every quarter e-fold of it
+    assert hold["drag_time"] == pytest.approx(1 / (2 * t["lowest_mode_omega_scaled"]), rel=1e-12)
+    assert hold["check_every"] == math.ceil(0.25 / (t["lowest_mode_omega_scaled"] * t["dt"]))
+    scripts = runfolder.scripts(s)
+    main, chunk, held = (scripts[k] for k in (runfolder.SCRIPT, runfolder.CHUNK_SCRIPT, runfolder.HOLD_SCRIPT))
+    assert ["variable", "displacement", "equal", "2.0*v_load_time"] in commands(main, "variable")
+    assert ["variable", "loading", "equal", "0"] in commands(held, "variable")
+    assert ["fix_modify", "GEL_BONDS", "breaking", "no"] in commands(held, "fix_modify")
+    langevin = next(c for c in commands(held, "fix") if c[1] == "hold_drag")
+    assert float(langevin[6]) == pytest.approx(hold["drag_time"], rel=1e-12)
+    # pictures and restart files at loading steps only (an absolute step may fall into a hold)
+    assert not commands(main, "dump") and not commands(main, "restart")
+    assert "write_restart restart/restart.$(step).bin" in chunk and "write_dump all custom" in chunk
+    assert "dissipated_hold" in s.columns()
+
+
+@pytest.mark.parametrize("name, params", [("tensile", dict(resolution=4.0)),
+                                          ("compression", dict(resolution=4.0, bonded_platens=True))])
+def test_held_clamps_and_glued_platens_follow_the_loading_time(name, params):
+    script = scene(name, "high", hold_tolerance=1e-7, **params).render()
+    # every moving clamp or platen follows v_load_time (the lower glued layer stands still: linear 0 0 0)
+    moves = [c for c in commands(script, "fix") if c[3:4] == ["move"] and c[1] != "glue_lower"]
+    assert moves and all(c[4] == "variable" for c in moves)
+
+
+@pytest.mark.parametrize("value", [-1e-7, 0.02])
+def test_hold_tolerance_out_of_range_is_refused(value):
+    with pytest.raises(ParameterError, match="hold_tolerance.*0.01"):
+        scene("puncture", "high", hold_tolerance=value, **SMALL)
+
+
+def test_a_held_run_breaks_only_at_rest(tmp_path):
+    # bonds break only inside holds (the rows whose held steps grew), every row after a hold is at rest
+    # (kinetic / strain energy below the tolerance), and the energy budget still closes with the hold's
+    # drag as a term of its own: 4.8e-4 of the work measured (4.1e-4 for the loader that never stops;
+    # 1.0e-2 when the drag's torques are left out), bound 1e-3
+    run = lmpgel.run("puncture", out=tmp_path / "held", progress=False, resolution=6.0, stroke=30.0,
+                     step_budget=30000, output_interval=0.5, dump_interval=8.0, restart_interval=0.0,
+                     hold_tolerance=1e-7)
+    series = run.series
+    loaded = (series["displacement"] / (2.0 * run.record["timestep"]["dt"])).round()
+    held = (series["step"] - loaded).diff().fillna(0) > 0
+    broke = (series["broken_tension"] + series["broken_shear"]).diff().fillna(0) > 0
+    assert held.sum() >= 2 and broke.sum() >= 2
+    assert not (broke & ~held).any(), "bonds broke while the loader moved"
+    after_hold = series[held]
+    assert (after_hold["kinetic_energy"] < 1e-7 * after_hold["strain_energy"]).all()
+    budget = EnergyBudget(run.folder).run().results
+    assert budget.final["dissipated_hold"] > 0
+    assert budget.closure_error < 1e-3
