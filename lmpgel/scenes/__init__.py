@@ -81,9 +81,10 @@ COMMON: tuple[Parameter, ...] = (
     P("lowest_mode_damping", "-", 0.0, "damping ratio of the sample's lowest mode under density scaling: a "
       "mass-proportional drag adds what the scaled dashpots lack (0, the default: no drag; it fails "
       "DESIGN decision 10 after the peak, docs/scenes.md)", low=0.0, high=10.0),
-    P("hold_tolerance", "-", 0.0, "hold the loader after every output interval in which bonds broke and relax "
-      "with breaking suspended until kinetic / strain energy is below this, then judge the breaks at rest (0, the "
-      "default: no hold; docs/scenes.md, 'Holding the loader')", low=0.0, high=0.01),
+    P("hold_tolerance", "-", 0.0, "bonds break only at rest: breaking is suspended while the loader moves; an "
+      "output interval that leaves a bond loaded to its strength holds the loader and relaxes the sample until "
+      "kinetic / strain energy is below this, then the bonds at their strength break (0, the default: no hold; "
+      "docs/scenes.md, 'Holding the loader')", low=0.0, high=0.01),
     P("min_breaks", "-", 3, "fewest broken bonds that make a fall of the load a fracture (the stop rule and the "
       "analysis; with fewer the run is 'unloaded')", kind=int, low=1, high=10**6),
 )
