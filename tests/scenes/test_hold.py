@@ -64,14 +64,16 @@ def test_hold_tolerance_out_of_range_is_refused(value):
         scene("puncture", "high", hold_tolerance=value, **SMALL)
 
 
+SETTINGS = dict(resolution=6.0, stroke=30.0, step_budget=30000, output_interval=0.5, dump_interval=8.0,
+                restart_interval=0.0, hold_tolerance=1e-7)
+
+
 def test_a_held_run_breaks_only_at_rest(tmp_path):
     # bonds break only inside holds (the rows whose held steps grew), every row after a hold is at rest
     # (kinetic / strain energy below the tolerance), and the energy budget still closes with the hold's
     # drag as a term of its own: 4.8e-4 of the work measured (4.1e-4 for the loader that never stops;
     # 1.0e-2 when the drag's torques are left out), bound 1e-3
-    run = lmpgel.run("puncture", out=tmp_path / "held", progress=False, resolution=6.0, stroke=30.0,
-                     step_budget=30000, output_interval=0.5, dump_interval=8.0, restart_interval=0.0,
-                     hold_tolerance=1e-7)
+    run = lmpgel.run("puncture", out=tmp_path / "held", progress=False, **SETTINGS)
     series = run.series
     loaded = (series["displacement"] / (2.0 * run.record["timestep"]["dt"])).round()
     held = (series["step"] - loaded).diff().fillna(0) > 0
@@ -83,3 +85,10 @@ def test_a_held_run_breaks_only_at_rest(tmp_path):
     budget = EnergyBudget(run.folder).run().results
     assert budget.final["dissipated_hold"] > 0
     assert budget.closure_error < 1e-3
+    # on 2 MPI ranks the same holds, the same breaks and the same curve (measured: 1.3e-12 of the largest
+    # force; the ranks sum forces in another order), 1e-9
+    split = lmpgel.run("puncture", out=tmp_path / "held-np2", progress=False, nprocs=2, **SETTINGS)
+    assert split.series["step"].tolist() == series["step"].tolist()
+    assert split.series["broken_tension"].tolist() == series["broken_tension"].tolist()
+    assert split.series["broken_shear"].tolist() == series["broken_shear"].tolist()
+    assert (split.series["force"] - series["force"]).abs().max() < 1e-9 * series["force"].abs().max()
