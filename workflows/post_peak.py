@@ -12,7 +12,8 @@ mode the damping ratio ``lowest_mode_damping`` at any mass scale
 what it touches agrees between its setting and a four-times gentler one:
 here the default step budget and four times it (the mass scale divided by
 4), for each gel and each ``--damping`` value (``0``: density scaling alone,
-for comparison). Each run goes into ``DIR/<gel>-z<damping>-b<budget>``
+for comparison; with ``--damping 0 --set hold_tolerance=1e-5`` the held loader instead, docs/scenes.md,
+"Holding the loader"). Each run goes into ``DIR/<gel>-z<damping>-b<budget>``
 (kept when finished: delete it to rerun; wall times are comparable only for
 runs made side by side).
 
