@@ -240,8 +240,8 @@ def loop_state(folder: Path, step: int, scene) -> dict:
     A run that holds its loader has held it for the steps its displacement does not account for.
     """
     header, rows = series_rows(folder)
-    k_step, k_force, k_disp, k_work, k_tension, k_shear = (header.index(c) for c in (
-        "step", "force", "displacement", "work", "broken_tension", "broken_shear"))
+    k_step, k_force, k_disp, k_work = (header.index(c) for c in ("step", "force", "displacement", "work"))
+    k_hold = header.index("dissipated_hold") if scene.hold else None
     fraction = scene.params.stop_fraction
     state = dict(INITIAL_STATE)
     for row in rows:
@@ -252,11 +252,10 @@ def loop_state(folder: Path, step: int, scene) -> dict:
         state["peak"] = max(state["peak"], force)
         since = state["since"]
         state["since"] = (since if since >= 0 else displacement) if force < fraction * state["peak"] else -1.0
-        state["broken"] = round(float(row[k_tension]) + float(row[k_shear]))
         if scene.hold:
             loaded = round(displacement / (scene.params.speed * scene.timestep["dt"]))
             state["held_steps"] = int(row[k_step]) - loaded
-            state["dissipated_hold"] = float(row[header.index("dissipated_hold")])
+            state["dissipated_hold"] = float(row[k_hold])
     return state
 
 

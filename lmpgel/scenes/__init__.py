@@ -130,7 +130,7 @@ FILL = {("random", 2): 0.78, ("hexagonal", 2): 0.89, ("random", 3): 0.52, ("hexa
 COMMON = with_reasons(COMMON, RANGE_REASONS)
 
 #: The run loop's variables at step 0 (a resume replays them from the series: runner.loop_state).
-INITIAL_STATE = {"peak": 0.0, "since": -1.0, "work": 0.0, "held_steps": 0, "dissipated_hold": 0.0, "broken": 0}
+INITIAL_STATE = {"peak": 0.0, "since": -1.0, "work": 0.0, "held_steps": 0, "dissipated_hold": 0.0}
 
 #: Most relaxation intervals (quarter e-folds of the lowest mode) of one held relaxation: e^-60 of the start.
 HOLD_MAX_CHECKS = 240
@@ -347,17 +347,18 @@ class Scene:
 
     @cached_property
     def hold(self) -> dict | None:
-        """How a held loader relaxes the sample after breaks (``hold_tolerance`` > 0; docs/scenes.md).
+        """How a held loader brings the sample to rest before bonds break (``hold_tolerance`` > 0; docs/scenes.md).
 
         The real gel's dashpots bring every mode to rest in about 0.01 s, while the loader moves a
         few hundredths of a millimetre: after a break the gel is at rest before the load moves on,
         and the next bond breaks from that rest. The held relaxation gives the scaled model that
-        rest: the loader stops, breaking is suspended (the bonds keep their forces and dashpots),
-        a mass-proportional drag damps the lowest mode critically (``drag_time`` 1 / (2 omega),
-        omega its scaled frequency), and every ``check_every`` steps (a quarter e-fold of that
-        mode) the kinetic over strain energy is compared with the tolerance. At rest the most
-        loaded bond breaks if its load ratio is 1 or more, and the sample relaxes again. What is
-        judged is a state of rest, which neither the drag nor the mass scale chooses.
+        rest: breaking is suspended (the bonds keep their forces and dashpots); when a bond is
+        loaded to its strength at the end of an output interval the loader stops, a
+        mass-proportional drag on motion and spin damps the lowest mode critically (``drag_time``
+        1 / (2 omega), omega its scaled frequency), and every ``check_every`` steps (a quarter
+        e-fold of that mode) the kinetic over strain energy is compared with the tolerance. At
+        rest every bond whose load ratio is 1 or more breaks, and the sample relaxes again. What
+        is judged is a state of rest, which neither the drag nor the mass scale chooses.
         """
         p = self.params
         if p.hold_tolerance <= 0:
