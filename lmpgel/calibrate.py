@@ -362,7 +362,9 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
                                                    "round, default 4)")
     parser.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
                         help="with --curve: another scene parameter of every run (e.g. step_budget=50000)")
-    parser.add_argument("--np", type=int, default=1, dest="nprocs", help="with --curve: MPI ranks per run")
+    parser.add_argument("--np", type=int, default=1, dest="nprocs",
+                        help="with --curve: MPI ranks per run (at most as many as cores are idle)")
+    parser.add_argument("--np-exact", action="store_true", help="start --np ranks even on busy cores")
     parser.add_argument("--work", help="folder for the runs (default: a temporary folder)")
     parser.add_argument("--out", required=True, help="the material file to write (TOML)")
     parser.set_defaults(func=main)
@@ -386,7 +388,7 @@ def _targets(args) -> dict:
 
 def main(args) -> int:
     from .cli import split_settings  # noqa: PLC0415
-    from .runner import check_nprocs  # noqa: PLC0415
+    from .runner import ranks_to_use  # noqa: PLC0415
     targets = _targets(args)
     energy = None if args.fracture_energy is None else quantity(args.fracture_energy, "--fracture-energy", "energy")
     if energy is not None and not energy > 0:
@@ -404,7 +406,7 @@ def main(args) -> int:
         start = {k: v for k, v in targets.items() if v is not None}
         report = calibrate_curve(args.curve, args.scene, args.match, start, args.dim, args.packing, args.resolution,
                                  args.tolerance, 4 if args.budget is None else args.budget, args.work,
-                                 check_nprocs(args.nprocs), **params)
+                                 ranks_to_use(args.nprocs, args.np_exact), **params)
     if energy is not None:
         report = with_fracture_energy(report, energy)
     fit = write(report, Path(args.out))

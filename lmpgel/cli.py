@@ -3,8 +3,8 @@
 ::
 
     lmpgel run [SCENE] [--material high|low|FILE] [--dim 2|3] [--resolution MM] [--fidelity draft|default|fine]
-               [--np N] [--out DIR] [--set key=value ...] [--templates DIR] [--force] [--quiet] [--no-report]
-    lmpgel resume DIR [--np N] [--quiet] [--no-report]
+               [--np N [--np-exact]] [--out DIR] [--set key=value ...] [--templates DIR] [--force] [--quiet] [--no-report]
+    lmpgel resume DIR [--np N [--np-exact]] [--quiet] [--no-report]
     lmpgel parameters [SCENE]      every key --set accepts, with unit, default and range
 
 SCENE is one of the registered scenes (lmpgel.scenes.scene_names(): compression,
@@ -45,7 +45,9 @@ def _parser() -> argparse.ArgumentParser:
     run.add_argument("--fidelity", choices=LEVELS, help="numerical preset (default: default): the step budget and, "
                      "for a gel by measured properties, the resolution (docs/fidelity.md); an explicit "
                      "--resolution or --set step_budget=N wins over it")
-    run.add_argument("--np", type=int, default=1, dest="nprocs", help="MPI ranks (default 1: in-process)")
+    run.add_argument("--np", type=int, default=1, dest="nprocs",
+                     help="MPI ranks (default 1: in-process); at most as many as cores are idle")
+    run.add_argument("--np-exact", action="store_true", help="start --np ranks even on busy cores")
     run.add_argument("--out", help="run folder (default runs/<scene>-<material>-<dim>d-<hash>)")
     run.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
                      help="any scene or material parameter (see 'lmpgel parameters'); repeatable")
@@ -57,7 +59,9 @@ def _parser() -> argparse.ArgumentParser:
                      help="no report.html and figures (results.json still gets the fracture properties)")
     resume = commands.add_parser("resume", help="continue an interrupted run from its last restart file")
     resume.add_argument("folder")
-    resume.add_argument("--np", type=int, default=1, dest="nprocs")
+    resume.add_argument("--np", type=int, default=1, dest="nprocs",
+                        help="MPI ranks (default 1); at most as many as cores are idle")
+    resume.add_argument("--np-exact", action="store_true", help="start --np ranks even on busy cores")
     resume.add_argument("--quiet", action="store_true")
     resume.add_argument("--no-report", action="store_true")
     params = commands.add_parser("parameters", help="list the parameters of a scene and of materials")
@@ -109,7 +113,8 @@ def _run(args) -> int:
     if material_values:
         mat = with_overrides(mat, material_values)
     built = scene(args.scene, material=mat, **scene_values)
-    result = runner.run(built, out=args.out, nprocs=args.nprocs, force=args.force, templates=args.templates,
+    nprocs = runner.ranks_to_use(args.nprocs, args.np_exact)
+    result = runner.run(built, out=args.out, nprocs=nprocs, force=args.force, templates=args.templates,
                         progress=not args.quiet, report=not args.no_report)
     _summary(result)
     return 0
@@ -156,7 +161,8 @@ def _summary(result) -> None:
 
 def _resume(args) -> int:
     from . import runner  # noqa: PLC0415
-    _summary(runner.resume(args.folder, nprocs=args.nprocs, progress=not args.quiet, report=not args.no_report))
+    nprocs = runner.ranks_to_use(args.nprocs, args.np_exact)
+    _summary(runner.resume(args.folder, nprocs=nprocs, progress=not args.quiet, report=not args.no_report))
     return 0
 
 

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import os
 import sys
+import time
 from pathlib import Path
 
 from . import runfolder
@@ -52,17 +53,78 @@ def cores() -> int:
         return os.cpu_count() or 1
 
 
-def check_nprocs(nprocs) -> int:
-    """``nprocs`` as an int >= 1 (else :class:`~lmpgel.parameters.ParameterError`); a warning above the cores."""
+def _valid_nprocs(nprocs) -> int:
     from .parameters import ParameterError  # noqa: PLC0415
     if isinstance(nprocs, bool) or not isinstance(nprocs, int) or nprocs < 1:
         raise ParameterError(f"--np = {nprocs!r}: the number of MPI ranks must be an integer >= 1 "
                              f"(1: in this process)")
+    return nprocs
+
+
+def check_nprocs(nprocs) -> int:
+    """``nprocs`` as an int >= 1 (else :class:`~lmpgel.parameters.ParameterError`); a warning above the cores."""
+    _valid_nprocs(nprocs)
     available = cores()
     if nprocs > available:
         print(f"lmpgel: warning: --np {nprocs} is more than the {available} core(s) this process may use: the ranks "
               f"will share cores and the run will be slower than with --np {available}", file=sys.stderr)
     return nprocs
+
+
+#: How long :func:`idle_cores` watches the processor counters [s] (at 100 ticks/s: 4 % resolution per core).
+IDLE_WINDOW = 0.25
+
+
+def idle_cores(window: float = IDLE_WINDOW) -> float:
+    """How many of this process's cores sat idle over the next ``window`` seconds (Linux ``/proc/stat``).
+
+    Elsewhere: the cores less the 1-minute load average. Every core counts as idle where neither is known.
+    """
+    mine = cores()
+    try:
+        allowed = {f"cpu{k}" for k in os.sched_getaffinity(0)}
+
+        def counters() -> dict[str, tuple[int, int]]:
+            found = {}
+            for line in Path("/proc/stat").read_text().splitlines():
+                name, *ticks = line.split()
+                if name in allowed:
+                    values = [int(t) for t in ticks]
+                    found[name] = (values[3] + values[4], sum(values[:8]))   # idle + iowait, all but guest
+            return found
+        before = counters()
+        time.sleep(window)
+        after = counters()
+        idle = sum((after[c][0] - before[c][0]) / max(1, after[c][1] - before[c][1]) for c in before)
+        return min(float(mine), idle)
+    except (AttributeError, OSError, ValueError, IndexError, KeyError):
+        try:
+            return max(0.0, mine - os.getloadavg()[0])
+        except (AttributeError, OSError):
+            return float(mine)
+
+
+def ranks_to_use(asked: int, exact: bool = False, idle: float | None = None) -> int:
+    """The MPI ranks ``lmpgel run/resume/calibrate --np asked`` starts: no more than the idle cores.
+
+    Ranks of one LAMMPS run wait for each other every step, so a rank on a busy core holds the rest
+    back: on a 2-core machine loaded beyond its cores two ranks were 1.4-1.8x slower than one
+    (docs/performance.md). So ``--np N`` runs on as many ranks as cores are idle (at least 1, at most
+    N) and says so; ``exact`` (``--np-exact``) starts N regardless. The rank count changes the order
+    of LAMMPS's sums, so results differ at round-off, as between any two rank counts.
+    """
+    if exact:
+        return asked                 # run() and resume() check it
+    if _valid_nprocs(asked) == 1:
+        return asked
+    idle = idle_cores() if idle is None else idle
+    ranks = max(1, min(asked, int(idle + 0.5)))
+    if ranks < asked:
+        print(f"lmpgel: --np {asked}: {idle:.1f} of {cores()} core(s) idle (other work holds the rest), so "
+              f"{ranks} rank(s): ranks wait for each other every step and a rank on a busy core holds them "
+              f"all back (docs/performance.md, 'On busy cores'); --np-exact starts {asked} anyway",
+              file=sys.stderr)
+    return ranks
 
 
 def _duration(seconds: float) -> str:

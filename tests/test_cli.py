@@ -173,3 +173,43 @@ def test_version_and_no_report(tmp_path, capsys):
     assert main(["run", "tensile", "--out", str(out), "--quiet", "--no-report", *TINY]) == 0
     assert not (out / "report.html").exists() and not (out / "figures").exists()
     assert "fracture_distance" in json.loads((out / "results.json").read_text())
+
+
+def test_np_runs_on_no_more_ranks_than_cores_are_idle(capsys):
+    """Issue 14, item 4: ranks wait for each other every step, so a rank on a busy core holds them all back."""
+    from lmpgel.runner import ranks_to_use
+    assert ranks_to_use(2, idle=0.3) == 1
+    said = capsys.readouterr().err
+    assert "--np 2: 0.3 of" in said and "so 1 rank(s)" in said and "--np-exact starts 2" in said
+    assert ranks_to_use(2, idle=1.6) == 2 and capsys.readouterr().err == ""
+    assert ranks_to_use(4, idle=1.4) == 1
+    assert "more than the" not in capsys.readouterr().err       # no warning about ranks it does not start
+    assert ranks_to_use(2, exact=True, idle=0.0) == 2          # asked for: started anyway
+    assert ranks_to_use(1, idle=0.0) == 1 and capsys.readouterr().err == ""
+    with pytest.raises(ParameterError, match="--np = 0"):
+        ranks_to_use(0, idle=2.0)
+
+
+def test_idle_cores_sees_busy_cores():
+    """The reading the rank count rests on: every core spinning reads as (next to) none idle."""
+    import time
+    from lmpgel.runner import cores, idle_cores
+    assert 0.0 <= idle_cores() <= cores()
+    spinners = [subprocess.Popen([sys.executable, "-c", "while True: pass"]) for _ in range(cores())]
+    try:
+        time.sleep(0.3)
+        busy = idle_cores(window=0.5)
+    finally:
+        for process in spinners:
+            process.kill()
+            process.wait()
+    assert busy < 0.3 * cores(), f"{busy:.2f} of {cores()} cores idle with every core spinning"
+
+
+def test_np_on_busy_cores_runs_serially_and_records_it(tmp_path, capsys, monkeypatch):
+    import lmpgel.runner
+    monkeypatch.setattr(lmpgel.runner, "idle_cores", lambda: 0.2)
+    out = tmp_path / "run"
+    assert main(["run", "tensile", "--out", str(out), "--quiet", "--no-report", "--np", "2", *TINY]) == 0
+    assert "so 1 rank(s)" in capsys.readouterr().err
+    assert json.loads((out / "results.json").read_text())["nprocs"] == 1
