@@ -2,6 +2,7 @@
 
     python workflows/scale.py sizes [--steps 400]              # 2D puncture and 3D tensile, 5 resolutions each
     python workflows/scale.py mpi [--resolution 1.9] [--steps 330] [--rounds 3]
+    python workflows/scale.py busy [--spinners 0 1 3] [--rounds 2]
 
 ``sizes`` runs the default 2D puncture and the 3D tensile test at five
 resolutions each (2D 4 to 0.7 mm, 3D 7 to 2 mm: 1.5 decades of particle
@@ -21,14 +22,21 @@ particles) serially, with ``--np 2`` as lmpgel launches it
 busy polling (``MPIR_CVAR_CH4_PROGRESS_THROTTLE=0``, what lmpgel did before
 when ranks did not outnumber cores), rounds interleaved, each variant's
 fastest LAMMPS loop counted; it prints the load average, since the point is how
-the ranks behave when the cores are busy. Measured numbers:
-docs/performance.md.
+the ranks behave when the cores are busy.
+
+``busy`` times the command line itself (wall time, start-up included) on
+the 3D tensile test at 3 mm (13,487 spheres, 1,500-step budget: 702 steps
+to fracture) with ``--np 1``, ``--np 2 --np-exact`` and ``--np 2`` (which
+starts no more ranks than cores are idle) while K CPU-bound Python loops
+compete for the cores, for each K of ``--spinners``, rounds interleaved.
+Measured numbers: docs/performance.md.
 """
 
 from __future__ import annotations
 
 import argparse
 import os
+import subprocess
 import sys
 import tempfile
 import time
@@ -114,17 +122,56 @@ def mpi(args, tmp: Path) -> None:
               f"({serial_wall / (ranks * wall):4.2f})")
 
 
+BUSY_VARIANTS = {"--np 1": ["--np", "1"], "--np 2 --np-exact": ["--np", "2", "--np-exact"], "--np 2": ["--np", "2"]}
+
+
+def busy(args, tmp: Path) -> None:
+    command = [str(Path(sys.executable).parent / "lmpgel"), "run", "tensile", "--dim", "3", "--resolution", "3",
+               "--set", "step_budget=1500", "--no-report", "--quiet", "--force", "--out", str(tmp / "busy")]
+    rows = []
+    for spinners in args.spinners:
+        loops = [subprocess.Popen([sys.executable, "-c", "while True: pass"]) for _ in range(spinners)]
+        try:
+            time.sleep(2)
+            walls = {name: [] for name in BUSY_VARIANTS}
+            ranks = {}
+            for _ in range(args.rounds):
+                for name, flags in BUSY_VARIANTS.items():
+                    started = time.perf_counter()
+                    done = subprocess.run(command + flags, capture_output=True, text=True, check=True)
+                    walls[name].append(time.perf_counter() - started)
+                    ranks[name] = 1 if "so 1 rank(s)" in done.stderr else int(flags[1])
+                    print(f"  {spinners} busy loop(s), {name}: {walls[name][-1]:.1f} s on {ranks[name]} rank(s)",
+                          flush=True)
+        finally:
+            for loop in loops:
+                loop.kill()
+        rows.append((spinners, walls, ranks))
+    print(f"3D tensile at 3 mm, lmpgel run wall time [s] of {args.rounds} interleaved rounds, {os.cpu_count()} cores")
+    print(f"{'busy loops':>10}" + "".join(f"{name:>28}" for name in BUSY_VARIANTS) + f"{'--np 2 / --np 1':>17}")
+    for spinners, walls, ranks in rows:
+        cells = "".join(f"{' '.join(f'{w:.1f}' for w in walls[name]) + f' ({ranks[name]} rank)':>28}"
+                        for name in BUSY_VARIANTS)
+        ratio = np.mean(walls["--np 2"]) / np.mean(walls["--np 1"])
+        print(f"{spinners:>10}{cells}{ratio:>17.2f}")
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("what", choices=("sizes", "mpi"))
+    parser.add_argument("what", choices=("sizes", "mpi", "busy"))
     parser.add_argument("--steps", type=int, default=None, help="steps per run (sizes: 400, mpi: 330)")
     parser.add_argument("--resolution", type=float, default=1.9, help="mpi: particle diameter [mm]")
-    parser.add_argument("--rounds", type=int, default=3, help="mpi: interleaved rounds; the fastest counts")
+    parser.add_argument("--rounds", type=int, default=None, help="mpi: interleaved rounds, the fastest counts (3); "
+                        "busy: interleaved rounds (2)")
+    parser.add_argument("--spinners", type=int, nargs="+", default=[0, 1, 3],
+                        help="busy: CPU-bound loops competing with the runs, one set of runs per value")
     args = parser.parse_args(argv)
     if args.steps is None:
         args.steps = 400 if args.what == "sizes" else 330
+    if args.rounds is None:
+        args.rounds = 2 if args.what == "busy" else 3
     with tempfile.TemporaryDirectory(prefix="lmpgel-scale-") as tmp:
-        (sizes if args.what == "sizes" else mpi)(args, Path(tmp))
+        {"sizes": sizes, "mpi": mpi, "busy": busy}[args.what](args, Path(tmp))
     return 0
 
 
