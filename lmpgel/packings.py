@@ -223,6 +223,9 @@ def _relax(positions, radii, dim, shape, width, height, depth, max_iterations):
         if reference is None or np.abs(x - reference).max() > skin / 2:
             reference = x.copy()
             pairs = cKDTree(x).query_pairs(2 * radii.max() + skin, output_type="ndarray")
+            gap = x[pairs[:, 1]] - x[pairs[:, 0]]       # keep the pairs within their own reach: the
+            reach = radii[pairs[:, 0]] + radii[pairs[:, 1]] + skin     # same touching pairs, in the same order
+            pairs = pairs[np.einsum("ij,ij->i", gap, gap) < reach * reach]
         force, worst = _wall_forces(x, radii, dim, shape, width, height, depth)
         worst = worst.max(initial=0.0)
         if len(pairs):
