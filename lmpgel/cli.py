@@ -143,7 +143,7 @@ def _summary(result) -> None:
         ratio = qs.get("max_kinetic_over_strain_energy_before_peak")
         verdict = ("ok" if qs["ok"] else "NOT quasi-static") if ratio is not None else \
             "no row with strain energy to judge"
-        print(f"  time step {_g(s['timestep'], '.4g')} s, remedy: {s['remedy']} (mass x {_g(s['mass_scale'], '.4g')}); "
+        print(f"  time step {_g(s['timestep'], '.4g')} s, mass x {_g(s['mass_scale'], '.4g')}, remedy: {s['remedy']}; "
               f"quasi-static check: kinetic/strain energy <= {_g(ratio)} "
               f"before the peak ({verdict}, limit {_g(qs['limit'], 'g')})")
         expected = s.get("expected_error")

@@ -37,6 +37,8 @@ class Interrupted(KeyboardInterrupt):
         self.folder = folder
 
 
+#: Steps of a held run over its loading steps, about: 7.5 and 8.8 in the default 3D punctures (docs/fidelity.md).
+HELD_STEPS_FACTOR = 9
 #: A run whose packing is estimated above this many particles is announced, with a cost estimate.
 LARGE_RUN = 20000
 #: Wall time per particle-step on one core [s]: 2D measured on the default job at the former step budget
@@ -149,9 +151,12 @@ def _announce_cost(folder: Path, nprocs: int) -> None:
     record = RunFolder(folder).record
     n, steps = record["sample"]["particles"], record["steps"]["max_steps"]
     dim = record["spec"]["params"].get("dim", 2)
-    seconds = SECONDS_PER_PARTICLE_STEP.get(dim, 6e-7) * n * steps / max(1, min(nprocs, cores()))
+    held = (record["parameters"].get("hold_tolerance", {}).get("value") or 0) > 0
+    factor = HELD_STEPS_FACTOR if held else 1
+    seconds = SECONDS_PER_PARTICLE_STEP.get(dim, 6e-7) * n * steps * factor / max(1, min(nprocs, cores()))
+    holds = f", the held loader's relaxations taken as {factor} x the loading steps (docs/fidelity.md)" if held else ""
     print(f"lmpgel: {n:,} particles, {record['sample']['bonds']:,} bonds, up to {steps:,} steps: about "
-          f"{_duration(seconds)} on {nprocs} core(s) (estimate; the run stops earlier after fracture)",
+          f"{_duration(seconds)} on {nprocs} core(s) (estimate{holds}; the run stops earlier after fracture)",
           file=sys.stderr, flush=True)
 
 

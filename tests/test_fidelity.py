@@ -61,7 +61,8 @@ def test_the_expected_error_is_the_study_s_point_or_says_not_measured():
         == "reference"
     # another budget, another gel, another scene or dimension: nothing measured, no number made up
     for other in (scene("puncture", "high", step_budget=3000), scene("puncture", "low", step_budget=2000),
-                  scene("tensile", "high", step_budget=2000), scene("puncture", "high", step_budget=2000, dim=3)):
+                  scene("tensile", "high", step_budget=2000), scene("puncture", "high", step_budget=2000, dim=3),
+                  scene("puncture", "high", step_budget=2000, hold_tolerance=1e-5)):    # the study never held
         assert set(fidelity.expected_error(other, data)["peak_force"].values()) == {"not measured"}
     # a gel by properties: the resolution term (its seed mean's error), measured at another budget too
     g = fidelity.expected_error(scene("puncture", GEL, resolution=6.0, step_budget=2000), data)
@@ -113,8 +114,15 @@ def test_a_kept_run_of_another_preset_value_is_not_taken_for_this_one(tmp_path, 
         finished_run(done.folder, scene("puncture", "high", **settings))
     # nor one whose gel this lmpgel maps to other bonds (the same spec)
     monkeypatch.setitem(fidelity.STEP_BUDGETS, "default", 2000)
-    record = json.loads((done.folder / "parameters.json").read_text())
+    original = (done.folder / "parameters.json").read_text()
+    record = json.loads(original)
     record["bond_law"]["coefficients"] = "older"
     (done.folder / "parameters.json").write_text(json.dumps(record))
     with pytest.raises(RunFolderError, match="bond law there is not the one"):
+        finished_run(done.folder, scene("puncture", "high", **settings))
+    # nor one held where this lmpgel does not hold (hold_tolerance auto: the 3D puncture only)
+    record = json.loads(original)
+    record["parameters"]["hold_tolerance"]["value"] = 1e-5
+    (done.folder / "parameters.json").write_text(json.dumps(record))
+    with pytest.raises(RunFolderError, match="hold_tolerance 1e-05 there, 0.0 asked"):
         finished_run(done.folder, scene("puncture", "high", **settings))

@@ -42,6 +42,8 @@ def test_short_run_leaves_a_complete_folder(tmp_path, name, dim):
                 "broken_tension", "broken_shear"]
     if name == "tensile":
         expected.insert(5, "strain")
+    if name == "puncture" and dim == 3:     # held by default: the 10 mm punch spans fewer than 2 of the 8 mm spheres
+        expected.append("dissipated_hold")
     assert list(series.columns) == expected
     assert result.reason in ("fracture", "stroke")
     assert (series.bonds_intact + series.broken_tension + series.broken_shear == result.summary["bonds"]).all()
@@ -271,6 +273,13 @@ def test_a_large_run_is_announced_with_its_size_and_cost(tmp_path, monkeypatch, 
     lmpgel.run("tensile", out=tmp_path / "run", progress=False, report=False, **TINY_TENSILE)
     err = capsys.readouterr().err
     assert "a large run: about" in err and "particles" in err and "steps: about" in err
+    # a held run's estimate counts its relaxations (about 9 x the loading steps in the held 3D punctures)
+    folder = runfolder.prepare(scene("puncture", resolution=6.0, hold_tolerance=1e-5), out=tmp_path / "held")
+    runner._announce_cost(folder, 1)
+    unheld = runfolder.prepare(scene("puncture", resolution=6.0), out=tmp_path / "unheld")
+    runner._announce_cost(unheld, 1)
+    held_line, unheld_line = capsys.readouterr().err.splitlines()
+    assert f"relaxations taken as {runner.HELD_STEPS_FACTOR} x" in held_line and "held" not in unheld_line
 
 
 def test_two_runs_of_one_spec_are_bit_identical_and_the_api_returns_results_json(tmp_path):

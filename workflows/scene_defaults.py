@@ -3,8 +3,13 @@
 Runs puncture and tension for both presets and both packings at the default
 resolution and prints peak force, displacement/strain at the peak, stop
 reason, quasi-static check and wall time. About 6 minutes on 2 cores.
+``--every-default`` runs instead every scene in 2D and 3D for both presets
+exactly as ``lmpgel run SCENE --material M --dim D`` does and prints each
+default's quasi-static check (docs/fidelity.md, "Every default's
+quasi-static check"; about 4 minutes on one core).
 
     python workflows/scene_defaults.py [--out runs/defaults] [--np 1] [--resolution 2.0]
+    python workflows/scene_defaults.py --every-default [--out runs/defaults]
 """
 
 from __future__ import annotations
@@ -15,10 +20,55 @@ from pathlib import Path
 
 import lmpgel
 from lmpgel.files import write_json
+from lmpgel.scenes import scene_names
 
 CASES = [
     ("puncture", "random"), ("tensile", "hexagonal"), ("tensile", "random"), ("puncture", "hexagonal"),
 ]
+
+
+def row(scene: str, material: str, summary: dict, **case) -> dict:
+    quasi_static = summary["quasi_static"]
+    return {"scene": scene, "material": material, **case, "reason": summary["reason"],
+            "particles": summary["particles"], "bonds": summary["bonds"], "steps": summary["steps"],
+            "peak_force_N": summary["peak_force"] / 1e3, "displacement_at_peak_mm": summary["displacement_at_peak"],
+            "strain_at_peak": summary.get("strain_at_peak"),
+            "kinetic_over_strain": quasi_static["max_kinetic_over_strain_energy_before_peak"],
+            "quasi_static": quasi_static["ok"],
+            "kinetic_over_strain_after_peak": quasi_static["max_kinetic_over_strain_energy_after_peak"],
+            "wall_time_s": summary["wall_time"]}
+
+
+def every_default(args) -> list[dict]:
+    rows = []
+    for dim in (2, 3):
+        for scene in scene_names():
+            for material in ("high", "low"):
+                folder = Path(args.out) / f"{scene}-{dim}d-{material}"
+                result = lmpgel.run(scene, material, out=folder, force=True, nprocs=args.np, progress=False,
+                                    dim=dim)
+                rows.append(row(scene, material, result.summary, dim=dim))
+                print(json.dumps(rows[-1]), flush=True)
+    print("| scene | dim | material | steps | stop | kinetic / strain before the peak | after |")
+    print("|---|---|---|---|---|---|---|")
+    for r in rows:
+        verdict = "ok" if r["quasi_static"] else "**fails**"
+        after = r["kinetic_over_strain_after_peak"]
+        print(f"| {r['scene']} | {r['dim']} | {r['material']} | {r['steps']:,} | {r['reason']} | "
+              f"{r['kinetic_over_strain']:.3g} ({verdict}) | {'-' if after is None else f'{after:.3g}'} |")
+    return rows
+
+
+def packings(args) -> list[dict]:
+    rows = []
+    for scene, packing in CASES[: args.cases]:
+        for material in ("high", "low"):
+            folder = Path(args.out) / f"{scene}-{packing}-{material}"
+            result = lmpgel.run(scene, material, out=folder, force=True, nprocs=args.np, progress=False,
+                                packing=packing, resolution=args.resolution)
+            rows.append(row(scene, material, result.summary, packing=packing))
+            print(json.dumps(rows[-1]), flush=True)
+    return rows
 
 
 def main() -> None:
@@ -27,21 +77,10 @@ def main() -> None:
     parser.add_argument("--np", type=int, default=1)
     parser.add_argument("--resolution", type=float, default=2.0)
     parser.add_argument("--cases", type=int, default=len(CASES), help="run only the first N scene/packing cases")
+    parser.add_argument("--every-default", action="store_true",
+                        help="every scene, 2D and 3D, both presets, at its defaults: the quasi-static checks")
     args = parser.parse_args()
-    rows = []
-    for scene, packing in CASES[: args.cases]:
-        for material in ("high", "low"):
-            folder = Path(args.out) / f"{scene}-{packing}-{material}"
-            result = lmpgel.run(scene, material, out=folder, force=True, nprocs=args.np, progress=False,
-                                packing=packing, resolution=args.resolution)
-            s = result.summary
-            row = {"scene": scene, "packing": packing, "material": material, "reason": s["reason"],
-                   "particles": s["particles"], "bonds": s["bonds"], "peak_force_N": s["peak_force"] / 1e3,
-                   "displacement_at_peak_mm": s["displacement_at_peak"], "strain_at_peak": s.get("strain_at_peak"),
-                   "kinetic_over_strain": s["quasi_static"]["max_kinetic_over_strain_energy_before_peak"],
-                   "wall_time_s": s["wall_time"]}
-            rows.append(row)
-            print(json.dumps(row), flush=True)
+    rows = every_default(args) if args.every_default else packings(args)
     write_json(Path(args.out) / "summary.json", rows)
 
 

@@ -81,10 +81,11 @@ COMMON: tuple[Parameter, ...] = (
     P("lowest_mode_damping", "-", 0.0, "damping ratio of the sample's lowest mode under density scaling: a "
       "mass-proportional drag adds what the scaled dashpots lack (0, the default: no drag; it fails "
       "DESIGN decision 10 after the peak, docs/scenes.md)", low=0.0, high=10.0),
-    P("hold_tolerance", "-", 0.0, "bonds break only at rest: breaking is suspended while the loader moves; an "
+    P("hold_tolerance", "-", None, "bonds break only at rest: breaking is suspended while the loader moves; an "
       "output interval that leaves a bond loaded to its strength holds the loader and relaxes the sample until "
-      "kinetic / strain energy is below this, then the bonds at their strength break (0, the default: no hold; "
-      "docs/scenes.md, 'Holding the loader')", low=0.0, high=0.01),
+      "kinetic / strain energy is below this, then the bonds at their strength break (auto: 1e-5 for a 3D "
+      "puncture whose punch spans fewer than two particle diameters, which fails its quasi-static check "
+      "unheld; 0, no hold, elsewhere; docs/scenes.md, 'Holding the loader')", low=0.0, high=0.01, auto="auto"),
     P("min_breaks", "-", 3, "fewest broken bonds that make a fall of the load a fracture (the stop rule and the "
       "analysis; with fewer the run is 'unloaded')", kind=int, low=1, high=10**6),
 )
@@ -221,6 +222,15 @@ class Scene:
     def default_stroke(self) -> float:
         raise NotImplementedError
 
+    @property
+    def hold_tolerance(self) -> float:
+        given = self.params.hold_tolerance
+        return self.default_hold_tolerance() if given is None else given
+
+    def default_hold_tolerance(self) -> float:
+        """No hold: the scene's defaults pass their quasi-static check without (docs/fidelity.md)."""
+        return 0.0
+
     def _check(self) -> None:
         """Geometry checks that need more than one parameter (before any work is done)."""
         p = self.params
@@ -254,6 +264,7 @@ class Scene:
         described["resolution"]["value"] = self.resolution
         described["stroke"]["value"] = self.stroke
         described["step_budget"]["value"] = self.step_budget
+        described["hold_tolerance"]["value"] = self.hold_tolerance
         if self.dim == 3:
             described["shape"]["value"] = self.shape
             described["depth"]["value"] = self.depth
@@ -309,10 +320,12 @@ class Scene:
         else:
             scale = st.mass_scale_for(target / p.safety)
             remedy = "density scaling (auto: stroke within step_budget)" if scale > 1 else "none"
+        if self.hold_tolerance > 0:
+            remedy += f"; loader held after breaks, bonds break at rest (hold_tolerance {self.hold_tolerance:g})"
         # the post-peak half of the remedy: a mass-proportional drag that gives the lowest mode the
         # damping ratio lowest_mode_damping at this mass scale (docs/scenes.md, "The post-peak remedy")
         mode, drag = None, 0.0
-        if p.lowest_mode_damping > 0 or p.hold_tolerance > 0:
+        if p.lowest_mode_damping > 0 or self.hold_tolerance > 0:
             mode = self.lowest_mode
         if p.lowest_mode_damping > 0:
             from ..timestep import drag_rate  # noqa: PLC0415
@@ -360,12 +373,11 @@ class Scene:
         rest every bond whose load ratio is 1 or more breaks, and the sample relaxes again. What
         is judged is a state of rest, which neither the drag nor the mass scale chooses.
         """
-        p = self.params
-        if p.hold_tolerance <= 0:
+        if self.hold_tolerance <= 0:
             return None
         t = self.timestep
         omega = t["lowest_mode_omega_scaled"]
-        return {"tolerance": p.hold_tolerance, "drag_time": 1.0 / (2.0 * omega),
+        return {"tolerance": self.hold_tolerance, "drag_time": 1.0 / (2.0 * omega),
                 "check_every": max(1, math.ceil(0.25 / (omega * t["dt"]))), "max_checks": HOLD_MAX_CHECKS}
 
     def dump_format(self) -> dict:

@@ -17,6 +17,10 @@ from ..parameters import Parameter, ParameterError
 from . import Scene
 from .profile import PAPER, Figure, Fit, Loader, Point, Profile
 
+#: The held loader's tolerance of the 3D puncture (kinetic / strain energy at rest): its peak force is
+#: within 1 % of the same run at four times the step budget (docs/fidelity.md).
+HOLD_TOLERANCE_3D = 1e-5
+
 
 class Puncture(Scene):
     """The puncture scene. Parameters: :data:`lmpgel.scenes.COMMON` plus ``punch_width``."""
@@ -61,6 +65,17 @@ class Puncture(Scene):
 
     def default_stroke(self) -> float:
         return 0.5 * self.params.height
+
+    def default_hold_tolerance(self) -> float:
+        """Held (bonds break only at rest) in 3D where the punch spans fewer than two particle diameters.
+
+        There every break under the punch is a large share of its load, the bursts ring before the peak,
+        and the run fails its quasi-static check at any step budget tried (6 mm spheres under the 10 mm
+        punch: 0.073 at 50,000 steps, 0.040-0.052 at 300,000-600,000); from 2.5 diameters on it passes
+        unheld (4 mm: 0.050, 3 mm: 0.019, 2 mm: 0.021), and in 2D at every resolution measured (6 mm:
+        0.0025). docs/fidelity.md, "Every default's quasi-static check".
+        """
+        return HOLD_TOLERANCE_3D if self.dim == 3 and self.params.punch_width < 2 * self.resolution else 0.0
 
     def _check(self) -> None:
         super()._check()

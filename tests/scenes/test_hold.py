@@ -58,6 +58,27 @@ def test_held_clamps_and_glued_platens_follow_the_loading_time(name, params):
     assert moves and all(c[4] == "variable" for c in moves)
 
 
+def test_the_3d_puncture_holds_by_default_and_nothing_else_does():
+    # hold_tolerance auto: 1e-5 for a 3D puncture whose punch spans fewer than 2 diameters only, which
+    # fails its quasi-static check unheld (docs/fidelity.md, "Every default's quasi-static check"); an
+    # explicit value wins; the resolved value is recorded (a kept run of another resolved value is another
+    # case: test_fidelity.py)
+    from lmpgel.scenes.puncture import HOLD_TOLERANCE_3D
+    held = scene("puncture", "high", dim=3, resolution=8.0, width=40.0, height=50.0)
+    assert held.hold_tolerance == HOLD_TOLERANCE_3D == 1e-5 and held.hold["tolerance"] == 1e-5
+    assert runfolder.HOLD_SCRIPT in runfolder.scripts(held)
+    assert held.parameters()["hold_tolerance"]["value"] == 1e-5
+    assert "loader held after breaks" in held.timestep["remedy"]
+    assert scene("puncture", "high", dim=3).hold_tolerance == 1e-5                 # 6 mm, the 3D default
+    for unheld in (scene("puncture", "high"), scene("tensile", "high", dim=3, resolution=8.0),
+                   scene("puncture", "high", dim=3, resolution=4.0, width=40.0, height=50.0),   # 2.5 diameters
+                   scene("puncture", "high", resolution=8.0),                                    # 2D
+                   scene("compression", "high", dim=3, resolution=8.0),
+                   scene("puncture", "high", dim=3, resolution=8.0, width=40.0, height=50.0, hold_tolerance=0)):
+        assert unheld.hold_tolerance == 0.0 and unheld.hold is None
+        assert "held" not in unheld.timestep["remedy"]
+
+
 @pytest.mark.parametrize("value", [-1e-7, 0.02])
 def test_hold_tolerance_out_of_range_is_refused(value):
     with pytest.raises(ParameterError, match="hold_tolerance.*0.01"):
