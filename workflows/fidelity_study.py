@@ -14,7 +14,10 @@ docs/fidelity.md. With ``--write-data`` it writes the summary into
 ``lmpgel/data/fidelity.json``, the package data from which every run states
 its expected error (:func:`lmpgel.fidelity.expected_error`). ``--only`` runs
 some series (two invocations on two cores run in parallel; the last one,
-without ``--only``, keeps every finished run and writes the tables).
+without ``--only``, keeps every finished run and writes the tables);
+``--only ... --write-data`` also writes their tables and figures and puts
+those series into the package data in place of their earlier entries,
+keeping the others (each series records the date it was measured).
 """
 
 from __future__ import annotations
@@ -55,6 +58,17 @@ SERIES = {
                            {"resolution": 2.0}),
     "tensile-gel-resolution": ("tensile", "tensile", "resolution", (4.0, 3.0, 2.0, 1.5, 1.0), (1,),
                                {"step_budget": 150000}),
+    # 3D (fcc block) and compression (2D, random): the tensile gel by properties at the 3D resolutions and
+    # at its 3D default resolution, the per-bond high gel at its 3D default, the low gel in compression
+    # (the high one fails its quasi-static check there by an elastic instability: docs/fidelity.md)
+    "tensile-gel-resolution-3d": ("tensile", "tensile", "resolution", (6.0, 4.0, 3.0, 2.0), (1,),
+                                  {"dim": 3, "step_budget": 150000}),
+    "tensile-gel-budget-3d": ("tensile", "tensile", "step_budget", (20000, 50000, 150000, 600000), (1,),
+                              {"dim": 3, "resolution": 3.0}),
+    "tensile-high-budget-3d": ("tensile", "high", "step_budget", (20000, 50000, 150000, 600000), (1,),
+                               {"dim": 3, "resolution": 6.0}),
+    "compression-low-budget": ("compression", "low", "step_budget", (20000, 50000, 150000, 600000), (1, 2, 3),
+                               {"resolution": 2.0}),
 }
 
 
@@ -79,9 +93,18 @@ def parse(argv):
     return parser.parse_args(argv)
 
 
+def case_of(name: str) -> tuple[str, int, str]:
+    """(scene, dimension, packing) of a series: the scene's defaults unless the series fixes them."""
+    scene, _, _, _, _, fixed = SERIES[name]
+    defaults = {p.name: p.default for p in scene_class(scene).all_parameters()}
+    return scene, fixed.get("dim", defaults["dim"]), fixed.get("packing", defaults["packing"])
+
+
 def run_series(name: str, out: Path):
     scene, gel, knob, values, seeds, fixed = SERIES[name]
-    return series(scene, gel_of(gel), knob, values, seeds, out / f"{scene}-{gel if gel not in GELS else 'gel'}",
+    dim = case_of(name)[1]
+    folder = out / f"{scene}-{gel if gel not in GELS else 'gel'}{'-3d' if dim == 3 else ''}"
+    return series(scene, gel_of(gel), knob, values, seeds, folder,
                   params=fixed, name=lambda s: f"{s.resolution:g}mm-b{s.step_budget}-s{s.params.seed}")
 
 
@@ -94,13 +117,12 @@ def data(summaries: dict) -> dict:
            "series": []}
     for name, summary in summaries.items():
         scene, gel, knob, values, seeds, fixed = SERIES[name]
-        cls = scene_class(scene)
-        defaults = {p.name: p.default for p in cls.all_parameters()}
-        profile = cls.profile(defaults["dim"]).as_dict()
+        _, dim, packing = case_of(name)
+        profile = scene_class(scene).profile(dim).as_dict()
         properties = ("peak_force", fracture_key(profile), profile["fit"]["name"], "strain_energy_at_fracture")
         gel_values = GELS.get(gel)
         out["series"].append({
-            "name": name, "scene": scene, "dim": defaults["dim"], "packing": defaults["packing"],
+            "name": name, "scene": scene, "dim": dim, "packing": packing, "measured": out["measured"],
             "gel": "measured" if gel_values else gel, "measured_with": gel_values or gel, "knob": knob,
             "fixed": fixed, "seeds": list(seeds),
             "reference": float(summary.loc[summary["reference"], knob].iloc[0]),
@@ -128,10 +150,16 @@ def presets_table(study: dict) -> str:
             "puncture, high": ("puncture", "high", "puncture-high-budget"),
             "tensile, high": ("tensile", "high", "tensile-high-budget"),
             f"puncture, {GELS['puncture']['name']}": ("puncture", "puncture", "puncture-gel-resolution"),
-            f"tensile, {GELS['tensile']['name']}": ("tensile", "tensile", "tensile-gel-resolution")}.items():
-        built = {level: make_scene(scene_name, gel_of(gel), fidelity=level) for level in LEVELS}
+            f"tensile, {GELS['tensile']['name']}": ("tensile", "tensile", "tensile-gel-resolution"),
+            "tensile 3D, high": ("tensile", "high", "tensile-high-budget-3d"),
+            f"tensile 3D, {GELS['tensile']['name']}": ("tensile", "tensile", "tensile-gel-resolution-3d"),
+            "compression, low": ("compression", "low", "compression-low-budget")}.items():
+        if not any(s["name"] == series_name for s in study["series"]):
+            continue
+        dim = case_of(series_name)[1]
+        built = {level: make_scene(scene_name, gel_of(gel), fidelity=level, dim=dim) for level in LEVELS}
         fine = cost(series_name, built["fine"])
-        where = "fracture_strain" if scene_name == "tensile" else "fracture_distance"
+        where = "fracture_distance" if scene_name == "puncture" else "fracture_strain"
         for level, b in built.items():
             e, time = expected_error(b, study), cost(series_name, b)
             ratio = f"{time / fine:.2f}" if time and fine else "not measured"
@@ -145,35 +173,55 @@ def _number(value):
     return None if value is None or value != value else round(float(value), 6)
 
 
+def figures(summaries: dict, out: Path) -> list[Path]:
+    """One Pareto figure per scene and dimension of the series at hand (error against wall time per knob)."""
+    made = []
+    for scene, dim in dict.fromkeys(case_of(n)[:2] for n in summaries):
+        curves = {f"{label(SERIES[n][1])}: {SERIES[n][2].replace('_', ' ')}": (SERIES[n][2], s)
+                  for n, s in summaries.items() if case_of(n)[:2] == (scene, dim)}
+        where = "fracture_distance" if scene == "puncture" else "fracture_strain"
+        stem = f"fidelity_study_{scene}{'_3d' if dim == 3 else ''}"
+        save(pareto(curves, (("peak_force", "peak force"), (where, where.replace("_", " "))),
+                    f"{scene} ({dim}D defaults): speed against error"), out, stem)
+        made.append(out / f"{stem}.png")
+    return made
+
+
+def merged(measured: dict) -> dict:
+    """The package data with the series just measured in place of their earlier entries (``--only``)."""
+    kept = json.loads(DATA_FILE.read_text()) if DATA_FILE.exists() else {"series": []}
+    names = {s["name"] for s in measured["series"]}
+    return {**measured, "series": [s for s in kept["series"] if s["name"] not in names] + measured["series"]}
+
+
 def main(argv=None) -> int:
     args = parse(argv)
     out = Path(args.out)
-    for name in args.only or ():
-        run_series(name, out)
-    if args.only:
+    chosen = args.only or tuple(SERIES)
+    if args.only and not args.write_data:
+        for name in chosen:
+            run_series(name, out)
         return 0
     runs, summaries = [], {}
-    for name in SERIES:
+    for name in chosen:
         table, summary = run_series(name, out)
         runs.append(table.assign(series=name))
         summaries[name] = summary
         print(f"\n### {name}\n\n{markdown(summary, SERIES[name][2])}")
-    pd.concat(runs, ignore_index=True).to_csv(out / "fidelity_study.csv", index=False)
+    suffix = "_" + "+".join(chosen) if args.only else ""
+    pd.concat(runs, ignore_index=True).to_csv(out / f"fidelity_study{suffix}.csv", index=False)
     pd.concat([s.assign(series=n) for n, s in summaries.items()], ignore_index=True).to_csv(
-        out / "fidelity_study_summary.csv", index=False)
-    for scene in ("puncture", "tensile"):
-        curves = {f"{label(SERIES[n][1])}: {SERIES[n][2].replace('_', ' ')}": (SERIES[n][2], s)
-                  for n, s in summaries.items() if SERIES[n][0] == scene}
-        where = "fracture_strain" if scene == "tensile" else "fracture_distance"
-        save(pareto(curves, (("peak_force", "peak force"), (where, where.replace("_", " "))),
-                    f"{scene} (2D defaults): speed against error"), out, f"fidelity_study_{scene}")
+        out / f"fidelity_study_summary{suffix}.csv", index=False)
+    made = figures(summaries, out)
     measured = data(summaries)
+    if args.only:
+        measured = merged(measured)
     print(f"\n### The presets\n\n{presets_table(measured)}")
     if args.write_data:
         DATA_FILE.write_text(json.dumps(measured, indent=1) + "\n")
         print(f"measured errors: {DATA_FILE}")
-    print(f"tables: {out / 'fidelity_study.csv'}, {out / 'fidelity_study_summary.csv'}; "
-          f"figures: {out / 'fidelity_study_puncture.png'}, {out / 'fidelity_study_tensile.png'}")
+    print(f"tables: {out / f'fidelity_study{suffix}.csv'}, {out / f'fidelity_study_summary{suffix}.csv'}; "
+          f"figures: {', '.join(map(str, made))}")
     return 0
 
 

@@ -218,15 +218,48 @@ def first_peak(position, value, broken=None, prominence: float = 0.08, min_burst
     return FracturePoint(k, at, peak, True, fall, burst)
 
 
+def prominent_peaks(y, prominence: float) -> list[tuple[int, int]]:
+    """(peak row, right base row) of every local maximum of ``y`` with at least this prominence.
+
+    What ``scipy.signal.find_peaks(y, prominence=...)`` returns with its ``right_bases`` (a plateau's
+    peak is its middle row, rounded down; a base is the lowest row before the curve rises above the
+    peak, the nearest one where several are as low), without importing scipy.signal: that import
+    took 1.2 s of every run and report (tests/analysis/test_fracture.py compares both).
+    """
+    y = np.asarray(y, dtype=float)
+    found, i, last = [], 1, y.size - 1
+    while i < last:
+        if y[i - 1] < y[i]:
+            ahead = i + 1
+            while ahead < last and y[ahead] == y[i]:
+                ahead += 1
+            if y[ahead] < y[i]:
+                peak = (i + ahead - 1) // 2
+                (_, left_min), (right, right_min) = _base(y, peak, -1), _base(y, peak, 1)
+                if y[peak] - max(left_min, right_min) >= prominence:
+                    found.append((peak, right))
+                i = ahead
+        i += 1
+    return found
+
+
+def _base(y, peak: int, step: int) -> tuple[int, float]:
+    """(row, value) of the lowest point from ``peak`` in direction ``step`` before the curve rises above it."""
+    row, lowest, i = peak, y[peak], peak
+    while 0 <= i < y.size and y[i] <= y[peak]:
+        if y[i] < lowest:
+            row, lowest = i, y[i]
+        i += step
+    return row, lowest
+
+
 def _first_peak_with_burst(x, y, top, broken, prominence, min_burst, lead, window):
     """(row, position, value, fall, burst) of the first peak up to row ``top`` with a fall of at least
     ``prominence`` x the highest value within ``window`` after it and ``min_burst`` breaks; else ``None``."""
-    from scipy.signal import find_peaks  # noqa: PLC0415
     head = y[:top + 1]
     highest = float(y.max())
-    peaks, props = find_peaks(head, prominence=prominence * highest)
     counts = None if broken is None else np.asarray(broken, dtype=float)
-    for k, right in zip(peaks, props["right_bases"]):
+    for k, right in prominent_peaks(head, prominence * highest):
         if k >= top:
             continue
         slack = 1e-9 * max(abs(x[k]), 1.0)     # rows exactly window / lead away are in (round-off)

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from lmpgel.analysis import fracture_point, initial_fracture, largest_fall_before_peak, linear_fit
-from lmpgel.analysis.fracture import first_peak
+from lmpgel.analysis.fracture import first_peak, prominent_peaks
 
 U = np.arange(0.05, 40.0, 0.05)          # displacement [mm], as the time series rows
 ROW = 0.05
@@ -146,6 +146,19 @@ def test_puncture_point_needs_a_burst_and_a_fall():
     single = ramp_drop(U, 14.0, 1.0e5)                     # 2D: one peak, the sample splits: the same point
     counts = np.where(U > 14.0, 50, 0)
     assert first_peak(U, single, counts).index == fracture_point(U, single, broken=counts).index
+
+
+@pytest.mark.parametrize("seed", range(40))
+def test_prominent_peaks_are_scipy_s(seed):
+    # the peaks and right bases scipy.signal.find_peaks gives, row for row: noisy load curves with
+    # plateaus (rounded values repeat), ties at the bases, and prominences around the threshold
+    from scipy.signal import find_peaks
+    rng = np.random.default_rng(seed)
+    n = int(rng.integers(3, 400))
+    y = np.round(np.cumsum(rng.normal(0.2, 1.0, n)) + rng.normal(0, 0.5, n), int(rng.integers(0, 2)))
+    threshold = float(rng.uniform(0, 0.3) * np.ptp(y))
+    peaks, props = find_peaks(y, prominence=threshold)
+    assert prominent_peaks(y, threshold) == list(zip(peaks.tolist(), props["right_bases"].tolist()))
 
 
 def test_modulus_fit_linear_then_failing():
