@@ -25,6 +25,7 @@ used, so the runner and its MPI ranks never load them.
 
 from __future__ import annotations
 
+import fcntl
 import fnmatch
 import hashlib
 import json
@@ -33,6 +34,7 @@ import re
 import shutil
 import sys
 import tempfile
+from contextlib import contextmanager
 from functools import cached_property
 from importlib import metadata
 from pathlib import Path
@@ -253,6 +255,34 @@ def _listing(folder: Path, limit: int = 5) -> str:
     return ", ".join(names[:limit]) + (f" and {len(names) - limit} more" if len(names) > limit else "")
 
 
+@contextmanager
+def running(folder: Path):
+    """Hold ``folder`` while this process runs it: no other lmpgel may replace or continue it meanwhile.
+
+    An advisory lock on its ``parameters.json`` (``flock``), released when the run ends or its process
+    dies: two workflows sharing a run folder replaced each other's running run before.
+
+    Raises
+    ------
+    RunFolderError
+        another process holds it.
+    """
+    with open(Path(folder) / "parameters.json", "rb") as handle:
+        try:
+            fcntl.flock(handle, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            raise RunFolderError(f"run folder {str(folder)!r} is being run by another lmpgel process right now; "
+                                 f"wait for it to end, or give another folder") from None
+        yield
+
+
+def check_not_running(folder: Path) -> None:
+    """Refuse a run folder that another process is running (:func:`running`)."""
+    if (Path(folder) / "parameters.json").is_file():
+        with running(folder):
+            pass
+
+
 def check_out(folder: Path, force: bool = False) -> None:
     """Refuse a run folder that cannot be made, or whose replacement could lose a user's files.
 
@@ -279,6 +309,7 @@ def check_out(folder: Path, force: bool = False) -> None:
     if folder.exists() or folder.is_symlink():
         if not folder.is_dir():
             raise RunFolderError(f"{where} exists and is not a folder; give a new folder with --out")
+        check_not_running(folder)
         if any(folder.iterdir()) and not failed_before_restart(folder):
             if not force:
                 hint = (f", or 'lmpgel resume {folder}' to continue it" if is_run_folder(folder)

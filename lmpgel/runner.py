@@ -260,6 +260,12 @@ def _execute_and_record(folder: Path, script: str, from_step: int, nprocs: int, 
     disk already, and ``lmpgel report DIR`` can be run again. The returned summary is the mapping of
     ``results.json`` on disk.
     """
+    with runfolder.running(folder):
+        return _run_and_record(folder, script, from_step, nprocs, progress, report)
+
+
+def _run_and_record(folder: Path, script: str, from_step: int, nprocs: int, progress: bool,
+                    report: bool) -> RunFolder:
     try:
         clock = Clock(folder, from_step, nprocs)
         try:
@@ -341,6 +347,7 @@ def resume(folder: str | Path, nprocs: int = 1, progress: bool = True, templates
         raise RunFolderError(f"{str(folder)!r} is not a folder; 'lmpgel resume' takes a run folder")
     if not is_run_folder(folder):
         raise RunFolderError(f"{str(folder)!r} is not an lmpgel run folder (no lmpgel parameters.json)")
+    runfolder.check_not_running(folder)           # before its series and scripts are touched
     done = RunFolder(folder)
     if done.finished:
         raise RunFolderError(f"run {str(folder)!r} is finished ({done.reason}); nothing to resume")

@@ -153,6 +153,21 @@ def test_resume_refuses_a_finished_run_and_keep_returns_it(tmp_path, capsys):
     assert "kept" in capsys.readouterr().err
 
 
+def test_a_running_run_is_neither_replaced_nor_resumed_by_another(tmp_path):
+    # two workflows sharing a run folder: the second one's keep=True replaced the first one's running run
+    # (an unfinished folder) and that run died on its missing series.txt; a folder held by a running
+    # process (runfolder.running: a lock on its parameters.json) is now refused, and free again after
+    folder = runfolder.prepare(scene("tensile", **COARSE[2], **QUICK), out=tmp_path / "run")
+    with runfolder.running(folder):
+        for attempt in (lambda: lmpgel.run("tensile", out=folder, keep=True, progress=False, **COARSE[2], **QUICK),
+                        lambda: lmpgel.run("tensile", out=folder, force=True, progress=False, **COARSE[2], **QUICK),
+                        lambda: lmpgel.resume(folder)):
+            with pytest.raises(runner.RunFolderError, match="being run by another lmpgel process"):
+                attempt()
+        assert (folder / "parameters.json").exists() and not (folder / "series.txt").exists()
+    assert lmpgel.run("tensile", out=folder, keep=True, progress=False, **COARSE[2], **QUICK).finished
+
+
 # -- issue 11: never lose a user's files, a clear error for every bad input, outputs others can read --------
 TINY_TENSILE = dict(resolution=6.0, step_budget=3000, output_interval=0.5, dump_interval=4.0, restart_interval=4.0)
 
