@@ -191,7 +191,8 @@ def merged(measured: dict) -> dict:
     """The package data with the series just measured in place of their earlier entries (``--only``)."""
     kept = json.loads(DATA_FILE.read_text()) if DATA_FILE.exists() else {"series": []}
     names = {s["name"] for s in measured["series"]}
-    return {**measured, "series": [s for s in kept["series"] if s["name"] not in names] + measured["series"]}
+    earlier = [{"measured": kept.get("measured"), **s} for s in kept["series"] if s["name"] not in names]
+    return {**measured, "series": earlier + measured["series"]}
 
 
 def main(argv=None) -> int:
