@@ -25,7 +25,6 @@ used, so the runner and its MPI ranks never load them.
 
 from __future__ import annotations
 
-import fcntl
 import fnmatch
 import hashlib
 import json
@@ -40,6 +39,11 @@ from importlib import metadata
 from pathlib import Path
 
 import numpy as np
+
+try:
+    import fcntl
+except ImportError:         # not POSIX: run folders are not locked (runfolder.running)
+    fcntl = None
 
 from . import __version__
 from .files import atomic_write, jsonable, make_staging_folder, write_json
@@ -269,7 +273,8 @@ def running(folder: Path):
     """
     with open(Path(folder) / "parameters.json", "rb") as handle:
         try:
-            fcntl.flock(handle, fcntl.LOCK_EX | fcntl.LOCK_NB)
+            if fcntl is not None:
+                fcntl.flock(handle, fcntl.LOCK_EX | fcntl.LOCK_NB)
         except BlockingIOError:
             raise RunFolderError(f"run folder {str(folder)!r} is being run by another lmpgel process right now; "
                                  f"wait for it to end, or give another folder") from None
