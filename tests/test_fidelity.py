@@ -104,16 +104,20 @@ def test_the_packaged_study_measures_every_preset_of_the_default_job():
 
 
 def test_the_packaged_study_measures_the_3d_tensile_and_compression_defaults():
-    """The 3D tensile defaults (per bond at 6 mm; a gel by properties at 3 mm) and the low gel's compression
-    are points of the shipped study: each states a number for every term it has, and 'reference' at fine."""
+    """The 3D tensile defaults (per bond at 6 mm; a gel by properties at 3 mm), the held 3D puncture and the
+    low gel's compression are points of the shipped study: each states a number for every term it has, and
+    'reference' at fine; an unheld 3D puncture is not one (the study held it)."""
     tensile_gel = {"youngs_modulus": 40.0, "fracture_strain": 0.5}
     for built, terms in ((scene("tensile", "high", dim=3), ("time step",)),
+                         (scene("puncture", "high", dim=3), ("time step",)),        # held: the held study runs
                          (scene("tensile", tensile_gel, dim=3), ("time step", "resolution")),
                          (scene("compression", "low"), ("time step", "packing"))):
         e = fidelity.expected_error(built)["peak_force"]
         assert all(isinstance(e[t], float) for t in terms), (built.name, built.dim, e)
     fine = fidelity.expected_error(scene("tensile", tensile_gel, dim=3, fidelity="fine"))["peak_force"]
     assert fine["resolution"] == "reference"
+    unheld = fidelity.expected_error(scene("puncture", "high", dim=3, hold_tolerance=0))["peak_force"]
+    assert unheld["time step"] == "not measured"
 
 
 def test_a_kept_run_of_another_preset_value_is_not_taken_for_this_one(tmp_path, monkeypatch):

@@ -69,6 +69,11 @@ SERIES = {
                                {"dim": 3, "resolution": 6.0}),
     "compression-low-budget": ("compression", "low", "step_budget", (20000, 50000, 150000, 600000), (1, 2, 3),
                                {"resolution": 2.0}),
+    # the default 3D puncture (6 mm, held: docs/fidelity.md), both gels, at its budget and four times it
+    "puncture-high-budget-3d": ("puncture", "high", "step_budget", (50000, 200000), (1,),
+                                {"dim": 3, "resolution": 6.0}),
+    "puncture-low-budget-3d": ("puncture", "low", "step_budget", (50000, 200000), (1,),
+                               {"dim": 3, "resolution": 6.0}),
 }
 
 
@@ -118,11 +123,13 @@ def data(summaries: dict) -> dict:
     for name, summary in summaries.items():
         scene, gel, knob, values, seeds, fixed = SERIES[name]
         _, dim, packing = case_of(name)
+        held = make_scene(scene, gel_of(gel), **fixed).hold_tolerance     # the study's runs, held or not
         profile = scene_class(scene).profile(dim).as_dict()
         properties = ("peak_force", fracture_key(profile), profile["fit"]["name"], "strain_energy_at_fracture")
         gel_values = GELS.get(gel)
         out["series"].append({
             "name": name, "scene": scene, "dim": dim, "packing": packing, "measured": out["measured"],
+            **({"hold_tolerance": held} if held else {}),
             "gel": "measured" if gel_values else gel, "measured_with": gel_values or gel, "knob": knob,
             "fixed": fixed, "seeds": list(seeds),
             "reference": float(summary.loc[summary["reference"], knob].iloc[0]),
