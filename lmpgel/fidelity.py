@@ -86,7 +86,7 @@ def expected_error(built, data: dict | None = None) -> dict:
     data = study() if data is None else data
     p = built.params
     case = {"scene": built.name, "dim": built.dim, "packing": p.packing, "gel": gel_key(built.material)}
-    # the study's runs were never held: a held run (hold_tolerance) is another case
+    # held and unheld runs are other cases: a series records its runs' hold_tolerance (absent: never held)
     series = [s for s in data["series"] if all(s[k] == v for k, v in case.items())
               and s.get("hold_tolerance", 0.0) == built.hold_tolerance]
     at = {"step_budget": built.step_budget, "resolution": built.resolution}

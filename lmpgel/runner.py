@@ -112,8 +112,9 @@ def ranks_to_use(asked: int, exact: bool = False, idle: float | None = None) -> 
     Ranks of one LAMMPS run wait for each other every step, so a rank on a busy core holds the rest
     back: on a 2-core machine with one core busy two ranks were 1.19x slower than one
     (docs/performance.md, ``workflows/scale.py busy``). So ``--np N`` runs on as many ranks as cores
-    are idle (at least 1, at most N) and says so; ``exact`` (``--np-exact``) starts N regardless. The rank count changes the order
-    of LAMMPS's sums, so results differ at round-off, as between any two rank counts.
+    are idle (at least 1, at most N) and says so; ``exact`` (``--np-exact``) starts N regardless.
+    The rank count changes the order of LAMMPS's sums, so results differ at round-off, as between
+    any two rank counts.
     """
     if exact:
         return asked                 # run() and resume() check it

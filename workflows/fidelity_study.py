@@ -166,7 +166,7 @@ def presets_table(study: dict) -> str:
         dim = case_of(series_name)[1]
         built = {level: make_scene(scene_name, gel_of(gel), fidelity=level, dim=dim) for level in LEVELS}
         fine = cost(series_name, built["fine"])
-        where = "fracture_distance" if scene_name == "puncture" else "fracture_strain"
+        where = fracture_key(scene_class(scene_name).profile(dim).as_dict())
         for level, b in built.items():
             e, time = expected_error(b, study), cost(series_name, b)
             ratio = f"{time / fine:.2f}" if time and fine else "not measured"
@@ -186,7 +186,7 @@ def figures(summaries: dict, out: Path) -> list[Path]:
     for scene, dim in dict.fromkeys(case_of(n)[:2] for n in summaries):
         curves = {f"{label(SERIES[n][1])}: {SERIES[n][2].replace('_', ' ')}": (SERIES[n][2], s)
                   for n, s in summaries.items() if case_of(n)[:2] == (scene, dim)}
-        where = "fracture_distance" if scene == "puncture" else "fracture_strain"
+        where = fracture_key(scene_class(scene).profile(dim).as_dict())
         stem = f"fidelity_study_{scene}{'_3d' if dim == 3 else ''}"
         save(pareto(curves, (("peak_force", "peak force"), (where, where.replace("_", " "))),
                     f"{scene} ({dim}D defaults): speed against error"), out, stem)

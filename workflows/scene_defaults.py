@@ -39,6 +39,11 @@ def row(scene: str, material: str, summary: dict, **case) -> dict:
             "wall_time_s": summary["wall_time"]}
 
 
+def held(result) -> bool:
+    """Whether the run held its loader after breaks (hold_tolerance, as resolved for it)."""
+    return result.record["parameters"]["hold_tolerance"]["value"] > 0
+
+
 def every_default(args) -> list[dict]:
     rows = []
     for dim in (2, 3):
@@ -47,15 +52,17 @@ def every_default(args) -> list[dict]:
                 folder = Path(args.out) / f"{scene}-{dim}d-{material}"
                 result = lmpgel.run(scene, material, out=folder, force=True, nprocs=args.np, progress=False,
                                     dim=dim)
-                rows.append(row(scene, material, result.summary, dim=dim))
+                rows.append(row(scene, material, result.summary, dim=dim, held=held(result)))
                 print(json.dumps(rows[-1]), flush=True)
-    print("| scene | dim | material | steps | stop | kinetic / strain before the peak | after |")
-    print("|---|---|---|---|---|---|---|")
+    print("| scene | dim | material | steps | wall time [s] | stop | kinetic / strain energy before the peak | "
+          "after the peak (reported) |")
+    print("|---|---|---|---|---|---|---|---|")
     for r in rows:
         verdict = "ok" if r["quasi_static"] else "**fails**"
         after = r["kinetic_over_strain_after_peak"]
-        print(f"| {r['scene']} | {r['dim']} | {r['material']} | {r['steps']:,} | {r['reason']} | "
-              f"{r['kinetic_over_strain']:.3g} ({verdict}) | {'-' if after is None else f'{after:.3g}'} |")
+        print(f"| {r['scene']} | {r['dim']} | {r['material']} | {r['steps']:,}{' (held)' if r['held'] else ''} | "
+              f"{r['wall_time_s']:.0f} | {r['reason']} | {r['kinetic_over_strain']:.3g} ({verdict}) | "
+              f"{'-' if after is None else f'{after:.3g}'} |")
     return rows
 
 
