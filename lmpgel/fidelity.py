@@ -66,6 +66,21 @@ def study(path: Path | None = None) -> dict:
     return json.loads(path.read_text()) if path.exists() else {"series": []}
 
 
+#: Scene parameters a run need not share with a study series for the series' errors to apply: the knobs the
+#: study varies or spreads over (the seed, the preset, the resolution, the step budget) and those that change
+#: no number (which files are written, the quasi-static check's threshold). Every other one must be the study's.
+UNMATCHED = frozenset({"seed", "fidelity", "resolution", "step_budget", "dump_interval", "restart_interval",
+                       "quasi_static_limit"})
+
+
+def study_parameters(built) -> dict:
+    """The scene parameters a study series records and a run must share with it (a 10 mm stroke, another
+    sample height or a held loader is another case): as asked, so that what the scene derives from a knob
+    (the tensile stroke from the resolution) follows the knob; the hold as resolved (auto holds some cases)."""
+    asked = {name: d["value"] for name, d in built.params.describe().items() if name not in UNMATCHED}
+    return {**asked, "hold_tolerance": built.hold_tolerance}
+
+
 def gel_key(mat) -> str:
     """How the study names a gel: ``measured`` for one by measured properties, else the material's name."""
     return "measured" if mat.is_measured else mat.name
@@ -74,9 +89,10 @@ def gel_key(mat) -> str:
 def expected_error(built, data: dict | None = None) -> dict:
     """The expected relative error of a run's fracture properties, as the fidelity study measured it.
 
-    ``built`` is the run's :class:`~lmpgel.scenes.Scene`. Per property (the study's), per term:
+    ``built`` is the run's :class:`~lmpgel.scenes.Scene`; a series applies to it where scene, gel and every
+    :func:`study_parameters` are the study's. Per property (the study's), per term:
     ``time step`` -- the worst seed's error at this step budget against the study's finest budget
-    (same scene, dimension, packing, gel, resolution); ``resolution`` (a gel the same at every
+    (at this resolution); ``resolution`` (a gel the same at every
     resolution only) -- the seed mean's error at this resolution against the finest (measured at one
     step budget, taken for every one); ``packing`` (random packings only) -- the sd over the seeds /
     mean at this resolution and budget. A value is a
@@ -85,10 +101,9 @@ def expected_error(built, data: dict | None = None) -> dict:
     """
     data = study() if data is None else data
     p = built.params
-    case = {"scene": built.name, "dim": built.dim, "packing": p.packing, "gel": gel_key(built.material)}
-    # held and unheld runs are other cases: a series records its runs' hold_tolerance (absent: never held)
-    series = [s for s in data["series"] if all(s[k] == v for k, v in case.items())
-              and s.get("hold_tolerance", 0.0) == built.hold_tolerance]
+    case = {"scene": built.name, "gel": gel_key(built.material)}
+    parameters = study_parameters(built)
+    series = [s for s in data["series"] if all(s[k] == v for k, v in case.items()) and s["parameters"] == parameters]
     at = {"step_budget": built.step_budget, "resolution": built.resolution}
 
     def lookup(knob: str, kind: str):

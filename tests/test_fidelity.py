@@ -36,13 +36,15 @@ def test_an_unknown_preset_is_refused_naming_the_choices():
         scene("puncture", "high", fidelity="ultra")
 
 
-def study(resolution=2.0, budgets=(1000, 2000, 8000)):
-    """A study of two series as workflows/fidelity_study.py writes it, with known numbers."""
+def study(resolution=2.0, budgets=(1000, 2000, 8000), **measured_on):
+    """A study of two series as workflows/fidelity_study.py writes it, with known numbers, of the default puncture
+    but for ``measured_on``."""
     def point(value, k):
         return {"value": value, "error": {"peak_force": round(-0.01 * k, 6), "fracture_distance": round(0.02 * k, 6)},
                 "worst": {"peak_force": round(0.03 * k, 6), "fracture_distance": round(0.04 * k, 6)},
                 "spread": {"peak_force": round(0.05 * k, 6), "fracture_distance": None}}
-    case = {"scene": "puncture", "dim": 2, "packing": "random", "seeds": [1, 2, 3]}
+    case = {"scene": "puncture", "dim": 2, "packing": "random", "seeds": [1, 2, 3],
+            "parameters": fidelity.study_parameters(scene("puncture", "high", **measured_on))}
     return {"command": "python workflows/fidelity_study.py --write-data", "measured": "2026-12-16", "series": [
         {**case, "gel": "high", "measured_with": "high", "knob": "step_budget", "fixed": {"resolution": resolution},
          "reference": float(budgets[-1]), "points": [point(float(b), k + 1) for k, b in enumerate(budgets)]},
@@ -62,7 +64,9 @@ def test_the_expected_error_is_the_study_s_point_or_says_not_measured():
     # another budget, another gel, another scene or dimension: nothing measured, no number made up
     for other in (scene("puncture", "high", step_budget=3000), scene("puncture", "low", step_budget=2000),
                   scene("tensile", "high", step_budget=2000), scene("puncture", "high", step_budget=2000, dim=3),
-                  scene("puncture", "high", step_budget=2000, hold_tolerance=1e-5)):    # the study never held
+                  scene("puncture", "high", step_budget=2000, hold_tolerance=1e-5),     # the study never held
+                  scene("puncture", "high", step_budget=2000, stroke=10.0),             # nor stopped at 10 mm
+                  scene("puncture", "high", step_budget=2000, height=40.0, width=30.0)):
         assert set(fidelity.expected_error(other, data)["peak_force"].values()) == {"not measured"}
     # a gel by properties: the resolution term (its seed mean's error), measured at another budget too
     g = fidelity.expected_error(scene("puncture", GEL, resolution=6.0, step_budget=2000), data)
@@ -74,7 +78,7 @@ def test_a_run_carries_its_fidelity_s_expected_error_into_results_and_its_summar
     """lmpgel run --fidelity with an explicit budget (it wins); results.json and the printed summary carry the
     study's numbers at that budget (the report's row: test_report.py)."""
     path = tmp_path / "fidelity.json"
-    path.write_text(json.dumps(study(resolution=6.0)))
+    path.write_text(json.dumps(study(resolution=6.0, stroke=30.0, output_interval=0.5)))
     monkeypatch.setattr(fidelity, "DATA", path)
     out = tmp_path / "run"
     assert main(["run", "--fidelity", "draft", "--out", str(out), "--quiet", "--no-report", "--resolution", "6",

@@ -31,7 +31,8 @@ from pathlib import Path
 import pandas as pd
 
 from lmpgel.analysis.curves import fracture_key
-from lmpgel.fidelity import DATA, LEVELS, PER_BOND_RESOLUTION, RESOLUTIONS, STEP_BUDGETS, error_text, expected_error
+from lmpgel.fidelity import (DATA, LEVELS, PER_BOND_RESOLUTION, RESOLUTIONS, STEP_BUDGETS, error_text, expected_error,
+                             study_parameters)
 from lmpgel.materials import material
 from lmpgel.report.figures import pareto, save
 from lmpgel.scenes import scene as make_scene, scene_class
@@ -123,15 +124,14 @@ def data(summaries: dict) -> dict:
     for name, summary in summaries.items():
         scene, gel, knob, values, seeds, fixed = SERIES[name]
         _, dim, packing = case_of(name)
-        held = make_scene(scene, gel_of(gel), **fixed).hold_tolerance     # the study's runs, held or not
         profile = scene_class(scene).profile(dim).as_dict()
         properties = ("peak_force", fracture_key(profile), profile["fit"]["name"], "strain_energy_at_fracture")
         gel_values = GELS.get(gel)
         out["series"].append({
             "name": name, "scene": scene, "dim": dim, "packing": packing, "measured": out["measured"],
-            **({"hold_tolerance": held} if held else {}),
             "gel": "measured" if gel_values else gel, "measured_with": gel_values or gel, "knob": knob,
             "fixed": fixed, "seeds": list(seeds),
+            "parameters": study_parameters(make_scene(scene, gel_of(gel), **fixed)),      # what else it held
             "reference": float(summary.loc[summary["reference"], knob].iloc[0]),
             "points": [{"value": float(row[knob]), "wall_time": round(float(row["wall_time"]), 2),
                         "wall_time_ratio": round(float(row["wall_time_ratio"]), 4),
