@@ -16,8 +16,8 @@ from .base import Analysis, NotComputedError, Results
 from .curves import SUMMARY_UNITS, BrokenBonds, EnergyBudget, FractureAnalysis
 from .convergence import curve_error, knob_summary, speed_against_error
 from .ensemble import Finding, ensemble_table, paper_findings, sweep_tables
-from .fracture import (FracturePoint, InitialFracture, LinearFit, first_peak, fracture_point, initial_fracture,
-                       largest_fall_before_peak, linear_fit)
+from .fracture import (FracturePoint, InitialFracture, LinearFit, first_fracture, first_peak, fracture_point,
+                       initial_fracture, largest_fall_before_peak, linear_fit)
 from .morphology import Morphology
 from .properties import QuasiStatic, properties
 from .readers import COLUMN_UNITS, read_breaks, read_dump, read_timeseries
@@ -26,7 +26,7 @@ from ..runfolder import RunFolder, RunReadError
 __all__ = [
     "Analysis", "BrokenBonds", "COLUMN_UNITS", "EnergyBudget", "Finding", "FractureAnalysis", "FracturePoint",
     "InitialFracture", "LinearFit", "Morphology", "NotComputedError", "QuasiStatic", "Results", "RunFolder",
-    "RunReadError", "SUMMARY_UNITS", "curve_error", "ensemble_table", "first_peak", "fracture_point", "initial_fracture",
-    "knob_summary", "largest_fall_before_peak", "linear_fit", "paper_findings", "properties", "read_breaks", "read_dump",
-    "read_timeseries", "speed_against_error", "sweep_tables",
+    "RunReadError", "SUMMARY_UNITS", "curve_error", "ensemble_table", "first_fracture", "first_peak", "fracture_point",
+    "initial_fracture", "knob_summary", "largest_fall_before_peak", "linear_fit", "paper_findings", "properties",
+    "read_breaks", "read_dump", "read_timeseries", "speed_against_error", "sweep_tables",
 ]

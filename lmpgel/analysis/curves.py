@@ -12,7 +12,7 @@ import numpy as np
 import pandas as pd
 
 from .base import Analysis
-from .fracture import (MIN_BREAKS, FracturePoint, first_peak, fracture_point, initial_fracture,
+from .fracture import (MIN_BREAKS, FracturePoint, first_fracture, first_peak, fracture_point, initial_fracture,
                        largest_fall_before_peak, linear_fit)
 
 #: Units of the keys of :meth:`FractureAnalysis.summary` (and of ``results.json``).
@@ -112,6 +112,8 @@ class FractureAnalysis(Analysis):
         """The point of ``rule`` (:class:`lmpgel.scenes.profile.Point`) on the force-displacement curve."""
         if rule == "paper":
             return fracture_point(curve["displacement"], curve["force"], self.drop, curve["broken"], self.min_burst)
+        if rule == "first_fracture":
+            return first_fracture(curve["displacement"], curve["force"], self.drop, curve["broken"], self.min_burst)
         return first_peak(curve["displacement"], curve["force"], curve["broken"], self.prominence, self.min_burst)
 
     def _conclude(self) -> None:

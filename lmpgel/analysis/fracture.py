@@ -25,8 +25,14 @@ Definitions (the paper, section 3, and docs/reports.md):
   initial part of the curve, from its first point to the furthest point
   before the peak for which the line still fits within ``tolerance``: both
   the root-mean-square residual and the mean residual of the last three
-  points, over the range of the fitted values, stay below it. The fit range
-  is part of the result.
+  points, over the range of the fitted values, stay below it. Where no
+  range from the first point fits (a start-up transient, a toe region:
+  the loader's start-up wave in a stiff compression), the fit starts at the
+  first later row, within the first quarter of the rows before the peak,
+  from which a line fits over at least a quarter of the curve's range to
+  the peak (toe compensation, as test standards do; the quarter keeps the
+  fit off a short plateau inside the toe). The fit range is part of the
+  result.
 """
 
 from __future__ import annotations
@@ -157,6 +163,36 @@ def fracture_point(position, value, drop: float = 0.3, broken=None, min_breaks: 
     breaks = None if broken is None else int(np.asarray(broken)[bottom])
     enough = breaks is None or breaks >= min_breaks
     return FracturePoint(k, float(x[k]), peak, fell and enough, float(fall), breaks, fell and not enough)
+
+
+def first_fracture(position, value, drop: float = 0.3, broken=None,
+                   min_breaks: int = MIN_BREAKS) -> FracturePoint | None:
+    """The first peak the paper's rule makes a fracture: the load falls by ``drop`` of it, with at least
+    ``min_breaks`` bonds broken by the bottom of that fall (where ``broken`` is known), before it climbs above
+    the peak again.
+
+    The failure of a compressed sample: crushed past it, a squat sample densifies and its stress may climb
+    above the failure's, so that the highest load (:func:`fracture_point`) is no failure at all. Where the
+    highest load is the first such peak, both are the same point. ``None`` where no peak is one.
+
+    >>> first_fracture([0, 1, 2, 3, 4, 5], [0, 5, 3, 8, 12, 13]).position
+    1.0
+    >>> first_fracture([0, 1, 2, 3], [0, 5, 4, 6]) is None
+    True
+    """
+    x, y = _arrays(position, value)
+    counts = None if broken is None else np.asarray(broken)
+    for k in range(1, y.size - 1):
+        if not (y[k] > 0 and y[k] >= y[k - 1] and y[k] > y[k + 1]):       # a peak (a plateau's last row)
+            continue
+        above = np.nonzero(y[k + 1:] > y[k])[0]
+        end = k + 1 + int(above[0]) if above.size else y.size
+        bottom = k + int(np.argmin(y[k:end]))
+        fall = float((y[k] - y[bottom]) / y[k])
+        breaks = None if counts is None else int(counts[bottom])
+        if fall >= drop and (breaks is None or breaks >= min_breaks):
+            return FracturePoint(k, float(x[k]), float(y[k]), True, fall, breaks, False)
+    return None
 
 
 def initial_fracture(position, value, broken=None, prominence: float = 0.08, min_burst: int = MIN_BREAKS,
@@ -314,7 +350,7 @@ def linear_fit(position, value, stop: int | None = None, tolerance: float = 0.02
     min_points
         Fewest rows in the fit.
     start
-        First row of the fit.
+        First row of the fit (where nothing from it fits, the fit may start later: the module docstring).
 
     Examples
     --------
@@ -330,7 +366,27 @@ def linear_fit(position, value, stop: int | None = None, tolerance: float = 0.02
         stop = min(x.size - 1, start + min_points - 1)
     if stop - start + 1 < 2:
         raise ValueError(f"too few points for a linear fit ({stop - start + 1})")
-    xs, ys = x[start:stop + 1], y[start:stop + 1]
+    first = start
+    end, a, b, fits = _longest_fit(x[first:stop + 1], y[first:stop + 1], tolerance, min_points)
+    if not fits:        # nothing fits from the first row: from the first later row a line fits from, over at
+        # least a quarter of the curve to the peak (past the toe, and not along a plateau within it)
+        def past_the_toe(k: int) -> bool:
+            e, _, _, ok = _longest_fit(x[k:stop + 1], y[k:stop + 1], tolerance, min_points)
+            return ok and x[k + e] - x[k] >= 0.25 * (x[stop] - x[start])
+        first = next((k for k in range(start + 1, start + 1 + (stop - start) // 4) if past_the_toe(k)), start)
+        end, a, b, _ = _longest_fit(x[first:stop + 1], y[first:stop + 1], tolerance, min_points)
+    xs, ys = x[first:first + end + 1], y[first:first + end + 1]
+    fitted = a * xs + b
+    ss_tot = float(((ys - ys.mean()) ** 2).sum())
+    r2 = 1.0 - float(((ys - fitted) ** 2).sum()) / ss_tot if ss_tot > 0 else 1.0
+    return LinearFit(float(a), float(b), first, first + end, (float(xs[0]), float(xs[-1])),
+                     (float(ys.min()), float(ys.max())), r2, tolerance)
+
+
+def _longest_fit(xs: np.ndarray, ys: np.ndarray, tolerance: float,
+                 min_points: int) -> tuple[int, float, float, bool]:
+    """(last row, slope, intercept, whether it fits within ``tolerance``) of the longest range from row 0 that a
+    straight line fits; where none does, the fewest rows allowed (and False)."""
     # running sums: every candidate end in one pass
     n = np.arange(1, xs.size + 1, dtype=float)
     sx, sy = np.cumsum(xs), np.cumsum(ys)
@@ -351,12 +407,7 @@ def linear_fit(position, value, stop: int | None = None, tolerance: float = 0.02
         ratio = np.maximum(rms, np.abs(end_residual)) / span
     ok = np.nonzero((n >= min(min_points, xs.size)) & np.isfinite(ratio) & (ratio <= tolerance))[0]
     end = int(ok[-1]) if ok.size else min(min_points, xs.size) - 1
-    a, b = float(slope[end]), float(intercept[end])
-    fitted = a * xs[:end + 1] + b
-    ss_tot = float(((ys[:end + 1] - ys[:end + 1].mean()) ** 2).sum())
-    r2 = 1.0 - float(((ys[:end + 1] - fitted) ** 2).sum()) / ss_tot if ss_tot > 0 else 1.0
-    return LinearFit(a, b, start, start + end, (float(xs[0]), float(xs[end])),
-                     (float(ys[:end + 1].min()), float(ys[:end + 1].max())), r2, tolerance)
+    return end, float(slope[end]), float(intercept[end]), bool(ok.size)
 
 
 @dataclass(frozen=True)

@@ -218,6 +218,8 @@ def pareto(curves: dict, properties: tuple, title: str):
                             fontsize=6.5, color=c, xytext=(2, 2), textcoords="offset points")
         ax.set(xscale="log", yscale="log", xlabel="wall time per run [s]",
                ylabel=f"|relative error| of the {label}")
+        for axis in (ax.xaxis, ax.yaxis):       # a short range labels its minor ticks, and they overlap
+            axis.set_minor_formatter(matplotlib.ticker.NullFormatter())
         _style(ax)
     axes[0][0].legend(fontsize=7, frameon=False)
     fig.suptitle(title, fontsize=10)

@@ -48,8 +48,10 @@ class Point:
     """A point of the load curve the scene reports.
 
     ``rule`` is ``"paper"`` (the highest load, a fracture if it falls by 30 % after it with bonds
-    broken) or ``"first_peak"`` (the first peak followed by a fall and a burst of broken bonds:
-    the puncture point of a texture analyser; none where there is no such peak). The first
+    broken), ``"first_fracture"`` (the first peak that rule makes a fracture: a compressed sample's
+    failure, which densification may top; none where there is no such peak) or ``"first_peak"``
+    (the first peak followed by a fall and a burst of broken bonds: the puncture point of a texture
+    analyser; none where there is no such peak). The first
     point of a profile is *the* fracture point, by the paper's rule: ``peak_force``,
     ``peak_stress`` and ``fracture_distance`` (``fracture_strain``) are its values. Every further
     point is reported as ``<name>_force``, ``<name>_stress``, ``<name>_distance`` (and
@@ -61,6 +63,8 @@ class Point:
     text: str
 
 
+#: How a point is found (:class:`Point`).
+RULES = ("paper", "first_fracture", "first_peak")
 #: The paper's fracture point (puncture, tension).
 PAPER = Point("fracture", "paper", "fracture point (the paper's: highest force, 30 % fall after it)")
 
@@ -118,9 +122,9 @@ class Profile:
         if not self.points or self.points[0].rule != "paper":
             raise ValueError(f"a profile's first point is the fracture point, by the paper's rule (got "
                              f"{[p.rule for p in self.points]})")
-        unknown = [p.rule for p in self.points if p.rule not in ("paper", "first_peak")]
+        unknown = [p.rule for p in self.points if p.rule not in RULES]
         if unknown:
-            raise ValueError(f"unknown fracture-point rule(s) {unknown}: paper or first_peak")
+            raise ValueError(f"unknown fracture-point rule(s) {unknown}: {', '.join(RULES)}")
 
     def as_dict(self) -> dict:
         return asdict(self)

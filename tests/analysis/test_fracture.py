@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from lmpgel.analysis import fracture_point, initial_fracture, largest_fall_before_peak, linear_fit
-from lmpgel.analysis.fracture import first_peak, prominent_peaks
+from lmpgel.analysis.fracture import _longest_fit, first_fracture, first_peak, prominent_peaks
 
 U = np.arange(0.05, 40.0, 0.05)          # displacement [mm], as the time series rows
 ROW = 0.05
@@ -186,6 +186,42 @@ def test_fit_ignores_an_offset_start():
     u = np.arange(0.0, 10.0, 0.05)
     f = 5.0e3 * u + 1.0e3
     assert linear_fit(u, f).slope == pytest.approx(5.0e3, rel=1e-9)
+
+
+def test_fit_starts_after_a_start_up_plateau():
+    """The loader's start-up wave holds the stress on a plateau before the rise (the default compression of a
+    stiff gel: about 110 kPa to strain 0.015), and the rise stiffens (contacts close): no range from the first
+    row fits, and the five rows the fit would fall back to lie on the plateau (a slope of 2 MPa). The fit
+    starts past the toe instead: the initial slope E within 12 % (the curve's own tangent grows from E to
+    1.24 E over the fitted range), over more than a quarter of the curve; a curve that fits from its first row
+    keeps that start."""
+    strain = np.arange(0.0, 0.4, 0.00125)
+    E = 1.0e4
+    stress = np.where(strain < 0.015, 110.0 + 2.0e3 * strain, E * strain * (1.0 + strain))
+    stress[0] = 0.0
+    assert not _longest_fit(strain, stress, 0.02, 5)[3]
+    fit = linear_fit(strain, stress)
+    assert fit.slope == pytest.approx(E, rel=0.12) and fit.start > 0
+    assert fit.x_range[1] - fit.x_range[0] >= 0.25 * strain[-1] and fit.r2 > 0.99
+    assert linear_fit(strain, E * strain).start == 0
+
+
+def test_first_fracture_is_the_failure_a_densified_sample_tops():
+    """A compression crushed past its failure: 28.6 kPa at strain 0.6, a fall to 12.6 (56 %) with 228 bonds
+    broken, then densification to 52 kPa at the stroke's end (the GelMA example's hexagonal compression). The
+    highest load has no fall after it; the first fracture is the failure. A fall with too few breaks, or one
+    that the load climbs back above before 30 % of it, is no fracture; on a curve that rises to one peak and
+    falls, it is the paper's fracture point."""
+    strain = np.array([0.0, 0.2, 0.4, 0.6, 0.65, 0.7, 0.75, 0.8, 0.835])
+    stress = np.array([0.0, 6.9, 13.5, 28.6, 12.6, 19.7, 30.0, 34.0, 52.5])
+    broken = np.array([0, 0, 0, 0, 228, 228, 242, 350, 360])
+    assert not fracture_point(strain, stress, broken=broken).fractured
+    first = first_fracture(strain, stress, broken=broken)
+    assert (first.index, first.value, first.breaks) == (3, 28.6, 228) and first.drop == pytest.approx(1 - 12.6 / 28.6)
+    assert first_fracture(strain, stress, broken=np.minimum(broken, 2)) is None          # slid, not broke
+    assert first_fracture([0, 1, 2, 3, 4], [0, 10, 8, 11, 2]).index == 3                 # 20 % only, then 82 %
+    x, y = np.linspace(0, 1, 21), np.concatenate([np.linspace(0, 10, 15), np.linspace(9, 1, 6)])
+    assert first_fracture(x, y).index == fracture_point(x, y).index == 14
 
 
 def test_bad_input():
