@@ -105,12 +105,12 @@ def test_a_measured_compression_curve_gives_back_the_gel_that_made_it(tmp_path):
     peak +1.4 %. Tolerances: E 0.1 % (the slope is exactly linear in E); the fracture strain 3 %, the 2 % on the
     peak divided by the peak's measured sensitivity to it (d ln peak / d ln fracture strain = 0.72 between 0.55 and
     0.6). Not every gel is found: the compressive strength is flat for fracture strains 0.35-0.45 (docs/gels.md)."""
-    where = dict(packing="hexagonal", resolution=3.0, step_budget=30000, stroke=64.0)
+    where = dict(packing="hexagonal", resolution=3.0, step_budget=30000, height=80.0, stroke=64.0)   # 60 x 80 mm
     measured = _measured_curve(tmp_path, {"name": "truth", "youngs_modulus": 40.0, "fracture_strain": 0.55},
                                "compression", **where)
     out = tmp_path / "gel.toml"
     assert cli.main(["calibrate", "--curve", str(measured), "--scene", "compression", "--packing", "hexagonal",
-                     "--resolution", "3", "--set", "step_budget=30000", "--set", "stroke=64",
+                     "--resolution", "3", "--set", "step_budget=30000", "--set", "height=80", "--set", "stroke=64",
                      "--work", str(tmp_path / "work"), "--out", str(out)]) == 0
     fit = json.loads(out.with_suffix(".fit.json").read_text())
     assert fit["stopped_by"] == "tolerance" and fit["runs"] <= 4

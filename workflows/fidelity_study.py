@@ -60,14 +60,15 @@ SERIES = {
     "tensile-gel-resolution": ("tensile", "tensile", "resolution", (4.0, 3.0, 2.0, 1.5, 1.0), (1,),
                                {"step_budget": 150000}),
     # 3D (fcc block) and compression (2D, random): the tensile gel by properties at the 3D resolutions and
-    # at its 3D default resolution, the per-bond high gel at its 3D default, the low gel in compression
-    # (the high one fails its quasi-static check there by an elastic instability: docs/fidelity.md)
+    # at its 3D default resolution, the per-bond high gel at its 3D default, both gels in compression
     "tensile-gel-resolution-3d": ("tensile", "tensile", "resolution", (6.0, 4.0, 3.0, 2.0), (1,),
                                   {"dim": 3, "step_budget": 150000}),
     "tensile-gel-budget-3d": ("tensile", "tensile", "step_budget", (20000, 50000, 150000, 600000), (1,),
                               {"dim": 3, "resolution": 3.0}),
     "tensile-high-budget-3d": ("tensile", "high", "step_budget", (20000, 50000, 150000, 600000), (1,),
                                {"dim": 3, "resolution": 6.0}),
+    "compression-high-budget": ("compression", "high", "step_budget", (20000, 50000, 150000, 600000), (1, 2, 3),
+                                {"resolution": 2.0}),
     "compression-low-budget": ("compression", "low", "step_budget", (20000, 50000, 150000, 600000), (1, 2, 3),
                                {"resolution": 2.0}),
     # the default 3D puncture (6 mm, held: docs/fidelity.md), both gels, at its budget and four times it
@@ -160,6 +161,7 @@ def presets_table(study: dict) -> str:
             f"tensile, {GELS['tensile']['name']}": ("tensile", "tensile", "tensile-gel-resolution"),
             "tensile 3D, high": ("tensile", "high", "tensile-high-budget-3d"),
             f"tensile 3D, {GELS['tensile']['name']}": ("tensile", "tensile", "tensile-gel-resolution-3d"),
+            "compression, high": ("compression", "high", "compression-high-budget"),
             "compression, low": ("compression", "low", "compression-low-budget")}.items():
         if not any(s["name"] == series_name for s in study["series"]):
             continue

@@ -87,12 +87,18 @@ def puncture(out: Path, gel, resolution: float, stroke: float | None = None) -> 
             "wall_time": round(time.time() - start, 1)}
 
 
+#: The compression sample's height [mm]: the 60 x 80 mm sample of docs/gels.md's compression tables.
+HEIGHT = 80.0
+
+
 def compression(out: Path, gel, dim: int, packing: str, resolution: float) -> dict:
-    """The compression test to platen strain 0.8: compressive modulus (the initial fit), strength, failure strain."""
+    """The compression test of a 60 x 80 mm sample to platen strain 0.8: compressive modulus (the initial fit),
+    strength, failure strain. (Not the scene's squat default: crushed past its failure, near strain 0.6, that
+    one densifies to a stress above its strength within the stroke, so the highest stress is not the failure.)"""
     start = time.time()
     folder = out / f"compression-{packing}-{dim}d-{resolution:g}mm"
-    height = scene("compression", gel, dim=dim, packing=packing, resolution=resolution).params.height
-    result = _run(folder, "compression", gel, dim=dim, packing=packing, resolution=resolution, stroke=0.8 * height)
+    result = _run(folder, "compression", gel, dim=dim, packing=packing, resolution=resolution, height=HEIGHT,
+                  stroke=0.8 * HEIGHT)
     s = result.summary
     return {"scene": "compression", "dim": dim, "packing": packing, "resolution": resolution,
             "particles": s.get("particles"), "compressive_modulus": s["modulus"],

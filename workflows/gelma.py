@@ -10,9 +10,10 @@ fracture strain 52.12 +- 0.33 %. Steps:
 1. ``lmpgel calibrate`` to the tensile numbers (hexagonal packing, the tensile scene's default, at
    ``--resolution``): the material file ``DIR/gelma.toml``;
 2. the tensile test with it at the scene defaults (the check of the calibration);
-3. the compression test in the calibration's packing (hexagonal), to platen strain 0.8 (the gel fails near
-   0.52; the scene's default stroke, strain 0.5, would stop short): the prediction of the compressive
-   modulus and fracture strain;
+3. the compression test in the calibration's packing (hexagonal) on the scene's squat sample, to platen
+   strain 0.8 (the gel fails near 0.52; the scene's default stroke, strain 0.5, would stop short): the
+   prediction of the compressive modulus and fracture strain (the first failure, ``failure_strain``: crushed
+   past it, the sample densifies to a higher stress);
 4. the 10 mm flat-punch puncture (random packing, the puncture's default; a prediction with no
    measurement to compare).
 
@@ -93,7 +94,8 @@ def main(argv=None) -> int:
                                      **params).summary
     t, c, p = summaries["tensile"], summaries["compression"], summaries["puncture"]
     tension = {"modulus": t.get("modulus"), "fracture_strain": t.get("fracture_strain", t.get("strain_at_peak"))}
-    compression = {"modulus": c.get("modulus"), "fracture_strain": c.get("fracture_strain")}
+    # the first failure: crushed past it, the squat sample densifies above its stress (docs/scenes.md)
+    compression = {"modulus": c.get("modulus"), "fracture_strain": c.get("failure_strain")}
     table = pd.DataFrame(rows(tension, compression))
     table.to_csv(out / "gelma.csv", index=False)
     print(f"calibrated: {out / 'gelma.toml'} ({fit['runs']} runs, residuals "

@@ -28,6 +28,9 @@ class Compression(Scene):
 
     name = "compression"
     default_shape = "cylinder"
+    #: A squat sample, as rubber and gel laboratories test (discs wider than tall): at 60 x 80 mm the
+    #: lubricated 2D block sways and snaps elastically before it fails (docs/scenes.md, "Compression").
+    defaults = {"height": 40.0}
     COLUMNS = {"strain": "-"}
     # templates/compression.lammps.j2: fix lower_platen ... yplane 0.0 NULL, fix upper_platen ... region upper_platen
     contact_walls = (("lower_platen", "yplane 0.0 NULL"), ("upper_platen", "region upper_platen"))
@@ -46,7 +49,10 @@ class Compression(Scene):
             x="strain", x_label="engineering strain (compressive) [-]", displacement_label="platen displacement [mm]",
             stress_label="engineering stress (compressive) [kPa]",
             fit=Fit("modulus", "strain", "stress", "kPa", "compressive modulus (initial linear fit)"),
-            points=(Point("fracture", "paper", "failure point (highest force, 30 % fall after it)"),),
+            # crushed past its first failure, a squat sample densifies and its stress may climb above that
+            # failure's: the highest stress is then no failure, the first peak with a 30 % fall after it is
+            points=(Point("fracture", "paper", "failure point (highest force, 30 % fall after it)"),
+                    Point("failure", "first_fracture", "first failure (first peak with a 30 % fall after it)")),
             loaders=(Loader("lower platen", "plane", y=(0.0,), side="below"),
                      Loader("upper platen", "plane", y=("platen_y",), side="above", motion=-1.0),
                      Loader("lower bonded layer", "held", y=(None, "lower_top"), when="bonded"),

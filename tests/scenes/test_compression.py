@@ -1,5 +1,6 @@
 """Uniaxial compression between platens (issue 12, item 2): the script, a run through failure with its
-report, and the compressive modulus against the tensile one at small strain, in 2D and 3D."""
+report, the default sample's quasi-static check, and the compressive modulus against the tensile one at small
+strain, in 2D and 3D."""
 
 from __future__ import annotations
 
@@ -33,22 +34,39 @@ def test_platens_start_on_the_sample_and_the_script_holds_only_what_it_uses():
 
 
 def test_a_compression_run_fails_and_is_reported(tmp_path):
-    """2D random packing at 4 mm (298 discs): the lubricated sample fails (a fall of the stress with bonds
-    broken) and its results carry the tensile keys where they mean the same."""
-    result = lmpgel.run("compression", "high", out=tmp_path / "run", resolution=4.0, stroke=36.0, step_budget=20000,
+    """2D random packing at 4 mm (149 discs, the default 60 x 40 mm sample): the lubricated sample of the low
+    gel fails (a fall of the stress of 30 % with bonds broken) and its results carry the tensile keys where they
+    mean the same. (The crushed sample carries load on, so the run may end at the stroke rather than on the
+    stop rule.)"""
+    result = lmpgel.run("compression", "low", out=tmp_path / "run", resolution=4.0, step_budget=20000,
                         progress=False)
     s = json.loads((result.folder / "results.json").read_text())
-    assert s["reason"] == "fracture" and s["fractured"] and s["broken_tension"] + s["broken_shear"] >= 3
+    assert s["fractured"] and s["broken_tension"] + s["broken_shear"] >= 3
     assert 0 < s["modulus_fit_strain"][1] <= s["fracture_strain"] < 0.45
     assert s["compressive_strength"] == s["peak_stress"] > 0 and s["units"]["modulus"] == "kPa"
     assert s["energy_closure_error"] < 0.01          # each term measured on its own: the platen's work is all there
-    for figure in ("compression_curves", "broken_bonds_compression", "compression-high-2d_morphology"):
+    for figure in ("compression_curves", "broken_bonds_compression", "compression-low-2d_morphology"):
         assert (result.folder / "figures" / f"{figure}.png").exists(), figure
     frame = Morphology(result.folder).run().results.frames[-1]
     upper = next(c for c in frame["loaders"] if c["name"] == "upper platen")
     top = json.loads((result.folder / "parameters.json").read_text())["geometry"]["platen_y"]
     assert upper["y"] == pytest.approx(top - frame["displacement"])    # the platen drawn where it is
     assert [c["name"] for c in frame["loaders"]] == ["lower platen", "upper platen"]   # no glued layers
+
+
+@pytest.mark.parametrize("height, quasi_static", [(None, True), (80.0, False)])
+def test_the_default_squat_sample_is_quasi_static_where_a_tall_one_buckles(tmp_path, height, quasi_static):
+    """`lmpgel run compression` as it runs (2D, high, 2 mm, 50,000 steps, 597 discs, 7 s): the default 60 x 40 mm
+    sample passes its quasi-static check (measured 0.0016) with the stress rising to the stroke's end and no
+    bond broken. The 60 x 80 mm block of earlier versions sways and snaps between the lubricated platens
+    before any bond breaks (measured 2.21; docs/scenes.md, "Compression"): why the default is squat."""
+    params = {} if height is None else {"height": height}
+    s = lmpgel.run("compression", "high", out=tmp_path / "run", progress=False, report=False, **params).summary
+    check = s["quasi_static"]
+    assert check["ok"] is quasi_static and (check["max_kinetic_over_strain_energy_before_peak"] < 0.01) is quasi_static
+    assert s["broken_tension"] + s["broken_shear"] <= 4 and not s["fractured"]
+    if quasi_static:
+        assert s["strain_at_peak"] == pytest.approx(0.5, abs=0.01)       # the stress rises to the end
 
 
 #: Small-strain runs (engineering strain 0.03, slow enough that the platen's start-up wave is small
