@@ -25,8 +25,9 @@ DATA = Path(__file__).resolve().parent / "data" / "fidelity.json"
 #: measured, at under a tenth of its steps (docs/fidelity.md).
 STEP_BUDGETS = {"draft": 20000, "default": 50000, "fine": 600000}
 #: Mean particle diameter [mm] of a gel that is the same at every resolution, per dimension and preset. 2D:
-#: the tensile test converges within 0.3 % from 4 mm on, the puncture does not converge (docs/fidelity.md). 3D
-#: (errors not measured): the 3D puncture passes its quasi-static check at 3 mm, at 4 mm only just, at 6 mm not.
+#: the tensile test converges within 0.3 % from 4 mm on, the puncture does not converge (docs/fidelity.md). 3D:
+#: the tensile test is the asked gel from 6 to 2 mm (the fcc size table); the 3D puncture passes its quasi-static
+#: check unheld at 3 mm, at 4 mm only just, at 6 mm not (there it is held).
 RESOLUTIONS = {2: {"draft": 4.0, "default": 2.0, "fine": 1.0}, 3: {"draft": 6.0, "default": 3.0, "fine": 2.0}}
 #: Mean particle diameter [mm] of a per-bond gel (it is a gel of this particle size).
 PER_BOND_RESOLUTION = {2: 2.0, 3: 6.0}

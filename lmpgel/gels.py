@@ -167,7 +167,16 @@ MICRO_MACRO: dict[tuple[str, int], dict] = {
         'strength': (0.2209, 0.5556, 1.1286, 1.586),
         'fracture_factor': (1.0942, 1.1702, 1.2435, 1.0),
         'command': 'python workflows/micro_macro.py', 'note': 'tensile scene at 6 mm, seed 1',
-        'resolution': 6.0, 'width': 60.0, 'depth': 60.0},
+        'resolution': 6.0, 'width': 60.0, 'depth': 60.0,
+        # the lattice cut to the block is not quite one lattice at every size: below 3 mm it is stiffer and
+        # stronger than the free-face factor makes it (docs/gels.md, "Size effect"); one sample per diameter
+        'size': {'resolution': (2.0, 2.5, 3.0, 4.0, 6.0),
+                 'modulus': (1.0663, 1.0376, 1.0103, 1.007, 1.0),
+                 'fracture_strain': (0.9952, 0.9959, 0.9974, 0.9978, 1.0),
+                 'strength': (1.0581, 1.0324, 1.0071, 1.0046, 1.0),
+                 'seeds': 1, 'data': 'docs/data/fcc_3d_size_effect.csv',
+                 'command': 'python workflows/gel_convergence.py --dim 3 --resolutions 6,4,3,2.5,2 (without the '
+                            'size table)'}},
     ('random', 3): {
         'alpha': (0.1, 0.25, 0.5, 1.0),
         'modulus': (0.3567, 0.4734, 0.6056, 0.7902),
@@ -208,9 +217,10 @@ class Coefficients:
     width: float = 60.0
     depth: float | None = None
     dim: int = 2
-    #: the size effect of a disordered packing: the seed-mean modulus, fracture strain and strength at each mean
-    #: diameter ``resolution`` of the table's sample, as factors on the table's; ``spread``: the seeds' standard
-    #: deviation of the fracture strain over its mean (none for the lattices, the same at every resolution)
+    #: the size effect: the seed-mean modulus, fracture strain and strength at each mean diameter ``resolution``
+    #: of the table's sample, as factors on the table's (a disordered packing; the fcc lattice below 3 mm; none
+    #: for the hexagonal 2D lattice, the same at every resolution); ``spread``: the seeds' standard deviation of
+    #: the fracture strain over its mean (a random packing only)
     size: dict | None = None
 
     def _size_at(self, name: str, resolution: float) -> float:
@@ -230,7 +240,7 @@ class Coefficients:
 
     def seed_spread(self, resolution: float) -> float | None:
         """The seeds' relative standard deviation of the fracture strain at ``resolution`` (None: a lattice)."""
-        return None if self.size is None else self._size_at("spread", resolution)
+        return None if self.size is None or "spread" not in self.size else self._size_at("spread", resolution)
 
     @property
     def measured_edge(self) -> float:
@@ -550,8 +560,9 @@ def docs_table() -> str:
              "factor | strength factor | seed spread of the fracture strain |", "|---|---|---|---|---|---|---|"]
     for key, entry in MICRO_MACRO.items():
         size = entry.get("size")
-        for d, m, e, g, sd in zip(*(size[k] for k in ("resolution", "modulus", "fracture_strain", "strength",
-                                                         "spread"))) if size else ():
+        spreads = size.get("spread", (None,) * len(size["resolution"])) if size else ()
+        for d, m, e, g, sd in zip(*(size[k] for k in ("resolution", "modulus", "fracture_strain", "strength")),
+                                  spreads) if size else ():
             rows.append(f"| {KINDS[key]} ({size['seeds']}) | {d:g} | {entry['width'] / d:.3g} | {m:.4g} | {e:.4g} | "
-                        f"{g:.4g} | {100 * sd:.0f} % |")
+                        f"{g:.4g} | {'-' if sd is None else f'{100 * sd:.0f} %'} |")
     return "\n".join(rows)

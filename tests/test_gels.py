@@ -170,7 +170,8 @@ def test_a_random_packing_is_the_seed_mean_gel_at_every_tabulated_resolution(dim
     bonds that give 0.5 on the table's seed at 2 mm) and its modulus moves by a few % (3D: -15 % from 6 to 3 mm):
     its size table scales the bond modulus and raises the bond break strain to match, so the asked modulus and
     fracture strain are the expected ones at every resolution, and the seeds' spread travels with them. The
-    lattices have no size table: their properties are the table's at every resolution (docs/gels.md)."""
+    hexagonal 2D lattice has no size table, and the fcc one is the table's from 6 mm up: their properties are
+    the table's there, with no seed spread (docs/gels.md)."""
     gel = material(GEL)
     c = gels.coefficients("random", dim)
     breaks = []
@@ -193,6 +194,22 @@ def test_a_random_packing_is_the_seed_mean_gel_at_every_tabulated_resolution(dim
     largest = c.fracture_strain[-1] * c.size["fracture_strain"][0]
     with pytest.raises(ParameterError, match=rf"largest {largest:.3g} at {lo:g} mm"):
         gels.bond_law(material({"youngs_modulus": 40.0, "fracture_strain": 0.95}), "random", dim, resolution=lo)
+
+
+def test_the_fcc_lattice_is_the_asked_gel_below_3_mm_by_its_size_table():
+    """The fcc block cut at 2 mm is 6.6 % stiffer and 5.8 % stronger than the free-face factor makes it (measured
+    with the extensometer: 40.00, 40.28, 40.41, 41.50, 42.65 kPa at 6, 4, 3, 2.5, 2 mm for E = 40 kPa without
+    the table; docs/gels.md): its size table divides the bond modulus by that factor at every tabulated diameter,
+    and a lattice has no seed spread."""
+    gel = material(GEL)
+    c = gels.coefficients("hexagonal", 3)
+    assert c.size["resolution"] == (2.0, 2.5, 3.0, 4.0, 6.0) and c.size_factors(6.0)["modulus"] == 1.0
+    for d, modulus, fracture in zip(*(c.size[k] for k in ("resolution", "modulus", "fracture_strain"))):
+        origin = (law := gels.bond_law(gel, "hexagonal", 3, resolution=d, width=60.0, depth=60.0)).origin
+        assert origin["size_factors"]["modulus"] == pytest.approx(modulus, rel=1e-12)
+        assert law.bonds.kn * c.modulus_at(1.0, origin["edge_factor"]) * modulus == pytest.approx(40.0, rel=1e-9)
+        assert origin["expected_fracture_strain"] == pytest.approx(0.5, rel=1e-9) and origin["seed_spread"] is None
+        assert c.fracture_strain_at(origin["bond_break_strain"]) == pytest.approx(0.5 / fracture, rel=1e-9)
 
 
 def test_the_docs_hold_the_table_of_the_code():
