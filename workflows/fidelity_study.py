@@ -71,6 +71,11 @@ SERIES = {
                                 {"resolution": 2.0}),
     "compression-low-budget": ("compression", "low", "step_budget", (20000, 50000, 150000, 600000), (1, 2, 3),
                                {"resolution": 2.0}),
+    # the puncture's gel by properties in compression (it does not fail within strain 0.5): both knobs
+    "compression-gel-resolution": ("compression", "puncture", "resolution", (4.0, 3.0, 2.0, 1.5, 1.0), (1, 2, 3),
+                                   {"step_budget": 150000}),
+    "compression-gel-budget": ("compression", "puncture", "step_budget", (20000, 50000, 150000, 600000), (1, 2, 3),
+                               {"resolution": 2.0}),
     # the default 3D puncture (6 mm, held: docs/fidelity.md), both gels, at its budget and four times it
     "puncture-high-budget-3d": ("puncture", "high", "step_budget", (50000, 200000), (1,),
                                 {"dim": 3, "resolution": 6.0}),
@@ -162,6 +167,7 @@ def presets_table(study: dict) -> str:
             "tensile 3D, high": ("tensile", "high", "tensile-high-budget-3d"),
             f"tensile 3D, {GELS['tensile']['name']}": ("tensile", "tensile", "tensile-gel-resolution-3d"),
             "compression, high": ("compression", "high", "compression-high-budget"),
+            f"compression, {GELS['puncture']['name']}": ("compression", "puncture", "compression-gel-resolution"),
             "compression, low": ("compression", "low", "compression-low-budget")}.items():
         if not any(s["name"] == series_name for s in study["series"]):
             continue

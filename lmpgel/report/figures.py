@@ -203,7 +203,7 @@ def pareto(curves: dict, properties: tuple, title: str):
     draws |error of the seed mean| (solid) and the seed spread (dotted, same colour) of ``properties``
     (``(column, label)``) against the mean wall time, each point labelled with its knob value.
     """
-    fig, axes = plt.subplots(1, len(properties), figsize=(4.6 * len(properties), 4.2), constrained_layout=True,
+    fig, axes = plt.subplots(1, len(properties), figsize=(4.6 * len(properties) + 2.2, 4.2), constrained_layout=True,
                              squeeze=False)
     for ax, (name, label) in zip(axes[0], properties):
         for k, (curve, (knob, summary)) in enumerate(curves.items()):
@@ -221,7 +221,9 @@ def pareto(curves: dict, properties: tuple, title: str):
         for axis in (ax.xaxis, ax.yaxis):       # a short range labels its minor ticks, and they overlap
             axis.set_minor_formatter(matplotlib.ticker.NullFormatter())
         _style(ax)
-    axes[0][0].legend(fontsize=7, frameon=False)
+    # beside the panels: with several curves a legend inside covers some of them
+    axes[0][-1].legend(*axes[0][0].get_legend_handles_labels(), fontsize=7, frameon=False, loc="upper left",
+                       bbox_to_anchor=(1.02, 1.0))
     fig.suptitle(title, fontsize=10)
     return fig
 
