@@ -560,9 +560,11 @@ def docs_table() -> str:
              "factor | strength factor | seed spread of the fracture strain |", "|---|---|---|---|---|---|---|"]
     for key, entry in MICRO_MACRO.items():
         size = entry.get("size")
-        spreads = size.get("spread", (None,) * len(size["resolution"])) if size else ()
+        if size is None:
+            continue
+        spreads = size.get("spread", (None,) * len(size["resolution"]))      # a lattice has no seeds
         for d, m, e, g, sd in zip(*(size[k] for k in ("resolution", "modulus", "fracture_strain", "strength")),
-                                  spreads) if size else ():
+                                  spreads):
             rows.append(f"| {KINDS[key]} ({size['seeds']}) | {d:g} | {entry['width'] / d:.3g} | {m:.4g} | {e:.4g} | "
                         f"{g:.4g} | {'-' if sd is None else f'{100 * sd:.0f} %'} |")
     return "\n".join(rows)

@@ -368,13 +368,13 @@ def linear_fit(position, value, stop: int | None = None, tolerance: float = 0.02
         raise ValueError(f"too few points for a linear fit ({stop - start + 1})")
     first = start
     end, a, b, fits = _longest_fit(x[first:stop + 1], y[first:stop + 1], tolerance, min_points)
-    if not fits:        # nothing fits from the first row: from the first later row a line fits from, over at
-        # least a quarter of the curve to the peak (past the toe, and not along a plateau within it)
-        def past_the_toe(k: int) -> bool:
-            e, _, _, ok = _longest_fit(x[k:stop + 1], y[k:stop + 1], tolerance, min_points)
-            return ok and x[k + e] - x[k] >= 0.25 * (x[stop] - x[start])
-        first = next((k for k in range(start + 1, start + 1 + (stop - start) // 4) if past_the_toe(k)), start)
-        end, a, b, _ = _longest_fit(x[first:stop + 1], y[first:stop + 1], tolerance, min_points)
+    if not fits:        # from the first later row a line fits from, over at least a quarter of the curve to the
+        # peak (past the toe, and not along a plateau within it); else the fewest rows from the first row
+        for k in range(start + 1, start + 1 + (stop - start) // 4):
+            later = _longest_fit(x[k:stop + 1], y[k:stop + 1], tolerance, min_points)
+            if later[3] and x[k + later[0]] - x[k] >= 0.25 * (x[stop] - x[start]):
+                first, (end, a, b, _) = k, later
+                break
     xs, ys = x[first:first + end + 1], y[first:first + end + 1]
     fitted = a * xs + b
     ss_tot = float(((ys - ys.mean()) ** 2).sum())
