@@ -96,6 +96,12 @@ def split_settings(scene_name: str, settings: list[str]) -> tuple[dict, dict]:
     return scene_values, material_values
 
 
+def _until(quasi_static: dict) -> str:
+    """What the quasi-static check was judged before: the peak force, or the profile's point (a first failure)."""
+    until = quasi_static.get("judged_until", "peak")
+    return "peak" if until == "peak" else f"{until.replace('_', ' ')} point"
+
+
 def _run(args) -> int:
     from . import runner  # noqa: PLC0415
     from .materials import material  # noqa: PLC0415
@@ -145,7 +151,7 @@ def _summary(result) -> None:
             "no row with strain energy to judge"
         print(f"  time step {_g(s['timestep'], '.4g')} s, mass x {_g(s['mass_scale'], '.4g')}, remedy: {s['remedy']}; "
               f"quasi-static check: kinetic/strain energy <= {_g(ratio)} "
-              f"before the peak ({verdict}, limit {_g(qs['limit'], 'g')})")
+              f"before the {_until(qs)} ({verdict}, limit {_g(qs['limit'], 'g')})")
         expected = s.get("expected_error")
         if expected:
             lines = [f"{name.replace('_', ' ')} {error_text(terms)}" for name, terms in expected.items()

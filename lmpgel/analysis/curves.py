@@ -209,7 +209,7 @@ class FractureAnalysis(Analysis):
         """(row, text, filled) of every point the profile reports, then the initial fracture (hollow) unless
         it is one of them (the 3D puncture point often is)."""
         r, profile = self.results, self.profile
-        marks = [(r.fracture.index, "fracture", True)]
+        marks = [(r.fracture.index, "fracture" if r.fracture.fractured else "peak (no fracture)", True)]
         for spec in profile["points"][1:]:
             point = r.points[spec["name"]]
             if point is not None:

@@ -19,26 +19,40 @@ from .fracture_energy import fracture_energy
 class QuasiStatic(Analysis):
     """Whether a run was quasi-static: its largest kinetic over strain energy before the peak force, judged
     against the scene's ``quasi_static_limit``; after the peak it is reported, not judged (a scaled mass rings
-    there where the real gel is overdamped: docs/scenes.md, "Time step and the dashpot remedy").
+    there where the real gel is overdamped: docs/scenes.md, "Time step and the dashpot remedy"). Where the
+    scene's profile names a point to judge before (``quasi_static_until``: a compression's first failure) and
+    the run has it, "the peak" is that point instead.
 
     Rows count from 10 % of the largest strain energy on (the punch or clamps start at full speed: the
     start-up transient is not part of the check; :func:`~lmpgel.analysis.fracture.kinetic_over_strain`).
 
-    Results: ``before``, ``after`` (``None`` where no row counts), ``limit``, ``ok``.
+    ``fracture``: the run's :class:`FractureAnalysis`, if already computed (else computed where needed).
+    Results: ``before``, ``after`` (``None`` where no row counts), ``limit``, ``ok``, ``until`` (the
+    point's name, or ``"peak"``).
     """
+
+    def __init__(self, run, fracture: FractureAnalysis | None = None):
+        super().__init__(run)
+        self.fracture = fracture
 
     def _conclude(self) -> None:
         r, table = self._results, self.run_folder.series
-        peak = int(np.argmax(table["force"].to_numpy()))
+        peak, r.until = int(np.argmax(table["force"].to_numpy())), "peak"
+        name = self.run_folder.profile.get("quasi_static_until")
+        if name:
+            self.fracture = self.fracture or FractureAnalysis(self.run_folder).run()
+            point = self.fracture.results.points[name]
+            if point is not None and point.index < peak:
+                peak, r.until = point.index, name
         r.before, r.after = kinetic_over_strain(table["kinetic_energy"], table["strain_energy"], peak)
         r.limit = self.run_folder.parameter("quasi_static_limit")
         r.ok = r.before is not None and r.before <= r.limit
 
     def summary(self) -> dict:
-        """The ``quasi_static`` entry of ``results.json``."""
+        """The ``quasi_static`` entry of ``results.json`` (``..._before_peak``: before ``judged_until``)."""
         r = self.results
         return {"max_kinetic_over_strain_energy_before_peak": r.before, "limit": r.limit, "ok": r.ok,
-                "max_kinetic_over_strain_energy_after_peak": r.after}
+                "max_kinetic_over_strain_energy_after_peak": r.after, "judged_until": r.until}
 
 
 def properties(run, fracture: FractureAnalysis | None = None, budget: EnergyBudget | None = None) -> dict:
@@ -58,7 +72,7 @@ def properties(run, fracture: FractureAnalysis | None = None, budget: EnergyBudg
     values = fracture.summary()
     values["energy_closure_error"] = budget.results.closure_error if budget is not None else None
     values["energy_closure_at_fracture"] = budget.results.closure_at_fracture if budget is not None else None
-    values["quasi_static"] = QuasiStatic(run).run().summary()
+    values["quasi_static"] = QuasiStatic(run, fracture).run().summary()
     released = fracture_energy(run)
     values["fracture_energy"] = released.energy if released.broken else None
     values["broken_cross_section"] = released.area

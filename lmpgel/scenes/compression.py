@@ -66,7 +66,7 @@ class Compression(Scene):
                             "contacts). Arrows: failure point (peak stress, fracture strain)."),),
             morphology_caption="Fig 2 style, compression", initial_caption="Fig 3 style, compression",
             loader_text="grey: platens (blue: the particles bonded to them, if any)", columns=cls.column_units(),
-            strength="compressive_strength")
+            strength="compressive_strength", quasi_static_until="failure")
 
     def default_stroke(self) -> float:
         return 0.5 * self.params.height        # engineering strain 0.5

@@ -117,6 +117,9 @@ class Profile:
     loader_text: str                  #: how the pictures colour the loaders, for captions
     columns: dict = field(default_factory=dict)   #: time-series column -> unit (the scene's own and the common ones)
     strength: str | None = None       #: a further results.json key for the peak stress ("tensile_strength")
+    #: the point (a name of ``points``) before which the quasi-static check is judged where the run has it,
+    #: else before the peak force: a crushed sample densifies past its failure, its highest force comes last
+    quasi_static_until: str | None = None
 
     def __post_init__(self):
         if not self.points or self.points[0].rule != "paper":
@@ -125,6 +128,9 @@ class Profile:
         unknown = [p.rule for p in self.points if p.rule not in RULES]
         if unknown:
             raise ValueError(f"unknown fracture-point rule(s) {unknown}: {', '.join(RULES)}")
+        if self.quasi_static_until not in (None, *(p.name for p in self.points)):
+            raise ValueError(f"quasi_static_until {self.quasi_static_until!r} is none of the points "
+                             f"{[p.name for p in self.points]}")
 
     def as_dict(self) -> dict:
         return asdict(self)
