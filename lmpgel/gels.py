@@ -187,14 +187,17 @@ MICRO_MACRO: dict[tuple[str, int], dict] = {
         'fracture_factor': (1.3099, 1.1942, 1.1074, 1.0),
         'command': 'python workflows/micro_macro.py', 'note': 'tensile scene at 6 mm, seed 1',
         'resolution': 6.0, 'width': 60.0, 'depth': 60.0,
-        'size': {'resolution': (3.0, 4.0, 6.0),
-                 'modulus': (0.8447, 0.9371, 0.9941),
-                 'fracture_strain': (0.7913, 0.9024, 1.0055),
-                 'strength': (0.6789, 0.8246, 0.9671),
-                 'spread': (0.037, 0.054, 0.025),
-                 'seeds': 3, 'data': 'docs/data/random_3d_size_effect.csv',
+        # 2 mm: measured with the 3 mm factors applied (the table's value then), so its factors are those
+        # times the measured ratio to the asked gel (docs/gels.md, "Size effect")
+        'size': {'resolution': (2.0, 3.0, 4.0, 6.0),
+                 'modulus': (0.7421, 0.8447, 0.9371, 0.9941),
+                 'fracture_strain': (0.7657, 0.7913, 0.9024, 1.0055),
+                 'strength': (0.6251, 0.6789, 0.8246, 0.9671),
+                 'spread': (0.042, 0.037, 0.054, 0.025),
+                 'seeds': 3, 'data': 'docs/data/random_3d_size_effect.csv, docs/data/random_3d_size_effect_2mm.csv',
                  'command': 'python workflows/gel_convergence.py --dim 3 --packing random --resolutions 6,4 '
-                            '--seeds 1,2,3; --resolutions 3 --seeds 1,2 (without the size table)'}},
+                            '--seeds 1,2,3; --resolutions 3 --seeds 1,2 (without the size table); --resolutions 2 '
+                            '--seeds 1,2 (with the table of 3-6 mm)'}},
 }
 
 
