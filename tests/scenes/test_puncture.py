@@ -34,11 +34,11 @@ def test_3d_puncture_point_on_a_short_run(tmp_path):
     assert s["puncture_force"] == puncture.value < s["peak_force"]          # below the plateau's highest force
     assert not paper.fractured and s["fracture_distance"] is None           # no 30 % fall after the highest
     assert s["units"]["puncture_distance"] == "mm"
-    assert [text for _, text, _ in fa.marks()][:2] == ["fracture", "puncture point"]
+    assert [text for _, text, _ in fa.marks()][:2] == ["peak (no fracture)", "puncture point"]
     profile = fa.profile                                    # the report: two filled arrows and the rows of both
     figure = load_curves([fa], profile["figures"][0])
     notes = [t.get_text() for t in figure.axes[0].texts]
-    assert any(t.startswith("fracture") for t in notes) and any(t.startswith("puncture point") for t in notes)
+    assert any(t.startswith("peak (no fracture)") for t in notes) and any(t.startswith("puncture point") for t in notes)
     shown = [key for key, _ in rows([profile])]
     assert {"peak_force", "fracture_distance", "puncture_force", "puncture_distance"} <= set(shown)
     assert s["puncture_stress"] == pytest.approx(s["puncture_force"] / (3.14159265 * 25.0), rel=1e-3)
