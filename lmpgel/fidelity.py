@@ -75,11 +75,13 @@ UNMATCHED = frozenset({"seed", "fidelity", "resolution", "step_budget", "dump_in
 
 
 def study_parameters(built) -> dict:
-    """The scene parameters a study series records and a run must share with it (a 10 mm stroke, another
-    sample height or a held loader is another case): as asked, so that what the scene derives from a knob
-    (the tensile stroke from the resolution) follows the knob; the hold as resolved (auto holds some cases)."""
-    asked = {name: d["value"] for name, d in built.params.describe().items() if name not in UNMATCHED}
-    return {**asked, "hold_tolerance": built.hold_tolerance}
+    """The scene parameters a study series records and a run must share with it (a 10 mm stroke or another
+    sample height is another case): as asked, so that what the scene derives from a knob (the tensile stroke
+    from the resolution) follows the knob. The hold is not among them: resolved, it may change with the
+    resolution (auto holds a 3D puncture of coarse spheres), so each point records its own
+    (``hold_tolerance``) and a run must share that."""
+    return {name: d["value"] for name, d in built.params.describe().items()
+            if name not in UNMATCHED and name != "hold_tolerance"}
 
 
 def gel_key(mat) -> str:
@@ -91,7 +93,8 @@ def expected_error(built, data: dict | None = None) -> dict:
     """The expected relative error of a run's fracture properties, as the fidelity study measured it.
 
     ``built`` is the run's :class:`~lmpgel.scenes.Scene`; a series applies to it where scene, gel and every
-    :func:`study_parameters` are the study's. Per property (the study's), per term:
+    :func:`study_parameters` are the study's, a point where also its hold is the run's (a held loader is
+    another case). Per property (the study's), per term:
     ``time step`` -- the worst seed's error at this step budget against the study's finest budget
     (at this resolution); ``resolution`` (a gel the same at every
     resolution only) -- the seed mean's error at this resolution against the finest (measured at one
@@ -117,7 +120,7 @@ def expected_error(built, data: dict | None = None) -> dict:
             if s["knob"] != knob or (knob == "step_budget" and s["fixed"].get("resolution") != at["resolution"]):
                 continue
             for point in s["points"]:
-                if point["value"] == at[knob]:
+                if point["value"] == at[knob] and point["hold_tolerance"] == built.hold_tolerance:
                     reference = kind != "spread" and point["value"] == s["reference"]
                     values = {q: REFERENCE for q in point[kind]} if reference else point[kind]
                     return values, {"gel": s["measured_with"], "seeds": s["seeds"], **s["fixed"]}

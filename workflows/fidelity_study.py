@@ -77,10 +77,23 @@ SERIES = {
     "compression-gel-budget": ("compression", "puncture", "step_budget", (20000, 50000, 150000, 600000), (1, 2, 3),
                                {"resolution": 2.0}),
     # the default 3D puncture (6 mm, held: docs/fidelity.md), both gels, at its budget and four times it
-    "puncture-high-budget-3d": ("puncture", "high", "step_budget", (50000, 200000), (1,),
+    # (`low`: one seed)
+    "puncture-high-budget-3d": ("puncture", "high", "step_budget", (50000, 200000), (1, 2, 3),
                                 {"dim": 3, "resolution": 6.0}),
     "puncture-low-budget-3d": ("puncture", "low", "step_budget", (50000, 200000), (1,),
                                {"dim": 3, "resolution": 6.0}),
+    # the puncture's gel by properties in 3D (random packing, 3 mm its default): the resolution and the seed
+    # spread
+    "puncture-gel-resolution-3d": ("puncture", "puncture", "resolution", (6.0, 4.0, 3.0, 2.0), (1, 2, 3),
+                                   {"dim": 3, "step_budget": 150000}),
+    # 3D compression (random cylinder): both per-bond gels at their 3D default, the gel by properties by
+    # resolution from its 3D default (3 mm) down (2 mm: about 10 min a seed, not run)
+    "compression-high-budget-3d": ("compression", "high", "step_budget", (20000, 50000, 150000, 600000),
+                                   (1, 2, 3), {"dim": 3, "resolution": 6.0}),
+    "compression-low-budget-3d": ("compression", "low", "step_budget", (20000, 50000, 150000, 600000),
+                                  (1, 2, 3), {"dim": 3, "resolution": 6.0}),
+    "compression-gel-resolution-3d": ("compression", "puncture", "resolution", (6.0, 4.0, 3.0), (1, 2, 3),
+                                      {"dim": 3, "step_budget": 150000}),
 }
 
 
@@ -139,7 +152,10 @@ def data(summaries: dict) -> dict:
             "fixed": fixed, "seeds": list(seeds),
             "parameters": study_parameters(make_scene(scene, gel_of(gel), **fixed)),      # what else it held
             "reference": float(summary.loc[summary["reference"], knob].iloc[0]),
-            "points": [{"value": float(row[knob]), "wall_time": round(float(row["wall_time"]), 2),
+            "points": [{"value": float(row[knob]),
+                        "hold_tolerance": make_scene(scene, gel_of(gel), **fixed,
+                                                     **{knob: _knob(knob, row)}).hold_tolerance,
+                        "wall_time": round(float(row["wall_time"]), 2),
                         "wall_time_ratio": round(float(row["wall_time_ratio"]), 4),
                         "particles": round(float(row["particles"])),
                         "kinetic_over_strain": float(row["kinetic_over_strain"]),
@@ -168,7 +184,14 @@ def presets_table(study: dict) -> str:
             f"tensile 3D, {GELS['tensile']['name']}": ("tensile", "tensile", "tensile-gel-resolution-3d"),
             "compression, high": ("compression", "high", "compression-high-budget"),
             f"compression, {GELS['puncture']['name']}": ("compression", "puncture", "compression-gel-resolution"),
-            "compression, low": ("compression", "low", "compression-low-budget")}.items():
+            "compression, low": ("compression", "low", "compression-low-budget"),
+            "puncture 3D, high": ("puncture", "high", "puncture-high-budget-3d"),
+            "puncture 3D, low": ("puncture", "low", "puncture-low-budget-3d"),
+            f"puncture 3D, {GELS['puncture']['name']}": ("puncture", "puncture", "puncture-gel-resolution-3d"),
+            "compression 3D, high": ("compression", "high", "compression-high-budget-3d"),
+            "compression 3D, low": ("compression", "low", "compression-low-budget-3d"),
+            f"compression 3D, {GELS['puncture']['name']}": ("compression", "puncture",
+                                                            "compression-gel-resolution-3d")}.items():
         if not any(s["name"] == series_name for s in study["series"]):
             continue
         dim = case_of(series_name)[1]
@@ -182,6 +205,11 @@ def presets_table(study: dict) -> str:
                          f"{'-' if time is None else f'{time:.1f}'} | {ratio} | "
                          f"{error_text(e['peak_force'])} | {error_text(e.get(where, {'time step': 'not measured'}))} |")
     return "\n".join(lines)
+
+
+def _knob(knob: str, row):
+    """A summary row's value of ``knob`` as a scene takes it (a step budget is a whole number)."""
+    return int(row[knob]) if knob == "step_budget" else float(row[knob])
 
 
 def _number(value):

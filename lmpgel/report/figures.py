@@ -218,7 +218,13 @@ def pareto(curves: dict, properties: tuple, title: str):
                             fontsize=6.5, color=c, xytext=(2, 2), textcoords="offset points")
         ax.set(xscale="log", yscale="log", xlabel="wall time per run [s]",
                ylabel=f"|relative error| of the {label}")
-        for axis in (ax.xaxis, ax.yaxis):       # a short range labels its minor ticks, and they overlap
+        for axis in (ax.xaxis, ax.yaxis):       # labels at 1, 2, 5 x 10^k, none overlapping; a range within
+            lo, hi = sorted(axis.get_view_interval())           # a factor 3 gets four plain ones instead
+            short = hi < 3 * lo
+            axis.set_major_locator(matplotlib.ticker.MaxNLocator(4) if short else
+                                   matplotlib.ticker.LogLocator(subs=(1.0, 2.0, 5.0)))
+            axis.set_major_formatter(matplotlib.ticker.ScalarFormatter() if short else
+                                     matplotlib.ticker.LogFormatterSciNotation(labelOnlyBase=False))
             axis.set_minor_formatter(matplotlib.ticker.NullFormatter())
         _style(ax)
     # beside the panels: with several curves a legend inside covers some of them
