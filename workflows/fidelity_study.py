@@ -86,8 +86,8 @@ SERIES = {
     # spread
     "puncture-gel-resolution-3d": ("puncture", "puncture", "resolution", (6.0, 4.0, 3.0, 2.0), (1, 2, 3),
                                    {"dim": 3, "step_budget": 150000}),
-    # 3D compression (random cylinder): both per-bond gels at their 3D default, the gel by properties by
-    # resolution from its 3D default (3 mm) down (2 mm: about 10 min a seed, not run)
+    # 3D compression (random cylinder): both per-bond gels at their 3D default, the gel by properties at 6, 4
+    # and 3 mm (its 3D default; 2 mm, about 17 min a seed, is not run)
     "compression-high-budget-3d": ("compression", "high", "step_budget", (20000, 50000, 150000, 600000),
                                    (1, 2, 3), {"dim": 3, "resolution": 6.0}),
     "compression-low-budget-3d": ("compression", "low", "step_budget", (20000, 50000, 150000, 600000),
