@@ -49,7 +49,8 @@ class QuasiStatic(Analysis):
         r.ok = r.before is not None and r.before <= r.limit
 
     def summary(self) -> dict:
-        """The ``quasi_static`` entry of ``results.json`` (``..._before_peak``: before ``judged_until``)."""
+        """The ``quasi_static`` entry of ``results.json`` (``..._before_peak`` and ``..._after_peak``: before and
+        after ``judged_until``)."""
         r = self.results
         return {"max_kinetic_over_strain_energy_before_peak": r.before, "limit": r.limit, "ok": r.ok,
                 "max_kinetic_over_strain_energy_after_peak": r.after, "judged_until": r.until}

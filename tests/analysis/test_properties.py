@@ -52,6 +52,9 @@ def test_a_crushed_compression_is_judged_before_its_first_failure(tmp_path, scen
     check = QuasiStatic(_crushed_compression(tmp_path, scene)).run().summary()
     assert check["judged_until"] == until and check["ok"] == (until == "failure")
     assert check["max_kinetic_over_strain_energy_before_peak"] == pytest.approx(before)
+    # after the judged point: the failure's ringing (row 4) for the compression, nothing that counts for the
+    # puncture (its last row, 2.5 / 250, is the judged one)
+    assert check["max_kinetic_over_strain_energy_after_peak"] == (pytest.approx(0.5) if until == "failure" else None)
 
 
 def test_the_pictures_call_a_peak_with_no_fall_after_it_no_fracture(tmp_path):
