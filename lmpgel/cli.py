@@ -161,8 +161,8 @@ def _summary(result) -> None:
             print("  the force fell with next to no bond broken: the sample slid, tipped over or buckled away "
                   "from the punch; no fracture (report.html shows the morphology)")
         if qs.get("max_kinetic_over_strain_energy_after_peak") is not None:
-            print(f"  after the {_until(qs)}: kinetic/strain energy <= {_g(qs['max_kinetic_over_strain_energy_after_peak'])} "
-                  "(reported, not judged: docs/scenes.md)")
+            after = _g(qs["max_kinetic_over_strain_energy_after_peak"])
+            print(f"  after the {_until(qs)}: kinetic/strain energy <= {after} (reported, not judged: docs/scenes.md)")
 
 
 def _resume(args) -> int:
