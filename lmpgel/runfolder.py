@@ -224,11 +224,21 @@ def default_folder(scene, templates=None) -> Path:
 
 
 def case_differences(there: dict, asked: dict) -> list[str]:
-    """What differs between two scene specs ("wall_friction 0.5 there, 0.1 asked")."""
+    """What differs between two scene specs ("wall_friction 0.5 there, 0.1 asked").
+
+    A scene parameter the run there does not record came after it, and that lmpgel ran it as the
+    parameter's default: asked at its default, it is no difference.
+    """
     if there["scene"] != asked["scene"]:
         return [f"scene {there['scene']} there, {asked['scene']} asked"]
+    from .scenes import scene_class  # noqa: PLC0415
+    defaults = {p.name: p.default for p in scene_class(asked["scene"]).all_parameters()}
+    def same(group, key, value):
+        if group == "params" and key not in there[group] and key in defaults:
+            return value == defaults[key]
+        return there[group].get(key) == value
     return [f"{key} {there[group].get(key)!r} there, {value!r} asked" for group in ("material", "params")
-            for key, value in asked[group].items() if there[group].get(key) != value]
+            for key, value in asked[group].items() if not same(group, key, value)]
 
 
 # -- making a folder ---------------------------------------------------------------

@@ -83,9 +83,13 @@ COMMON: tuple[Parameter, ...] = (
       "DESIGN decision 10 after the peak, docs/scenes.md)", low=0.0, high=10.0),
     P("hold_tolerance", "-", None, "bonds break only at rest: breaking is suspended while the loader moves; an "
       "output interval that leaves a bond loaded to its strength holds the loader and relaxes the sample until "
-      "kinetic / strain energy is below this, then the bonds at their strength break (auto: 1e-5 for a 3D "
+      "kinetic / strain energy is below this, then the bonds at their strength break (auto: 1e-6 for a 3D "
       "puncture whose punch spans fewer than two particle diameters, which fails its quasi-static check "
       "unheld; 0, no hold, elsewhere; docs/scenes.md, 'Holding the loader')", low=0.0, high=0.01, auto="auto"),
+    P("hold_at", "-", "strength", "when a held run (hold_tolerance > 0) holds the loader and relaxes: 'strength', "
+      "after an output interval that leaves a bond loaded to its strength; 'interval', after every output interval "
+      "(the sample is at rest at every row, also while it loads; several times the steps)", kind=str,
+      choices=("strength", "interval")),
     P("min_breaks", "-", 3, "fewest broken bonds that make a fall of the load a fracture (the stop rule and the "
       "analysis; with fewer the run is 'unloaded')", kind=int, low=1, high=10**6),
 )
@@ -247,6 +251,9 @@ class Scene:
         if p.stop_displacement >= self.stroke:
             raise ParameterError(f"stop_displacement = {p.stop_displacement:g} mm must be less than the stroke "
                                  f"{self.stroke:g} mm")
+        if p.hold_at == "interval" and self.hold_tolerance <= 0:
+            raise ParameterError("hold_at = 'interval' holds the loader at every output interval, which needs a "
+                                 "hold: give hold_tolerance > 0 (at most 0.01; 1e-5 is docs/findings.md's)")
 
     def estimated_particles(self) -> int:
         """The particle count of the packing, estimated from the geometry alone (within ~10 %; instant)."""
@@ -321,7 +328,8 @@ class Scene:
             scale = st.mass_scale_for(target / p.safety)
             remedy = "density scaling (auto: stroke within step_budget)" if scale > 1 else "none"
         if self.hold_tolerance > 0:
-            remedy += f"; loader held after breaks, bonds break at rest (hold_tolerance {self.hold_tolerance:g})"
+            held = "every output interval" if p.hold_at == "interval" else "breaks"
+            remedy += f"; loader held after {held}, bonds break at rest (hold_tolerance {self.hold_tolerance:g})"
         # the post-peak half of the remedy: a mass-proportional drag that gives the lowest mode the
         # damping ratio lowest_mode_damping at this mass scale (docs/scenes.md, "The post-peak remedy")
         mode, drag = None, 0.0
@@ -371,13 +379,16 @@ class Scene:
         1 / (2 omega), omega its scaled frequency), and every ``check_every`` steps (a quarter
         e-fold of that mode) the kinetic over strain energy is compared with the tolerance. At
         rest every bond whose load ratio is 1 or more breaks, and the sample relaxes again. What
-        is judged is a state of rest, which neither the drag nor the mass scale chooses.
+        is judged is a state of rest, which neither the drag nor the mass scale chooses. With
+        ``hold_at = "interval"`` the loader is held after every output interval: the sample also
+        loads from rest, so the loading's inertia leaves no trace in the state the breaks inherit.
         """
         if self.hold_tolerance <= 0:
             return None
         t = self.timestep
         omega = t["lowest_mode_omega_scaled"]
-        return {"tolerance": self.hold_tolerance, "drag_time": 1.0 / (2.0 * omega),
+        return {"tolerance": self.hold_tolerance, "every_interval": self.params.hold_at == "interval",
+                "drag_time": 1.0 / (2.0 * omega),
                 "check_every": max(1, math.ceil(0.25 / (omega * t["dt"]))), "max_checks": HOLD_MAX_CHECKS}
 
     def dump_format(self) -> dict:

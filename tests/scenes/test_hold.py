@@ -49,6 +49,33 @@ def test_a_held_run_stops_its_loader_and_suspends_breaking():
     assert "dissipated_hold" in s.columns()
 
 
+def test_hold_at_interval_holds_after_every_output_interval_and_needs_a_hold():
+    # hold_at = strength: the loop body holds only when a bond is loaded to its strength; interval: always
+    def chunk(**params):
+        return runfolder.scripts(scene("puncture", "high", **SMALL, **params))[runfolder.CHUNK_SCRIPT]
+    include = ["include", runfolder.HOLD_SCRIPT]
+    at_strength, every = chunk(hold_tolerance=1e-5), chunk(hold_tolerance=1e-5, hold_at="interval")
+    assert include not in commands(at_strength, "include") and "c_most_loaded>=1" in at_strength
+    assert include in commands(every, "include") and "c_most_loaded>=1" not in every
+    assert "held after every output interval" in scene("puncture", "high", hold_tolerance=1e-5, hold_at="interval",
+                                                        **SMALL).timestep["remedy"]
+    with pytest.raises(ParameterError, match=r"hold_at = 'interval'.*hold_tolerance > 0"):
+        scene("puncture", "high", hold_at="interval", **SMALL)
+    with pytest.raises(ParameterError, match="hold_at"):
+        scene("puncture", "high", hold_tolerance=1e-5, hold_at="always", **SMALL)
+
+
+def test_a_run_made_before_a_parameter_existed_is_the_case_of_its_default():
+    # a run folder of an older lmpgel lacks the later parameter (hold_at): it ran as its default, so it is
+    # kept for a run asked at the default and refused for another value
+    asked = runfolder.spec_of(scene("puncture", "high", **SMALL))
+    older = {**asked, "params": {k: v for k, v in asked["params"].items() if k != "hold_at"}}
+    assert runfolder.case_differences(older, asked) == []
+    other = runfolder.spec_of(scene("puncture", "high", hold_tolerance=1e-5, hold_at="interval", **SMALL))
+    assert "hold_at None there, 'interval' asked" in runfolder.case_differences(
+        {**other, "params": {k: v for k, v in other["params"].items() if k != "hold_at"}}, other)
+
+
 @pytest.mark.parametrize("name, params", [("tensile", dict(resolution=4.0)),
                                           ("compression", dict(resolution=4.0, bonded_platens=True))])
 def test_held_clamps_and_glued_platens_follow_the_loading_time(name, params):
@@ -59,17 +86,17 @@ def test_held_clamps_and_glued_platens_follow_the_loading_time(name, params):
 
 
 def test_the_3d_puncture_holds_by_default_and_nothing_else_does():
-    # hold_tolerance auto: 1e-5 for a 3D puncture whose punch spans fewer than 2 diameters only, which
+    # hold_tolerance auto: 1e-6 for a 3D puncture whose punch spans fewer than 2 diameters only, which
     # fails its quasi-static check unheld (docs/fidelity.md, "Every default's quasi-static check"); an
     # explicit value wins; the resolved value is recorded (a kept run of another resolved value is another
     # case: test_fidelity.py)
     from lmpgel.scenes.puncture import HOLD_TOLERANCE_3D
     held = scene("puncture", "high", dim=3, resolution=8.0, width=40.0, height=50.0)
-    assert held.hold_tolerance == HOLD_TOLERANCE_3D == 1e-5 and held.hold["tolerance"] == 1e-5
+    assert held.hold_tolerance == HOLD_TOLERANCE_3D == 1e-6 and held.hold["tolerance"] == 1e-6
     assert runfolder.HOLD_SCRIPT in runfolder.scripts(held)
-    assert held.parameters()["hold_tolerance"]["value"] == 1e-5
+    assert held.parameters()["hold_tolerance"]["value"] == 1e-6
     assert "loader held after breaks" in held.timestep["remedy"]
-    assert scene("puncture", "high", dim=3).hold_tolerance == 1e-5                 # 6 mm, the 3D default
+    assert scene("puncture", "high", dim=3).hold_tolerance == 1e-6                 # 6 mm, the 3D default
     for unheld in (scene("puncture", "high"), scene("tensile", "high", dim=3, resolution=8.0),
                    scene("puncture", "high", dim=3, resolution=4.0, width=40.0, height=50.0),   # 2.5 diameters
                    scene("puncture", "high", resolution=8.0),                                    # 2D
@@ -113,3 +140,17 @@ def test_a_held_run_breaks_only_at_rest(tmp_path):
     assert split.series["broken_tension"].tolist() == series["broken_tension"].tolist()
     assert split.series["broken_shear"].tolist() == series["broken_shear"].tolist()
     assert (split.series["force"] - series["force"]).abs().max() < 1e-9 * series["force"].abs().max()
+
+
+def test_held_at_every_interval_every_row_is_at_rest(tmp_path):
+    # hold_at = interval: the loader stops after every output interval, so every row of the series is a
+    # state of rest (kinetic / strain energy below the tolerance) reached by a hold, and bonds break at rest
+    tolerance = 1e-5
+    run = lmpgel.run("puncture", out=tmp_path / "every", progress=False,
+                     **{**SETTINGS, "stroke": 12.0, "hold_tolerance": tolerance, "hold_at": "interval"})
+    series = run.series                                            # one row per 0.5 mm, the first at 0.5 mm
+    loaded = (series["displacement"] / (2.0 * run.record["timestep"]["dt"])).round()
+    held = (series["step"] - loaded).diff().fillna(series["step"] - loaded)
+    assert len(series) == 24 and (held > 0).all(), "a row that no hold reached"
+    assert (series["kinetic_energy"] < tolerance * series["strain_energy"]).all()
+    assert "every output interval" in run.record["timestep"]["remedy"]
