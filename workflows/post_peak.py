@@ -148,9 +148,11 @@ def agreement(gentle: dict, default: dict, picture: float | None = None) -> list
                      "tolerance": TOLERANCE, "agrees": bool(picture <= TOLERANCE)})
     for key in ("kinetic_over_strain_before_peak", "kinetic_over_strain_after_peak"):
         limit = default["quasi_static_limit"]
-        worst = max(v for v in (default[key], gentle[key]) if v is not None) if (default[key] or gentle[key]) else None
+        judged = [v for v in (default[key], gentle[key]) if v is not None]
+        # neither run has a row there with a tenth of the largest strain energy (a break-through at rest
+        # leaves none after the peak): nothing to judge, None
         rows.append({"observable": key, "default": default[key], "gentle": gentle[key], "difference": None,
-                     "tolerance": limit, "agrees": bool(worst is not None and worst <= limit)})
+                     "tolerance": limit, "agrees": bool(max(judged) <= limit) if judged else None})
     return rows
 
 
@@ -164,6 +166,9 @@ def figure(pairs, out: Path):
             Morphology(folder).run().plot(ax, frame=frame)
             ax.set_title(f"{label}, {name}: u = {frame['displacement']:.3g} mm, {frame['broken']} broken", fontsize=8)
     return save(fig, out, "post_peak")
+
+
+VERDICTS = {True: "yes", False: "**no**", None: "nothing to judge"}
 
 
 def markdown(table: pd.DataFrame) -> str:
@@ -195,7 +200,7 @@ def markdown(table: pd.DataFrame) -> str:
             tol = f"{100 * r['tolerance']:.0f} %"
         lines.append(f"| {r['material']} | {r['lowest_mode_damping']:g} | {r['observable']} | "
                      f"{fmt(r['default'], r['observable'])} | {fmt(r['gentle'], r['observable'])} | {diff} | {tol} | "
-                     f"{'yes' if r['agrees'] else '**no**'} |")
+                     f"{VERDICTS[r['agrees']]} |")
     return "\n".join(lines)
 
 

@@ -10,6 +10,7 @@ import sys
 from pathlib import Path
 
 import numpy as np
+import pandas as pd
 import pytest
 
 import lmpgel
@@ -139,6 +140,19 @@ def test_drag_damps_the_post_peak_ringing(cheap_runs):
     with_drag, without = cheap_runs[1.0, BUDGETS[0]], cheap_runs[0.0, BUDGETS[0]]
     ratio = (with_drag["kinetic_over_strain_after_peak"], without["kinetic_over_strain_after_peak"])
     assert ratio[0] < 0.5 * ratio[1], f"kinetic / strain energy after the peak with / without the drag: {ratio}"
+
+
+def test_a_ratio_no_row_holds_is_nothing_to_judge(post_peak):
+    # a run that breaks through at rest keeps no row after the peak with a tenth of its largest strain
+    # energy: its kinetic / strain energy there is None, neither a pass nor a fail
+    run = {**{key: 1.0 for key in post_peak.PRE_PEAK + post_peak.POST_PEAK}, "quasi_static_limit": 0.05,
+           "kinetic_over_strain_before_peak": 1e-5, "kinetic_over_strain_after_peak": None}
+    rows = {r["observable"]: r for r in post_peak.agreement(run, run)}
+    assert rows["kinetic_over_strain_before_peak"]["agrees"] is True
+    assert rows["kinetic_over_strain_after_peak"]["agrees"] is None
+    table = post_peak.markdown(pd.DataFrame([{"material": "high", "lowest_mode_damping": 0.0, **r}
+                                             for r in rows.values()]))
+    assert "| kinetic_over_strain_after_peak | - | - | - | <= 0.05 | nothing to judge |" in table
 
 
 def test_pre_peak_numbers_do_not_move_with_the_step_budget(cheap_runs, post_peak):
