@@ -126,8 +126,9 @@ def test_the_packaged_study_measures_the_3d_tensile_and_compression_defaults():
 
 def test_the_packaged_study_measures_the_3d_puncture_and_compression_over_seeds():
     """The default 3D puncture and both gels' 3D compression state a packing spread (seeds 1-3); a gel by
-    properties in 3D states its resolution term at draft (6 mm), and is the reference at 2 mm (puncture,
-    fine) or at its 3 mm default (compression, where 2 mm was not run)."""
+    properties in 3D states its resolution term at draft (6 mm), is the reference at 2 mm (puncture,
+    fine) or at its 3 mm default (compression, where 2 mm was not run), and states its time step's error
+    at that default."""
     gel = {"youngs_modulus": 40.0, "fracture_strain": 0.2}
     for built in (scene("puncture", "high", dim=3), scene("compression", "high", dim=3),
                   scene("compression", "low", dim=3)):
@@ -138,6 +139,9 @@ def test_the_packaged_study_measures_the_3d_puncture_and_compression_over_seeds(
              for level in ("draft", reference)}
         assert isinstance(e["draft"]["resolution"], float) and isinstance(e["draft"]["packing"], float), (name, e)
         assert e[reference]["resolution"] == "reference" and isinstance(e[reference]["packing"], float), (name, e)
+        # and its 3 mm default states its step budget's error (the study's 3D gel budget series)
+        default = fidelity.expected_error(scene(name, gel, dim=3))["peak_force"]
+        assert isinstance(default["time step"], float) and default["time step"] <= 0.05, (name, default)
 
 
 def test_a_kept_run_of_another_preset_value_is_not_taken_for_this_one(tmp_path, monkeypatch):

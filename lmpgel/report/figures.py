@@ -206,6 +206,7 @@ def pareto(curves: dict, properties: tuple, title: str):
     fig, axes = plt.subplots(1, len(properties), figsize=(4.6 * len(properties) + 2.2, 4.2), constrained_layout=True,
                              squeeze=False)
     for ax, (name, label) in zip(axes[0], properties):
+        measured = False
         for k, (curve, (knob, summary)) in enumerate(curves.items()):
             rows, c = summary[~summary["reference"]], CYCLE[k % len(CYCLE)]
             error = rows[f"error_{name}"].abs().astype(float)
@@ -213,11 +214,18 @@ def pareto(curves: dict, properties: tuple, title: str):
             spread = summary[f"spread_{name}"].astype(float)
             if spread.notna().any():
                 ax.plot(summary["wall_time"], spread, ":", color=c, lw=1.0, label=f"{curve}: seed spread")
+            measured |= bool((error > 0).any() or (spread > 0).any())
             for _, row in rows.iterrows():
-                ax.annotate(_knob_label(knob, row[knob]), (row["wall_time"], max(abs(row[f"error_{name}"]), 1e-6)),
-                            fontsize=6.5, color=c, xytext=(2, 2), textcoords="offset points")
-        ax.set(xscale="log", yscale="log", xlabel="wall time per run [s]",
-               ylabel=f"|relative error| of the {label}")
+                if row[f"error_{name}"] == row[f"error_{name}"]:
+                    ax.annotate(_knob_label(knob, row[knob]), (row["wall_time"], max(abs(row[f"error_{name}"]), 1e-6)),
+                                fontsize=6.5, color=c, xytext=(2, 2), textcoords="offset points")
+        ax.set(xscale="log", xlabel="wall time per run [s]", ylabel=f"|relative error| of the {label}")
+        if not measured:        # no run of these curves has this property (no fracture point in the stroke)
+            ax.text(0.5, 0.5, f"no run here has a {label}", transform=ax.transAxes, ha="center", fontsize=8)
+            ax.yaxis.set_major_locator(matplotlib.ticker.NullLocator())
+            _style(ax)
+            continue
+        ax.set_yscale("log")
         for axis in (ax.xaxis, ax.yaxis):       # labels at 1, 2, 5 x 10^k, none overlapping; a range within
             lo, hi = sorted(axis.get_view_interval())           # a factor 3 gets four plain ones instead
             short = hi < 3 * lo

@@ -208,3 +208,21 @@ def test_report_tables_show_human_scale_units(paper_runs, tmp_path):
     assert summary["peak_force"] > 1e4 and shown.endswith(" N") and len(shown.split()[0].replace(".", "")) <= 4
     assert f">{shown}<" in html and f">{human(summary['peak_stress'], 'kPa')}<" in html
     assert "e+0" not in re.sub(r"<svg.*?</svg>", "", html, flags=re.S).split("Fracture properties")[1].split("</table>")[0]
+
+
+def test_the_pareto_figure_names_a_property_no_run_has(tmp_path):
+    # the fidelity study's figure: a 3D puncture of the gel by properties has no fracture point within its
+    # stroke, so that panel has nothing to put on a log scale; it says so instead of failing
+    from lmpgel.report.figures import pareto, save
+    summary = pd.DataFrame({"step_budget": [20000, 50000, 200000], "reference": [False, False, True],
+                            "wall_time": [80.0, 170.0, 570.0],
+                            "error_peak_force": [0.009, 0.013, 0.0], "spread_peak_force": [0.03, 0.07, 0.05],
+                            "error_fracture_distance": [float("nan")] * 3,
+                            "spread_fracture_distance": [float("nan")] * 3})
+    fig = pareto({"gel: step budget": ("step_budget", summary)},
+                 (("peak_force", "peak force"), ("fracture_distance", "fracture distance")), "3D puncture")
+    save(fig, tmp_path, "pareto")
+    force, where = fig.axes[:2]
+    assert force.get_yscale() == "log" and where.get_yscale() == "linear"
+    assert [t.get_text() for t in where.texts] == ["no run here has a fracture distance"]
+    assert (tmp_path / "pareto.png").stat().st_size > 1000
