@@ -19,7 +19,7 @@ from .profile import PAPER, Figure, Fit, Loader, Point, Profile
 
 #: The held loader's tolerance of the 3D puncture (kinetic / strain energy at rest): its peak force is
 #: within 5 % of the same run at four times the step budget on every seed measured; 1e-5 was not (-8.3 %
-#: on seed 3; docs/fidelity.md, "The 3D puncture's hold").
+#: on seed 3; docs/fidelity.md, "The 3D puncture is held by default").
 HOLD_TOLERANCE_3D = 1e-6
 
 
