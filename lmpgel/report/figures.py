@@ -215,10 +215,9 @@ def pareto(curves: dict, properties: tuple, title: str):
             if spread.notna().any():
                 ax.plot(summary["wall_time"], spread, ":", color=c, lw=1.0, label=f"{curve}: seed spread")
             measured |= bool((error > 0).any() or (spread > 0).any())
-            for _, row in rows.iterrows():
-                if row[f"error_{name}"] == row[f"error_{name}"]:
-                    ax.annotate(_knob_label(knob, row[knob]), (row["wall_time"], max(abs(row[f"error_{name}"]), 1e-6)),
-                                fontsize=6.5, color=c, xytext=(2, 2), textcoords="offset points")
+            for _, row in rows[rows[f"error_{name}"].astype(float).notna()].iterrows():     # a point per value measured
+                ax.annotate(_knob_label(knob, row[knob]), (row["wall_time"], max(abs(row[f"error_{name}"]), 1e-6)),
+                            fontsize=6.5, color=c, xytext=(2, 2), textcoords="offset points")
         ax.set(xscale="log", xlabel="wall time per run [s]", ylabel=f"|relative error| of the {label}")
         if not measured:        # no run of these curves has this property (no fracture point in the stroke)
             ax.text(0.5, 0.5, f"no run here has a {label}", transform=ax.transAxes, ha="center", fontsize=8)
