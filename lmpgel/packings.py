@@ -166,8 +166,9 @@ def _wall_forces(positions, radii, dim, shape, width, height, depth):
     """Overlap of each particle with the container walls, as a restoring force (unit stiffness)."""
     force = np.zeros_like(positions)
     y = positions[:, 1]
-    force[:, 1] += np.maximum(radii - y, 0.0) - np.maximum(y + radii - height, 0.0)
-    overlap = np.maximum(radii - y, 0.0) + np.maximum(y + radii - height, 0.0)
+    below, above = np.maximum(radii - y, 0.0), np.maximum(y + radii - height, 0.0)
+    force[:, 1] += below - above
+    overlap = below + above
     if shape == "cylinder":
         radius = width / 2
         dx, dz = positions[:, 0] - radius, positions[:, 2] - radius
@@ -205,6 +206,13 @@ def _grow(positions, radii, dim, shape, width, height, depth, max_iterations):
     return positions, scale
 
 
+def _squares(d, dim):
+    """Row sums of squares of ``d``, as einsum forms them (2D: z = 0, so two products suffice)."""
+    if dim == 2:
+        return d[:, 0] * d[:, 0] + d[:, 1] * d[:, 1]
+    return np.einsum("ij,ij->i", d, d)
+
+
 def _relax(positions, radii, dim, shape, width, height, depth, max_iterations):
     """Remove overlaps: FIRE minimisation of the harmonic overlap energy (pairs and container walls).
 
@@ -218,7 +226,7 @@ def _relax(positions, radii, dim, shape, width, height, depth, max_iterations):
     skin = 0.3 * radii.min()
     tolerance = 1e-3 * radii.min()
     dt, dt_max, alpha, n_positive = 0.05, 0.3, 0.1, 0
-    reference, pairs = None, np.zeros((0, 2), dtype=int)
+    reference = first = second = contact = None      # the pair list, rebuilt when a particle moved skin / 2
     for _ in range(max_iterations):
         if reference is None or np.abs(x - reference).max() > skin / 2:
             reference = x.copy()
@@ -226,21 +234,24 @@ def _relax(positions, radii, dim, shape, width, height, depth, max_iterations):
             gap = x[pairs[:, 1]] - x[pairs[:, 0]]       # keep the pairs within their own reach: the
             reach = radii[pairs[:, 0]] + radii[pairs[:, 1]] + skin     # same touching pairs, in the same order
             pairs = pairs[np.einsum("ij,ij->i", gap, gap) < reach * reach]
+            first, second = pairs[:, 0].copy(), pairs[:, 1].copy()
+            contact = radii[first] + radii[second]
         force, worst = _wall_forces(x, radii, dim, shape, width, height, depth)
         worst = worst.max(initial=0.0)
-        if len(pairs):
-            i, j = pairs[:, 0], pairs[:, 1]
-            d = x[j] - x[i]
-            distance = np.sqrt(np.einsum("ij,ij->i", d, d))
-            overlap = radii[i] + radii[j] - distance
-            touching = overlap > 0
-            if touching.any():
-                worst = max(worst, overlap[touching].max())
-                i, j, d = i[touching], j[touching], d[touching]
-                push = (overlap[touching] / np.maximum(distance[touching], 1e-300))[:, None] * d
+        if len(first):
+            d = np.take(x, second, axis=0) - np.take(x, first, axis=0)     # take: 3 x faster than x[second]
+            distance = np.sqrt(_squares(d, dim))
+            overlap = contact - distance
+            touching = np.flatnonzero(overlap > 0)
+            if len(touching):
+                overlap = overlap[touching]
+                worst = max(worst, overlap.max())
+                i, j, d = first[touching], second[touching], np.take(d, touching, axis=0)
+                scale = overlap / np.maximum(distance[touching], 1e-300)
                 for axis in range(dim):
-                    force[:, axis] -= np.bincount(i, weights=push[:, axis], minlength=n)
-                    force[:, axis] += np.bincount(j, weights=push[:, axis], minlength=n)
+                    push = scale * d[:, axis]
+                    force[:, axis] -= np.bincount(i, weights=push, minlength=n)
+                    force[:, axis] += np.bincount(j, weights=push, minlength=n)
         if worst < tolerance:
             return x, True
         # FIRE (Bitzek et al. 2006): steer the velocity along the force, stop on uphill
