@@ -27,6 +27,7 @@ import pandas as pd
 
 from .curves import FractureAnalysis, fracture_key
 from ..runfolder import RunFolder
+from ..scenes import scene_class
 
 
 def quantities(profile: dict) -> tuple[str, ...]:
@@ -155,6 +156,11 @@ def _check_one_case(runs, knob: str = "step_budget") -> None:
         # particles) is the same case: compared as given
         params = {k: ("auto" if knob == "resolution" and given.get(k) is None else v["value"])
                   for k, v in record["parameters"].items() if k not in free}
+        # a scene parameter added after the run was made: lmpgel ran it at that parameter's default
+        # (runfolder.case_differences, the same rule for keeping a run)
+        for p in scene_class(record["scene"]).all_parameters():
+            if p.name not in record["parameters"] and p.name not in free:
+                params[p.name] = p.default
         gel = {f"material {k}": v["value"] for k, v in record["material"].items() if isinstance(v, dict)}
         return {"scene": record["scene"], **gel, **params}
     first = case(runs[0])

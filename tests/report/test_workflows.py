@@ -188,3 +188,23 @@ def test_gelma_workflow_calibrates_in_tension_and_predicts_compression(tmp_path,
     assert "| compression | modulus | 21 +- 6 kPa |" in capsys.readouterr().out
     from lmpgel.materials import material
     assert material(out / "gelma.toml").is_measured
+
+
+def test_speed_against_error_takes_a_run_made_before_a_parameter_existed_as_its_default(paper_runs, tmp_path):
+    # an older lmpgel's run folder has no record of hold_at (added later): it ran as the default, "strength",
+    # so it is the case of a new run at the default, and not of one at any other value
+    import shutil
+    from lmpgel.analysis import speed_against_error
+    older = shutil.copytree(paper_runs["puncture", "high"], tmp_path / "older")
+    record = json.loads((older / "parameters.json").read_text())
+    assert record["parameters"].pop("hold_at")["value"] == "strength"
+    record["spec"]["params"].pop("hold_at", None)
+    (older / "parameters.json").write_text(json.dumps(record))
+    table = speed_against_error([older, paper_runs["puncture", "high"]])
+    assert len(table) == 2
+    other = shutil.copytree(paper_runs["puncture", "high"], tmp_path / "other")
+    record = json.loads((other / "parameters.json").read_text())
+    record["parameters"]["hold_at"]["value"] = "interval"
+    (other / "parameters.json").write_text(json.dumps(record))
+    with pytest.raises(ValueError, match="hold_at = 'interval' vs 'strength'"):
+        speed_against_error([older, other])
