@@ -40,7 +40,8 @@ def study(resolution=2.0, budgets=(1000, 2000, 8000), **measured_on):
     """A study of two series as workflows/fidelity_study.py writes it, with known numbers, of the default puncture
     but for ``measured_on``."""
     def point(value, k):
-        return {"value": value, "hold_tolerance": 0.0, "error": {"peak_force": round(-0.01 * k, 6), "fracture_distance": round(0.02 * k, 6)},
+        return {"value": value, "hold_tolerance": 0.0,
+                "error": {"peak_force": round(-0.01 * k, 6), "fracture_distance": round(0.02 * k, 6)},
                 "worst": {"peak_force": round(0.03 * k, 6), "fracture_distance": round(0.04 * k, 6)},
                 "spread": {"peak_force": round(0.05 * k, 6), "fracture_distance": None}}
     case = {"scene": "puncture", "dim": 2, "packing": "random", "seeds": [1, 2, 3],
@@ -125,20 +126,20 @@ def test_the_packaged_study_measures_the_3d_tensile_and_compression_defaults():
 
 
 def test_the_packaged_study_measures_the_3d_puncture_and_compression_over_seeds():
-    """The default 3D puncture and both gels' 3D compression state a packing spread (seeds 1-3); a gel by
-    properties in 3D states its resolution term at draft (6 mm), is the reference at 2 mm (puncture,
-    fine) or at its 3 mm default (compression, where 2 mm was not run), and states its time step's error
-    at that default."""
+    """The default and draft 3D puncture and both gels' 3D compression state a packing spread (seeds 1-3); a gel by
+    properties in 3D states its resolution term at draft (6 mm) and at its 3 mm default, is the reference
+    at 2 mm (fine) in puncture and compression alike, and states its time step's error at that default."""
     gel = {"youngs_modulus": 40.0, "fracture_strain": 0.2}
-    for built in (scene("puncture", "high", dim=3), scene("compression", "high", dim=3),
-                  scene("compression", "low", dim=3)):
+    for built in (scene("puncture", "high", dim=3), scene("puncture", "low", dim=3, fidelity="draft"),
+                  scene("compression", "high", dim=3), scene("compression", "low", dim=3)):
         e = fidelity.expected_error(built)["peak_force"]
         assert isinstance(e["time step"], float) and isinstance(e["packing"], float), (built.name, e)
-    for name, reference in (("puncture", "fine"), ("compression", "default")):
+    for name in ("puncture", "compression"):
         e = {level: fidelity.expected_error(scene(name, gel, dim=3, fidelity=level))["peak_force"]
-             for level in ("draft", reference)}
-        assert isinstance(e["draft"]["resolution"], float) and isinstance(e["draft"]["packing"], float), (name, e)
-        assert e[reference]["resolution"] == "reference" and isinstance(e[reference]["packing"], float), (name, e)
+             for level in ("draft", "default", "fine")}
+        for level in ("draft", "default"):
+            assert isinstance(e[level]["resolution"], float) and isinstance(e[level]["packing"], float), (name, e)
+        assert e["fine"]["resolution"] == "reference" and isinstance(e["fine"]["packing"], float), (name, e)
         # and its 3 mm default states its step budget's error (the study's 3D gel budget series)
         default = fidelity.expected_error(scene(name, gel, dim=3))["peak_force"]
         assert isinstance(default["time step"], float) and default["time step"] <= 0.05, (name, default)

@@ -76,10 +76,11 @@ SERIES = {
                                    {"step_budget": 150000}),
     "compression-gel-budget": ("compression", "puncture", "step_budget", (20000, 50000, 150000, 600000), (1, 2, 3),
                                {"resolution": 2.0}),
-    # the default 3D puncture (6 mm, held: docs/fidelity.md), both gels, at its budget and four times it
-    "puncture-high-budget-3d": ("puncture", "high", "step_budget", (50000, 200000), (1, 2, 3),
+    # the default 3D puncture (6 mm, held: docs/fidelity.md), both gels, at the draft and default budgets
+    # against four times the default
+    "puncture-high-budget-3d": ("puncture", "high", "step_budget", (20000, 50000, 200000), (1, 2, 3),
                                 {"dim": 3, "resolution": 6.0}),
-    "puncture-low-budget-3d": ("puncture", "low", "step_budget", (50000, 200000), (1, 2, 3),
+    "puncture-low-budget-3d": ("puncture", "low", "step_budget", (20000, 50000, 200000), (1, 2, 3),
                                {"dim": 3, "resolution": 6.0}),
     # the puncture's gel by properties in 3D (random packing, 3 mm its default): the resolution and the seed
     # spread; at 3 mm its budget against four times it
@@ -87,14 +88,13 @@ SERIES = {
                                    {"dim": 3, "step_budget": 150000}),
     "puncture-gel-budget-3d": ("puncture", "puncture", "step_budget", (20000, 50000, 200000), (1, 2, 3),
                                {"dim": 3, "resolution": 3.0}),
-    # 3D compression (random cylinder): both per-bond gels at their 3D default, the gel by properties at 6, 4
-    # and 3 mm (its 3D default; 2 mm, about 17 min a seed, is not run) and at 3 mm its budget against four
-    # times it
+    # 3D compression (random cylinder): both per-bond gels at their 3D default, the gel by properties at 6, 4,
+    # 3 (its 3D default) and 2 mm (its fine preset), and at 3 mm its budget against four times it
     "compression-high-budget-3d": ("compression", "high", "step_budget", (20000, 50000, 150000, 600000),
                                    (1, 2, 3), {"dim": 3, "resolution": 6.0}),
     "compression-low-budget-3d": ("compression", "low", "step_budget", (20000, 50000, 150000, 600000),
                                   (1, 2, 3), {"dim": 3, "resolution": 6.0}),
-    "compression-gel-resolution-3d": ("compression", "puncture", "resolution", (6.0, 4.0, 3.0), (1, 2, 3),
+    "compression-gel-resolution-3d": ("compression", "puncture", "resolution", (6.0, 4.0, 3.0, 2.0), (1, 2, 3),
                                       {"dim": 3, "step_budget": 150000}),
     "compression-gel-budget-3d": ("compression", "puncture", "step_budget", (20000, 50000, 200000), (1, 2, 3),
                                   {"dim": 3, "resolution": 3.0}),
