@@ -65,6 +65,7 @@ FixGelBonds::FixGelBonds(LAMMPS *lmp, int narg, char **arg) :
   maxbond = nstore = 0;
   nstorew = NHIST;
   generation = 0;
+  bits_cleared = 0;
   nmax_hist = 0;
   store_valid = store_dirty = 0;
 
@@ -216,7 +217,10 @@ void FixGelBonds::pre_force(int /*vflag*/)
       const int jnum = list->numneigh[i];
       for (int jj = 0; jj < jnum; jj++) {
         const int j = jlist[jj] & NEIGHMASK;
-        if (tag[j] == other) jlist[jj] = j;
+        if (tag[j] == other && jlist[jj] != j) {
+          jlist[jj] = j;
+          bits_cleared++;
+        }
       }
     }
   }

@@ -83,6 +83,10 @@ class FixGelBonds : public Fix {
   // (nullptr if not found); brings the per-atom arrays up to date first
   const double *atom_history(int i, tagint jtag);
 
+  // changes whenever this fix clears the bits of a pair in the pair style's
+  // neighbour list (a bonded pair becomes a contact candidate)
+  bigint pair_bits_cleared() const { return bits_cleared; }
+
  protected:
   int nslot;     // bond slots per atom (atom->bond_per_atom)
   int stride;    // doubles per atom in hist = nslot * NHIST
@@ -107,6 +111,7 @@ class FixGelBonds : public Fix {
   // pairs (atom IDs) broken since the last pre_force
   int exclude_bonded;
   std::vector<std::pair<tagint, tagint>> newly_broken;
+  bigint bits_cleared;    // neighbour-list entries whose 1-2 bits pre_force cleared, so far
 
   // 0 while 'fix_modify GEL_BONDS breaking no' (the held relaxation of a
   // loader, docs/scenes.md): no bond breaks; they keep their forces,

@@ -29,6 +29,7 @@
 ------------------------------------------------------------------------- */
 
 #include "fix_gel_contact_energy.h"
+#include "fix_gel_bonds.h"
 
 #include "atom.h"
 #include "comm.h"
@@ -151,6 +152,8 @@ FixGelContactEnergy::FixGelContactEnergy(LAMMPS *lmp, int narg, char **arg) :
 
   maxpartner = 0;
   nmax_atom = 0;
+  bonds_fix = nullptr;
+  bits_seen = -1;
   store_valid = 0;
   atoms_current = 1;
   commflag = COUNT;
@@ -238,6 +241,9 @@ void FixGelContactEnergy::init()
   // the histories follow neighbour builds and force evaluations of dynamics only
   if (update->whichflag == 2)
     error->all(FLERR, "Fix gel/contact/energy does not support minimize (unfix it first)");
+  // bond style gel's history fix tells when a pair's bits were cleared (its bond broke)
+  bonds_fix = dynamic_cast<FixGelBonds *>(modify->get_fix_by_id("GEL_BONDS"));
+  bits_seen = -1;
   if (!force->pair || !utils::strmatch(force->pair_style, "^granular$"))
     error->all(FLERR, "Fix gel/contact/energy requires pair_style granular, not {}",
                force->pair_style ? force->pair_style : "none");
@@ -275,6 +281,8 @@ void FixGelContactEnergy::init()
 
 void FixGelContactEnergy::setup(int vflag)
 {
+  // commands between runs (delete_bonds, ...) may have changed the bits
+  if (store_valid) find_candidates();
   post_force(vflag);
 }
 
@@ -440,63 +448,76 @@ void FixGelContactEnergy::pair_contacts(int update_history)
   double *radius = atom->radius;
   const int nlocal = atom->nlocal;
   const int newton_pair = force->newton_pair;
-  const double *special_lj = force->special_lj;
   const double dt = update->dt;
-
-  const int inum = list->inum;
-  const int *ilist = list->ilist;
-  const int *numneigh = list->numneigh;
   int **firstneigh = list->firstneigh;
 
+  // the entries pair granular evaluates, in its order; again when a bond broke since
+  if (!bonds_fix || bonds_fix->pair_bits_cleared() != bits_seen) find_candidates();
   Contact c;
-  for (int ii = 0; ii < inum; ii++) {
-    const int i = ilist[ii];
-    const int *jlist = firstneigh[i];
-    const int jnum = numneigh[i];
+  const int ncand = (int) cand.size() / 2;
+  for (int k = 0; k < ncand; k++) {
+    const int i = cand[2 * k], jj = cand[2 * k + 1];
     const int off = first[i];
     const double radi = radius[i];
-    for (int jj = 0; jj < jnum; jj++) {
-      int j = jlist[jj];
-      const double factor_lj = special_lj[j >> SBBITS & 3];
-      j &= NEIGHMASK;
-      if (factor_lj == 0.0) continue;    // pair granular skips it (an intact bond)
+    const int j = firstneigh[i][jj] & NEIGHMASK;
+    double *h = &lhist[4 * (off + jj)];
+    // newton_pair off: a pair with a ghost is evaluated on both ranks
+    const double weight = (newton_pair || j < nlocal) ? 1.0 : 0.5;
+    double dx[3] = {x[i][0] - x[j][0], x[i][1] - x[j][1], x[i][2] - x[j][2]};
+    const double rsq = dot3(dx, dx);
+    const double radj = radius[j];
+    const double radsum = radi + radj;
+    if (!(rsq < radsum * radsum)) {
+      // the contact opens: pair granular drops its history, and with it
+      // the energy the contact held at its last evaluation
+      if (ltouch[off + jj]) d_pair_open += weight * h[3];
+      ltouch[off + jj] = 0;
+      h[0] = h[1] = h[2] = h[3] = 0.0;
+      continue;
+    }
+    const int new_contact = !ltouch[off + jj];
+    ltouch[off + jj] = 1;
+    const double r = std::sqrt(rsq);
+    const double delta = radsum - r;
+    evaluate(pair_law, dx, r, radsum, v[i], v[j], omega[i], omega[j], radi, radj,
+             radi - 0.5 * delta, radj - 0.5 * delta, 1, h, update_history, dt, c);
 
-      double *h = &lhist[4 * (off + jj)];
-      // newton_pair off: a pair with a ghost is evaluated on both ranks
-      const double weight = (newton_pair || j < nlocal) ? 1.0 : 0.5;
-      double dx[3] = {x[i][0] - x[j][0], x[i][1] - x[j][1], x[i][2] - x[j][2]};
-      const double rsq = dot3(dx, dx);
-      const double radj = radius[j];
-      const double radsum = radi + radj;
-      if (!(rsq < radsum * radsum)) {
-        // the contact opens: pair granular drops its history, and with it
-        // the energy the contact held at its last evaluation
-        if (ltouch[off + jj]) d_pair_open += weight * h[3];
-        ltouch[off + jj] = 0;
-        h[0] = h[1] = h[2] = h[3] = 0.0;
-        continue;
-      }
-      const int new_contact = !ltouch[off + jj];
-      ltouch[off + jj] = 1;
-      const double r = std::sqrt(rsq);
-      const double delta = radsum - r;
-      evaluate(pair_law, dx, r, radsum, v[i], v[j], omega[i], omega[j], radi, radj,
-               radi - 0.5 * delta, radj - 0.5 * delta, 1, h, update_history, dt, c);
+    h[3] = c.elastic_n + c.elastic_t;
+    // a contact that starts with an overlap (a pair whose bond broke under
+    // compression) brings its normal elastic energy with it (the tangential
+    // spring starts from the history it has, zero for a new pair)
+    if (new_contact) w_onset += weight * c.onset;
+    e_pair_n += weight * c.elastic_n;
+    e_pair_t += weight * c.elastic_t;
+    d_pair += weight * (c.damped + c.slid);
+    d_pair_slide += weight * c.slid;
+    w_arm += weight * c.arm;
+    n_touch += weight;
+    if (c.sliding) n_slide += weight;
+  }
+}
 
-      h[3] = c.elastic_n + c.elastic_t;
-      // a contact that starts with an overlap (a pair whose bond broke under
-      // compression) brings its normal elastic energy with it (the tangential
-      // spring starts from the history it has, zero for a new pair)
-      if (new_contact) w_onset += weight * c.onset;
-      e_pair_n += weight * c.elastic_n;
-      e_pair_t += weight * c.elastic_t;
-      d_pair += weight * (c.damped + c.slid);
-      d_pair_slide += weight * c.slid;
-      w_arm += weight * c.arm;
-      n_touch += weight;
-      if (c.sliding) n_slide += weight;
+/* ----------------------------------------------------------------------
+   the pair list's entries that pair granular evaluates (special_lj factor
+   non-zero: not an intact bond), in its order, so that the sums come out
+   the same; most entries of a bonded sample are intact bonds
+------------------------------------------------------------------------- */
+
+void FixGelContactEnergy::find_candidates()
+{
+  cand.clear();
+  NeighList *list = force->pair->list;
+  const double *special_lj = force->special_lj;
+  for (int ii = 0; ii < list->inum; ii++) {
+    const int i = list->ilist[ii];
+    const int *jlist = list->firstneigh[i];
+    for (int jj = 0; jj < list->numneigh[i]; jj++) {
+      if (special_lj[jlist[jj] >> SBBITS & 3] == 0.0) continue;
+      cand.push_back(i);
+      cand.push_back(jj);
     }
   }
+  bits_seen = bonds_fix ? bonds_fix->pair_bits_cleared() : -1;
 }
 
 /* ----------------------------------------------------------------------
@@ -729,6 +750,7 @@ void FixGelContactEnergy::atoms_to_list()
     }
   }
   store_valid = 1;
+  find_candidates();
 }
 
 /* ----------------------------------------------------------------------

@@ -139,6 +139,9 @@ class FixGelContactEnergy : public Fix {
   std::vector<int> first;      // per local atom: its first entry
   std::vector<double> lhist;   // 4 per entry: h[3], elastic energy at the last evaluation
   std::vector<char> ltouch;    // 1 if the pair touched at the last evaluation
+  std::vector<int> cand;       // (i, jj) of the entries pair granular evaluates (not an intact bond)
+  class FixGelBonds *bonds_fix;    // clears the bits of a pair whose bond broke (nullptr: no bond gel)
+  bigint bits_seen;            // its count of cleared entries when cand was made
   int store_valid;             // lhist matches the current neighbour list
   int atoms_current;           // the per-atom partner lists hold the latest histories
   int commflag;                // what reverse communication carries (COUNT, ENTRIES)
@@ -157,6 +160,7 @@ class FixGelContactEnergy : public Fix {
                 double arm_i, double arm_j, int pair, double *h, int update_history, double dt,
                 Contact &c) const;
   void pair_contacts(int update_history);
+  void find_candidates();
   void wall_contacts(Wall &, int update_history);
   void region_update_contacts(Wall &, int i, int nc, int *c2r, int update_history);
   void list_to_atoms();
