@@ -223,22 +223,27 @@ def default_folder(scene, templates=None) -> Path:
     return Path("runs") / f"{scene.name}-{safe_name(scene.material.name)}-{scene.dim}d-{digest}"
 
 
+def with_defaults(scene_name: str, params: dict) -> dict:
+    """``params`` with every parameter of the scene they lack at its default.
+
+    A run folder records no parameter that came after it (nor, in its spec, one not given): lmpgel
+    ran that one at its default.
+    """
+    from .scenes import scene_class  # noqa: PLC0415
+    return {**{p.name: p.default for p in scene_class(scene_name).all_parameters()}, **params}
+
+
 def case_differences(there: dict, asked: dict) -> list[str]:
     """What differs between two scene specs ("wall_friction 0.5 there, 0.1 asked").
 
-    A scene parameter the run there does not record came after it, and that lmpgel ran it as the
-    parameter's default: asked at its default, it is no difference.
+    A scene parameter the run there does not record ran at its default (:func:`with_defaults`): asked
+    at its default, it is no difference.
     """
     if there["scene"] != asked["scene"]:
         return [f"scene {there['scene']} there, {asked['scene']} asked"]
-    from .scenes import scene_class  # noqa: PLC0415
-    defaults = {p.name: p.default for p in scene_class(asked["scene"]).all_parameters()}
-    def same(group, key, value):
-        if group == "params" and key not in there[group] and key in defaults:
-            return value == defaults[key]
-        return there[group].get(key) == value
+    recorded = {"material": there["material"], "params": with_defaults(asked["scene"], there["params"])}
     return [f"{key} {there[group].get(key)!r} there, {value!r} asked" for group in ("material", "params")
-            for key, value in asked[group].items() if not same(group, key, value)]
+            for key, value in asked[group].items() if recorded[group].get(key) != value]
 
 
 # -- making a folder ---------------------------------------------------------------

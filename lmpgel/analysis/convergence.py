@@ -26,8 +26,7 @@ import numpy as np
 import pandas as pd
 
 from .curves import FractureAnalysis, fracture_key
-from ..runfolder import RunFolder
-from ..scenes import scene_class
+from ..runfolder import RunFolder, with_defaults
 
 
 def quantities(profile: dict) -> tuple[str, ...]:
@@ -154,13 +153,10 @@ def _check_one_case(runs, knob: str = "step_budget") -> None:
         given = record["spec"]["params"]
         # ... but where the resolution is the knob, an auto value that follows it (a clamp length of two
         # particles) is the same case: compared as given
-        params = {k: ("auto" if knob == "resolution" and given.get(k) is None else v["value"])
-                  for k, v in record["parameters"].items() if k not in free}
-        # a scene parameter added after the run was made: lmpgel ran it at that parameter's default
-        # (runfolder.case_differences, the same rule for keeping a run)
-        for p in scene_class(record["scene"]).all_parameters():
-            if p.name not in record["parameters"] and p.name not in free:
-                params[p.name] = p.default
+        # (a scene parameter added after the run was made ran at its default: the rule of keeping a run)
+        values = with_defaults(record["scene"], {k: v["value"] for k, v in record["parameters"].items()})
+        params = {k: ("auto" if knob == "resolution" and given.get(k) is None else v)
+                  for k, v in values.items() if k not in free}
         gel = {f"material {k}": v["value"] for k, v in record["material"].items() if isinstance(v, dict)}
         return {"scene": record["scene"], **gel, **params}
     first = case(runs[0])
