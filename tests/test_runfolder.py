@@ -109,6 +109,18 @@ def test_a_folder_holds_the_main_script_and_the_loop_files_it_includes(tmp_path)
     assert runfolder.foreign_entries(folder) == [], "every file is in the layout"
 
 
+def test_a_held_run_folder_holds_only_files_of_the_layout(tmp_path):
+    """A held scene also writes in.hold.lammps; it was missing from the layout, so a held run that failed
+    before its first restart file was refused as holding foreign files instead of being replaced by a rerun."""
+    s = scene("puncture", **COARSE[2], **QUICK, hold_tolerance=1e-5)
+    folder = runfolder.prepare(s, tmp_path / "run")
+    assert (folder / runfolder.HOLD_SCRIPT).exists()
+    assert runfolder.foreign_entries(folder) == [], "every file is in the layout"
+    (folder / runfolder.FAILED).write_text("{}")
+    assert runfolder.failed_before_restart(folder)
+    runfolder.check_out(folder)                       # a rerun replaces it, without --force
+
+
 def test_results_json_has_one_writer_and_a_finished_run_is_kept(tmp_path):
     """results.json is written by RunFolder.write_results alone; a reason marks the run finished; before
     that the values go to results.partial.json. A finished run of the same case is kept, of another refused."""
