@@ -300,7 +300,8 @@ def run_record(run: RunFolder, outcome: dict, nprocs: int, segments: list[dict])
     """
     from .fidelity import expected_error  # noqa: PLC0415
     record = run.record
-    return {"reason": outcome["reason"], "wall_time": sum(s["wall_time"] for s in segments), "nprocs": nprocs,
+    return {"reason": outcome["reason"], "steps": segments[-1]["to_step"],
+            "wall_time": sum(s["wall_time"] for s in segments), "nprocs": nprocs,
             "resumed": len(segments) > 1, "resumed_from_steps": [s["from_step"] for s in segments[1:]],
             "wall_time_segments": segments, "lammps_version": outcome["lammps_version"],
             "particles": record["sample"]["particles"], "bonds": record["sample"]["bonds"],

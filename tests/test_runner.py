@@ -217,6 +217,17 @@ def test_report_of_a_killed_run_leaves_it_resumable(tmp_path, monkeypatch):
     assert "resumed from step" in (folder / "report.html").read_text()
 
 
+def test_a_run_whose_analysis_fails_still_records_its_steps(tmp_path, monkeypatch, capsys):
+    """The summary said "after 0 steps" when the analysis (which also counts the steps) failed."""
+    def broken(run):
+        raise ValueError("too few points for a linear fit (1)")
+    monkeypatch.setattr("lmpgel.analysis.properties", broken)
+    result = lmpgel.run("tensile", "high", out=tmp_path / "run", progress=False, report=False, **TINY_TENSILE)
+    assert "its analysis failed (too few points" in capsys.readouterr().err
+    steps = json.loads((tmp_path / "run" / "runtime.json").read_text())["segments"][-1]["to_step"]
+    assert result.summary["steps"] == steps > 0
+
+
 def test_a_run_that_fails_in_lammps_does_not_block_the_corrected_rerun(tmp_path, monkeypatch, capsys):
     """Item 3: a bad template left a half-written folder under the default name (which ignored --templates);
     the rerun with the corrected template was refused, and its hint resumed the broken script."""

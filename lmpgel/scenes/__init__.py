@@ -107,7 +107,7 @@ RANGE_REASONS = {
     "speed": "0.1 um/s (a creep test) to 100 m/s (an impact): slower or faster are not quasi-static tests of a gel "
              "(and a very slow one needs mass scales beyond floating point)",
     "stroke": "at most 10 m (the sample limits it further: puncture < height)",
-    "output_interval": "any displacement up to 10 m (one row per output interval)",
+    "output_interval": "up to 10 m, and at most a tenth of the stroke (checked): the curves need 10 rows at least",
     "dump_interval": "as output_interval",
     "restart_interval": "0 (no restart files: the run cannot be resumed) to 10 m",
     "stop_fraction": "a fraction of the peak force",
@@ -130,6 +130,8 @@ RANGE_REASONS = {
 
 #: Largest particle count a scene may have (estimated from its geometry before the packing is built).
 MAX_PARTICLES = 2_000_000
+#: The fewest rows of the time series a stroke may have (output_interval at most stroke / MIN_ROWS).
+MIN_ROWS = 10
 #: Particles per (volume of the sample / volume of a particle of the mean diameter), measured on the packings.
 FILL = {("random", 2): 0.78, ("hexagonal", 2): 0.89, ("random", 3): 0.52, ("hexagonal", 3): 0.60}
 COMMON = with_reasons(COMMON, RANGE_REASONS)
@@ -223,6 +225,20 @@ class Scene:
     def stroke(self) -> float:
         return self.params.stroke or self.default_stroke()
 
+    @property
+    def travel(self) -> float:
+        """How far the loader moves at most [mm]: the stroke in whole output intervals (the run loop stops at
+        the end of one), up to the rounding of an interval to whole steps."""
+        intervals = math.ceil(self.stroke / self.params.output_interval - 1e-9)
+        return intervals * self.params.output_interval
+
+    def travel_text(self) -> str:
+        """The stroke, and what it becomes in whole output intervals if that is more."""
+        if self.travel <= self.stroke * (1 + 1e-9):
+            return f"stroke = {self.stroke:g} mm"
+        return (f"stroke = {self.stroke:g} mm ({self.travel:g} mm in whole output intervals of "
+                f"{self.params.output_interval:g} mm)")
+
     def default_stroke(self) -> float:
         raise NotImplementedError
 
@@ -248,6 +264,10 @@ class Scene:
             raise ParameterError(f"resolution = {self.resolution:g} mm: about {estimate:,} particles in this sample, "
                                  f"more than lmpgel's limit of {MAX_PARTICLES:,}; use a coarser resolution or a "
                                  f"smaller sample")
+        if p.output_interval > self.stroke / MIN_ROWS * (1 + 1e-9):
+            raise ParameterError(f"output_interval = {p.output_interval:g} mm: at most {self.stroke / MIN_ROWS:g} mm, "
+                                 f"a {MIN_ROWS}th of the stroke {self.stroke:g} mm (the load curve, its initial fit "
+                                 f"and the fracture point need at least {MIN_ROWS} rows of the time series)")
         if p.stop_displacement >= self.stroke:
             raise ParameterError(f"stop_displacement = {p.stop_displacement:g} mm must be less than the stroke "
                                  f"{self.stroke:g} mm")

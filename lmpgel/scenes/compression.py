@@ -73,8 +73,8 @@ class Compression(Scene):
 
     def _check(self) -> None:
         super()._check()
-        if self.stroke >= self.params.height:
-            raise ParameterError(f"stroke = {self.stroke:g} mm would close the platens on each other "
+        if self.travel >= self.params.height:
+            raise ParameterError(f"{self.travel_text()} would close the platens on each other "
                                  f"(height {self.params.height:g} mm)")
 
     @property

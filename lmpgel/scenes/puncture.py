@@ -87,8 +87,8 @@ class Puncture(Scene):
         if p.punch_width < self.resolution:
             raise ParameterError(f"punch_width = {p.punch_width:g} mm is narrower than a particle "
                                  f"(resolution {self.resolution:g} mm)")
-        if self.stroke >= p.height:
-            raise ParameterError(f"stroke = {self.stroke:g} mm would push the punch through the sample "
+        if self.travel >= p.height:
+            raise ParameterError(f"{self.travel_text()} would push the punch through the sample "
                                  f"(height {p.height:g} mm)")
 
     def supports(self) -> dict:

@@ -67,6 +67,10 @@ def test_requested_time_step_above_the_limit_is_refused():
     ("puncture", dict(resolution=40.0), "do not fit"),
     ("puncture", dict(speed=-2.0), "speed"),
     ("puncture", dict(stroke=90.0), "through the sample"),
+    # one row over the stroke ran the punch 100 mm through the 80 mm sample, and its report failed
+    ("puncture", dict(output_interval=100.0), r"output_interval = 100 mm: at most 4 mm, a 10th of the stroke 40"),
+    # the run stops at the end of an output interval: 12 intervals of 7 mm reach 84 mm
+    ("puncture", dict(stroke=79.0, output_interval=7.0), r"stroke = 79 mm \(84 mm in whole output intervals"),
     ("tensile", dict(clamp_length=39.0), "between the clamps"),
     ("tensile", dict(dim=4), "dim"),
     ("tensile", dict(punch_width=5.0), "unknown tensile parameter"),
@@ -74,6 +78,16 @@ def test_requested_time_step_above_the_limit_is_refused():
 def test_invalid_scenes_fail_before_any_work(name, params, message):
     with pytest.raises(ParameterError, match=message):
         scene(name, **{**COARSE, **params})
+
+
+def test_the_loader_travels_the_stroke_in_whole_output_intervals():
+    """What the through-the-sample checks compare with the height: the run loop's steps, not the stroke asked."""
+    s = scene("puncture", **COARSE, stroke=30.0, output_interval=0.7)
+    steps = s.steps()
+    moved = steps["max_steps"] * s.params.speed * s.timestep["dt"]
+    assert s.travel == pytest.approx(43 * 0.7)
+    assert moved == pytest.approx(s.travel, rel=0.5 / steps["output_every"])   # an interval is whole steps
+    assert scene("puncture", **COARSE, stroke=30.0, output_interval=0.5).travel == pytest.approx(30.0)
 
 
 def test_parameters_carry_units():
