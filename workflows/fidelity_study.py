@@ -76,11 +76,11 @@ SERIES = {
                                    {"step_budget": 150000}),
     "compression-gel-budget": ("compression", "puncture", "step_budget", (20000, 50000, 150000, 600000), (1, 2, 3),
                                {"resolution": 2.0}),
-    # the default 3D puncture (6 mm, held: docs/fidelity.md), both gels, at the draft and default budgets
-    # against four times the default
-    "puncture-high-budget-3d": ("puncture", "high", "step_budget", (20000, 50000, 200000), (1, 2, 3),
+    # the default 3D puncture (6 mm, held: docs/fidelity.md), both gels, at the draft and default budgets,
+    # four times the default and fine's
+    "puncture-high-budget-3d": ("puncture", "high", "step_budget", (20000, 50000, 200000, 600000), (1, 2, 3),
                                 {"dim": 3, "resolution": 6.0}),
-    "puncture-low-budget-3d": ("puncture", "low", "step_budget", (20000, 50000, 200000), (1, 2, 3),
+    "puncture-low-budget-3d": ("puncture", "low", "step_budget", (20000, 50000, 200000, 600000), (1, 2, 3),
                                {"dim": 3, "resolution": 6.0}),
     # the puncture's gel by properties in 3D (random packing, 3 mm its default): the resolution and the seed
     # spread; at 3 mm its budget against four times it
