@@ -107,7 +107,8 @@ def test_a_relative_out_folder_runs_to_the_end(tmp_path, monkeypatch):
     against the run folder again."""
     monkeypatch.chdir(tmp_path)
     monkeypatch.setattr(execution.Clock.__init__, "__defaults__", (0.0,))
-    result = lmpgel.run("tensile", out="runs/relative", progress=False, **COARSE[2], **QUICK, stroke=3.0)
+    result = lmpgel.run("tensile", out="runs/relative", progress=False, **COARSE[2],
+                        **{**QUICK, "output_interval": 0.3}, stroke=3.0)       # 10 rows, the fewest a stroke has
     assert result.reason == "stroke"
     assert (tmp_path / "runs" / "relative" / "runtime.json").exists()
     assert not (tmp_path / "runs" / "relative" / "runs").exists()
