@@ -57,9 +57,9 @@ RESULTS = "results.json"
 PARTIAL_RESULTS = "results.partial.json"
 FAILED = "failed.json"
 #: What lmpgel writes at the top of a run folder: ``--force`` replaces a folder that holds nothing else.
-RUN_FOLDER_ENTRIES = (SCRIPT, CHUNK_SCRIPT, FINISH_SCRIPT, HOLD_SCRIPT, "in.resume.*.lammps", "sample.data", "parameters.json",
-                      "log.lammps", "log.cite", SERIES, "timeseries.csv", "timeseries.units.csv", "breaks.txt",
-                      RESULTS, PARTIAL_RESULTS, "runtime.json", FAILED, "dumps", "restart", "report.html",
+RUN_FOLDER_ENTRIES = (SCRIPT, CHUNK_SCRIPT, FINISH_SCRIPT, HOLD_SCRIPT, "in.resume.*.lammps", "sample.data",
+                      "parameters.json", "log.lammps", "log.cite", SERIES, "timeseries.csv", "timeseries.units.csv",
+                      "breaks.txt", RESULTS, PARTIAL_RESULTS, "runtime.json", FAILED, "dumps", "restart", "report.html",
                       "figures", "results.csv", "comparison.json", "findings.json", "ensemble.csv", ".*.tmp")
 UNITS = {"length": "mm", "mass": "kg", "time": "s", "force": "mN", "energy": "uJ", "stress": "kPa"}
 

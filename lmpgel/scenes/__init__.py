@@ -267,8 +267,8 @@ class Scene:
         if p.output_interval > self.stroke / MIN_ROWS * (1 + 1e-9):
             raise ParameterError(f"output_interval = {p.output_interval:g} mm: at most {self.stroke / MIN_ROWS:g} mm, "
                                  f"a {MIN_ROWS}th of the stroke {self.stroke:g} mm (the load curve, its initial fit "
-                                 f"and the fracture point need at least {MIN_ROWS} rows of the time series): give a smaller "
-                                 f"output_interval or a longer stroke")
+                                 f"and the fracture point need at least {MIN_ROWS} rows of the time series): give a "
+                                 f"smaller output_interval or a longer stroke")
         if p.stop_displacement >= self.stroke:
             raise ParameterError(f"stop_displacement = {p.stop_displacement:g} mm must be less than the stroke "
                                  f"{self.stroke:g} mm")
