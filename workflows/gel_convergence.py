@@ -2,7 +2,8 @@
 
     python workflows/gel_convergence.py [--gel E=40,fracture_strain=0.5] [--resolutions 4,3,2] [--dim 2]
                                         [--packing hexagonal] [--seeds 1,2,3] [--scene tensile|compression|puncture]
-                                        [--stroke MM] [--out DIR] [--workers N | --scheduler ADDRESS]
+                                        [--stroke MM] [--clamps rigid|sliding] [--out DIR]
+                                        [--workers N | --scheduler ADDRESS]
 
 For each resolution, the tensile scene twice: a short pull of the gel with unbreakable
 bonds (clamp strain 0.04: Young's modulus and Poisson ratio by the virtual extensometer,
@@ -15,7 +16,9 @@ crack area, the summed cross-sections of the broken bonds, J/m^2; ``--stroke``: 
 default the scene's). With ``--scene compression`` the compression test to platen strain 0.8
 (compressive modulus, strength and failure strain). ``--seeds``: packing seeds of the tensile runs
 (a random packing's seed-to-seed spread); with more than one, also the seed means and standard
-deviations. Writes ``DIR/gel_convergence_<case>.csv`` and ``DIR/gel_convergence.png`` and prints
+deviations. ``--clamps sliding``: the tensile runs with clamps free to contract laterally (the
+tensile scene's ``clamps``; a gel with a Poisson ratio breaks at rigid clamps' corners, docs/poisson.md),
+their case folders and CSV named ``...-sliding``. Writes ``DIR/gel_convergence_<case>.csv`` and ``DIR/gel_convergence.png`` and prints
 the markdown tables of docs/gels.md. Every run is one campaign (``--workers`` / ``--scheduler``,
 docs/campaigns.md); ``wall_time`` is the runs' own (results.json).
 """
@@ -24,6 +27,7 @@ from __future__ import annotations
 
 import argparse
 import sys
+from dataclasses import replace
 from pathlib import Path
 
 import pandas as pd
@@ -63,11 +67,15 @@ def _wall_time(cases: list[Case]) -> float:
     return round(sum(RunFolder(case.out).summary["wall_time"] for case in cases), 1)
 
 
-def tensile(out: Path, gel, dim: int, packing: str, resolution: float, seed: int = 1):
+def tensile(out: Path, gel, dim: int, packing: str, resolution: float, seed: int = 1, clamps: str = "rigid"):
     """The elastic pull and the pull to fracture (lmpgel.calibrate.measure_cases), and their row against the asked
-    values once they ran."""
-    case = f"tensile-{packing}-{dim}d-{resolution:g}mm" + (f"-seed{seed}" if seed != 1 else "")
+    values once they ran; ``clamps`` the tensile scene's (rigid: its default, the cases as measure_cases makes
+    them)."""
+    case = (f"tensile-{packing}-{dim}d-{resolution:g}mm" + (f"-seed{seed}" if seed != 1 else "")
+            + ("" if clamps == "rigid" else f"-{clamps}"))
     built, cases = measure_cases(gel, dim, packing, resolution, out / case, seed=seed, keep=True)
+    if clamps != "rigid":
+        cases = [replace(c, params={**c.params, "clamps": clamps}) for c in cases]
 
     def row() -> dict:
         law, m = built.bonds, measured(built, out / case)
@@ -159,16 +167,20 @@ def main(argv=None) -> int:
     parser.add_argument("--seeds", default="1", help="packing seeds of the tensile runs, comma-separated")
     parser.add_argument("--scene", default="tensile", choices=tuple(TABLES))
     parser.add_argument("--stroke", type=float, default=None, help="puncture: the punch's stroke [mm]")
+    parser.add_argument("--clamps", default="rigid", choices=("rigid", "sliding"),
+                        help="tensile runs: the scene's clamps (sliding: free to contract laterally)")
     parser.add_argument("--out", default="runs/gel-convergence")
     add_arguments(parser)
     args = parser.parse_args(argv)
+    if args.clamps != "rigid" and args.scene != "tensile":
+        parser.error(f"--clamps {args.clamps}: only the tensile scene has such clamps (give --scene tensile)")
     out = Path(args.out).resolve()
     out.mkdir(parents=True, exist_ok=True)
     gel = material({"name": "gel", **parse_gel(args.gel)})
     rows = []
     seeds = [int(s) for s in args.seeds.split(",")]
     tag = {"puncture": "puncture_random_2d", "tensile": f"{args.packing}_{args.dim}d"}.get(
-        args.scene, f"{args.scene}_{args.packing}_{args.dim}d")
+        args.scene, f"{args.scene}_{args.packing}_{args.dim}d") + ("_sliding" if args.clamps == "sliding" else "")
     csv = out / f"gel_convergence_{tag}.csv"
     planned = []
     for seed in seeds if args.scene == "tensile" else [1]:
@@ -178,7 +190,7 @@ def main(argv=None) -> int:
             elif args.scene == "compression":
                 planned.append(compression(out, gel, args.dim, args.packing, resolution))
             else:
-                planned.append(tensile(out, gel, args.dim, args.packing, resolution, seed))
+                planned.append(tensile(out, gel, args.dim, args.packing, resolution, seed, args.clamps))
     finished([case for cases, _ in planned for case in cases], args)
     for _, row in planned:
         rows.append(row())

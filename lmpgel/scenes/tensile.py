@@ -1,9 +1,15 @@
-"""Uniaxial tension (paper Figs 3b and 5): the sample's ends held by rigid clamps pulled apart.
+"""Uniaxial tension (paper Figs 3b and 5): the sample's ends held by clamps pulled apart.
 
 The particles whose centres lie within ``clamp_length`` of either end are
 the clamps: ``fix move linear`` carries them apart along y at half the
 clamp separation speed each, without rotation; every other particle is
-integrated. The force is the pull of the sample on the clamps (the sum of
+integrated. With ``clamps = "rigid"`` (the default) they are held in x (and
+z) too, so the ends cannot contract laterally and a gel with a Poisson
+ratio breaks first at the four clamp corners (docs/poisson.md); with
+``"sliding"`` they are integrated in x (and z) with their forces, as
+frictionless grips: the ends contract with the sample. Nothing acts on the
+sample in x but itself, so its x momentum stays zero and the sliding
+clamps do not drift sideways together. The force is the pull of the sample on the clamps (the sum of
 the forces on each clamp's particles, averaged over the two); stress is
 that force over the initial cross-section, strain the clamp separation
 over the initial gauge length: the distance between the centres of the
@@ -38,7 +44,8 @@ def notch_parameter(default: float) -> Parameter:
 
 
 class Tensile(Scene):
-    """The tensile scene. Parameters: :data:`lmpgel.scenes.COMMON` plus ``clamp_length``."""
+    """The tensile scene. Parameters: :data:`lmpgel.scenes.COMMON` plus ``clamp_length``, ``notch_length``,
+    ``clamps``."""
 
     name = "tensile"
     default_shape = "block"
@@ -52,6 +59,10 @@ class Tensile(Scene):
                   "and two particle diameters)", low=0.0, high=1e4, low_open=True, auto="auto",
                   why="shorter than half the sample (checked)"),
         notch_parameter(0.0),
+        Parameter("clamps", "-", "rigid", "how the clamps hold the ends: 'rigid', carried along y and held in x (and "
+                  "z): the ends cannot contract laterally; 'sliding', carried along y and free in x (and z): "
+                  "frictionless grips, the ends contract with the sample (docs/poisson.md)", kind=str,
+                  choices=("rigid", "sliding")),
     )
 
     @property
@@ -133,7 +144,7 @@ class Tensile(Scene):
         return {"y": self.notch_y, "x0": x0, "tip": x0 + self.params.notch_length, "bonds_cut": self._notched[1]}
 
     def supports(self) -> dict:
-        """The clamped particles (centres within clamp_length of either end), held rigidly."""
+        """The clamped particles (centres within clamp_length of either end)."""
         y = self.sample.positions[:, 1]
         return {"fixed": (y <= self.clamp_length) | (y >= self.params.height - self.clamp_length)}
 
@@ -145,7 +156,8 @@ class Tensile(Scene):
 
     def context(self, resume=None, versions=None) -> dict:
         context = super().context(resume, versions)
-        context.update(integrate_group="free", loader="clamps")
+        # pure shear, which shares the clamps, has no such parameter: its clamps are rigid
+        context.update(integrate_group="free", loader="clamps", clamps=self.params.get("clamps", "rigid"))
         return context
 
     def parameters(self) -> dict:
