@@ -11,20 +11,25 @@ slip, no lift-off). The force is the upper platen's push on the sample
 (with bonded platens plus the pull of the sample on the glued layer);
 engineering stress is that force over the initial cross-section and
 engineering strain the platen displacement over the initial platen gap,
-both positive in compression.
+both positive in compression. With ``confined`` frictionless rigid side walls
+stand on the sample's lateral faces (a confined compression: uniaxial
+strain, its modulus the P-wave modulus; docs/scenes.md, "Compression").
 """
 
 from __future__ import annotations
 
+import numpy as np
+
+from ..files import number
 from ..materials import with_overrides
 from ..parameters import Parameter, ParameterError
 from . import Scene
-from .profile import Figure, Fit, Loader, Point, Profile
+from .profile import Drawing, Figure, Fit, Loader, Point, Profile
 
 
 class Compression(Scene):
     """The compression scene. Parameters: :data:`lmpgel.scenes.COMMON` plus ``platen_friction``,
-    ``bonded_platens``."""
+    ``bonded_platens``, ``confined``."""
 
     name = "compression"
     default_shape = "cylinder"
@@ -40,6 +45,9 @@ class Compression(Scene):
                   why="as wall_friction: 0 (lubricated) to 10 (no slip in practice)"),
         Parameter("bonded_platens", "-", False, "glue the particles within one mean diameter of each platen to "
                   "it (held rigidly: no slip, no lift-off)", kind=bool, choices=(False, True)),
+        Parameter("confined", "-", False, "frictionless rigid side walls on the sample's lateral faces (2D: the "
+                  "planes at its sides; 3D: the cylinder's wall or the block's four faces), touching its outermost "
+                  "particles: a confined compression (uniaxial strain)", kind=bool, choices=(False, True)),
     )
 
     @classmethod
@@ -56,7 +64,8 @@ class Compression(Scene):
             loaders=(Loader("lower platen", "plane", y=(0.0,), side="below"),
                      Loader("upper platen", "plane", y=("platen_y",), side="above", motion=-1.0),
                      Loader("lower bonded layer", "held", y=(None, "lower_top"), when="bonded"),
-                     Loader("upper bonded layer", "held", y=("upper_bottom", None), motion=-1.0, when="bonded")),
+                     Loader("upper bonded layer", "held", y=("upper_bottom", None), motion=-1.0, when="bonded"),
+                     Loader("side walls", "sides", y=(), x=("side_lo", "side_hi"), when="confined")),
             figures=(Figure("curves", ("stress", "strain_energy"),
                             "Compression test: arrows (triangles in ensembles) mark the failure point",
                             "Compression between platens: (a) engineering stress (upper platen force / initial "
@@ -65,7 +74,8 @@ class Compression(Scene):
                             "pale line) over the stated strain range; (b) strain energy of the sample (bonds and "
                             "contacts). Arrows: failure point (peak stress, fracture strain)."),),
             morphology_caption="Fig 2 style, compression", initial_caption="Fig 3 style, compression",
-            loader_text="grey: platens (blue: the particles bonded to them, if any)", columns=cls.column_units(),
+            loader_text="grey: platens and side walls, if any (blue: the particles bonded to the platens, if any)",
+            columns=cls.column_units(),
             strength="compressive_strength", quasi_static_until="failure")
 
     def default_stroke(self) -> float:
@@ -76,6 +86,9 @@ class Compression(Scene):
         if self.travel >= self.params.height:
             raise ParameterError(f"{self.travel_text()} would close the platens on each other "
                                  f"(height {self.params.height:g} mm)")
+        if self.params.confined and self.params.platen_friction != 0:
+            raise ParameterError(f"platen_friction = {self.params.platen_friction:g}: a confined compression has "
+                                 f"lubricated platens (0) like its side walls, which share their wall law")
 
     @property
     def layer(self) -> float:
@@ -93,14 +106,58 @@ class Compression(Scene):
         p, top = self.params, self.top
         return {"size_text": self.size_text(), "platen_y": top, "platen_gap": top,
                 "cross_section": self.cross_section, "platen_friction": p.platen_friction,
-                "bonded": p.bonded_platens, "lower_top": self.layer, "upper_bottom": top - self.layer}
+                "bonded": p.bonded_platens, "lower_top": self.layer, "upper_bottom": top - self.layer,
+                "confined": p.confined, **(self.side_faces() if p.confined else {})}
+
+    def side_faces(self) -> dict:
+        """Where the side walls stand: on the outermost particles' surfaces, touching them without overlap.
+
+        ``side_lo``, ``side_hi``: the walls' x in the plane of the pictures (a cylinder's through its axis,
+        ``side_axis`` at x = z, radius ``side_radius``); a 3D block also has ``side_z_lo``, ``side_z_hi``.
+        """
+        x, z, r = self.sample.positions[:, 0], self.sample.positions[:, 2], self.sample.radii
+        if self.shape == "cylinder":
+            axis = self.params.width / 2
+            radius = float((np.hypot(x - axis, z - axis) + r).max())
+            return {"side_axis": axis, "side_radius": radius, "side_lo": axis - radius, "side_hi": axis + radius}
+        faces = {"side_lo": float((x - r).min()), "side_hi": float((x + r).max())}
+        if self.dim == 3:
+            faces.update(side_z_lo=float((z - r).min()), side_z_hi=float((z + r).max()))
+        return faces
+
+    def side_walls(self, geometry: dict) -> list:
+        """The side walls as (wall fix ID, geometry): the template's fixes and the contact energy's walls."""
+        if not geometry["confined"]:
+            return []
+        if "side_radius" in geometry:
+            return [("side_walls", "region side_walls")]
+        planes = [("side_walls", "xplane", "side_lo", "side_hi")]
+        if self.dim == 3:
+            planes.append(("side_walls_z", "zplane", "side_z_lo", "side_z_hi"))
+        return [(fix, f"{plane} {number(geometry[lo])} {number(geometry[hi])}") for fix, plane, lo, hi in planes]
 
     def context(self, resume=None, versions=None) -> dict:
         context = super().context(resume, versions)
         # the platens' friction replaces the material's wall friction (the platens are this scene's only walls)
         context["material"] = with_overrides(self.bonds.pair, {"wall_friction": self.params.platen_friction})
+        context["side_walls"] = self.side_walls(context["geometry"])
+        context["contact_walls"] += context["side_walls"]
         if self.params.bonded_platens:
             context.update(integrate_group="free", loader="platens")
         else:
             context["loader"] = "platen"
         return context
+
+
+class Sides(Drawing):
+    """A confined sample's side walls: grey bands beyond the planes x = ``x[0]`` and x = ``x[1]``."""
+
+    name = "sides"
+
+    def place(self, loader, at, shift, initial, positions):
+        return {"x0": at(loader["x"][0]), "x1": at(loader["x"][1])}
+
+    def plot(self, ax, placed, band, lo, hi):
+        for x0, x1 in ((placed["x0"] - band, placed["x0"]), (placed["x1"], placed["x1"] + band)):
+            ax.axvspan(x0, x1, color="0.55", alpha=0.6, zorder=0)
+        return [min(lo[0], placed["x0"] - band), lo[1]], [max(hi[0], placed["x1"] + band), hi[1]]
