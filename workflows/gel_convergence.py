@@ -18,9 +18,9 @@ default the scene's). With ``--scene compression`` the compression test to plate
 (a random packing's seed-to-seed spread); with more than one, also the seed means and standard
 deviations. ``--clamps sliding``: the tensile runs with clamps free to contract laterally (the
 tensile scene's ``clamps``; a gel with a Poisson ratio breaks at rigid clamps' corners, docs/poisson.md),
-their case folders and CSV named ``...-sliding``. Writes ``DIR/gel_convergence_<case>.csv`` and ``DIR/gel_convergence.png`` and prints
-the markdown tables of docs/gels.md. Every run is one campaign (``--workers`` / ``--scheduler``,
-docs/campaigns.md); ``wall_time`` is the runs' own (results.json).
+their case folders and CSV named ``...-sliding``. Writes ``DIR/gel_convergence_<case>.csv`` and
+``DIR/gel_convergence.png`` and prints the markdown tables of docs/gels.md. Every run is one campaign
+(``--workers`` / ``--scheduler``, docs/campaigns.md); ``wall_time`` is the runs' own (results.json).
 """
 
 from __future__ import annotations
