@@ -2,7 +2,7 @@
 
     python workflows/gel_convergence.py [--gel E=40,fracture_strain=0.5] [--resolutions 4,3,2] [--dim 2]
                                         [--packing hexagonal] [--seeds 1,2,3] [--scene tensile|compression|puncture]
-                                        [--stroke MM] [--clamps rigid|sliding] [--out DIR]
+                                        [--stroke MM] [--clamps rigid|sliding] [--clamp-lengths MM,...] [--out DIR]
                                         [--workers N | --scheduler ADDRESS]
 
 For each resolution, the tensile scene twice: a short pull of the gel with unbreakable
@@ -18,7 +18,8 @@ default the scene's). With ``--scene compression`` the compression test to plate
 (a random packing's seed-to-seed spread); with more than one, also the seed means and standard
 deviations. ``--clamps sliding``: the tensile runs with clamps free to contract laterally (the
 tensile scene's ``clamps``; a gel with a Poisson ratio breaks at rigid clamps' corners, docs/poisson.md),
-their case folders and CSV named ``...-sliding``. Writes ``DIR/gel_convergence_<case>.csv`` and
+their case folders and CSV named ``...-sliding``; ``--clamp-lengths``: the tensile scene's ``clamp_length``, one
+per resolution (e.g. the end row only). Writes ``DIR/gel_convergence_<case>.csv`` and
 ``DIR/gel_convergence.png`` and prints the markdown tables of docs/gels.md. Every run is one campaign
 (``--workers`` / ``--scheduler``, docs/campaigns.md); ``wall_time`` is the runs' own (results.json).
 """
@@ -67,15 +68,16 @@ def _wall_time(cases: list[Case]) -> float:
     return round(sum(RunFolder(case.out).summary["wall_time"] for case in cases), 1)
 
 
-def tensile(out: Path, gel, dim: int, packing: str, resolution: float, seed: int = 1, clamps: str = "rigid"):
+def tensile(out: Path, gel, dim: int, packing: str, resolution: float, seed: int = 1, clamps: dict | None = None):
     """The elastic pull and the pull to fracture (lmpgel.calibrate.measure_cases), and their row against the asked
-    values once they ran; ``clamps`` the tensile scene's (rigid: its default, the cases as measure_cases makes
-    them)."""
+    values once they ran; ``clamps``: tensile-scene parameters of both runs (``clamps``, ``clamp_length``), named
+    in the case folder (none: the cases as measure_cases makes them)."""
+    clamps = clamps or {}
     case = (f"tensile-{packing}-{dim}d-{resolution:g}mm" + (f"-seed{seed}" if seed != 1 else "")
-            + ("" if clamps == "rigid" else f"-{clamps}"))
+            + "".join(f"-{v}" if k == "clamps" else f"-{k}{v:g}" for k, v in clamps.items()))
     built, cases = measure_cases(gel, dim, packing, resolution, out / case, seed=seed, keep=True)
-    if clamps != "rigid":
-        cases = [replace(c, params={**c.params, "clamps": clamps}) for c in cases]
+    if clamps:
+        cases = [replace(c, params={**c.params, **clamps}) for c in cases]
 
     def row() -> dict:
         law, m = built.bonds, measured(built, out / case)
@@ -169,28 +171,37 @@ def main(argv=None) -> int:
     parser.add_argument("--stroke", type=float, default=None, help="puncture: the punch's stroke [mm]")
     parser.add_argument("--clamps", default="rigid", choices=("rigid", "sliding"),
                         help="tensile runs: the scene's clamps (sliding: free to contract laterally)")
+    parser.add_argument("--clamp-lengths", default=None,
+                        help="tensile runs: clamp_length [mm] at each resolution, comma-separated (default: auto)")
     parser.add_argument("--out", default="runs/gel-convergence")
     add_arguments(parser)
     args = parser.parse_args(argv)
-    if args.clamps != "rigid" and args.scene != "tensile":
-        parser.error(f"--clamps {args.clamps}: only the tensile scene has such clamps (give --scene tensile)")
+    resolutions = [float(r) for r in args.resolutions.split(",")]
+    if (args.clamps != "rigid" or args.clamp_lengths) and args.scene != "tensile":
+        parser.error("--clamps and --clamp-lengths: only the tensile scene has such clamps (give --scene tensile)")
+    lengths = [float(x) for x in args.clamp_lengths.split(",")] if args.clamp_lengths else [None] * len(resolutions)
+    if len(lengths) != len(resolutions):
+        parser.error(f"--clamp-lengths {args.clamp_lengths}: one per resolution ({args.resolutions})")
     out = Path(args.out).resolve()
     out.mkdir(parents=True, exist_ok=True)
     gel = material({"name": "gel", **parse_gel(args.gel)})
     rows = []
     seeds = [int(s) for s in args.seeds.split(",")]
     tag = {"puncture": "puncture_random_2d", "tensile": f"{args.packing}_{args.dim}d"}.get(
-        args.scene, f"{args.scene}_{args.packing}_{args.dim}d") + ("_sliding" if args.clamps == "sliding" else "")
+        args.scene, f"{args.scene}_{args.packing}_{args.dim}d") + ("_sliding" if args.clamps == "sliding" else "") + (
+        "_clamp_lengths" if args.clamp_lengths else "")
     csv = out / f"gel_convergence_{tag}.csv"
     planned = []
     for seed in seeds if args.scene == "tensile" else [1]:
-        for resolution in [float(r) for r in args.resolutions.split(",")]:
+        for resolution, length in zip(resolutions, lengths):
             if args.scene == "puncture":
                 planned.append(puncture(out, gel, resolution, args.stroke))
             elif args.scene == "compression":
                 planned.append(compression(out, gel, args.dim, args.packing, resolution))
             else:
-                planned.append(tensile(out, gel, args.dim, args.packing, resolution, seed, args.clamps))
+                clamps = {"clamps": args.clamps} if args.clamps != "rigid" else {}
+                planned.append(tensile(out, gel, args.dim, args.packing, resolution, seed,
+                                       {**clamps, **({"clamp_length": length} if length else {})}))
     finished([case for cases, _ in planned for case in cases], args)
     for _, row in planned:
         rows.append(row())

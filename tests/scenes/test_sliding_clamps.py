@@ -144,14 +144,18 @@ def test_a_sliding_run_resumes_from_a_restart_file_as_it_ran(tmp_path):
 
 
 def test_the_convergence_workflow_pulls_with_sliding_clamps_when_asked(tmp_path):
-    """workflows/gel_convergence.py --clamps sliding: both tensile runs get clamps = sliding, in their own folders;
-    its default (rigid) cases are lmpgel.calibrate's, without the key."""
+    """workflows/gel_convergence.py --clamps sliding (and --clamp-lengths): both tensile runs get clamps = sliding
+    (and the clamp_length), in their own folders; its default (rigid) cases are lmpgel.calibrate's, without the
+    key."""
     workflow = runpy.run_path(str(Path(__file__).resolve().parents[2] / "workflows" / "gel_convergence.py"))
     gel = material({**GEL, "poisson_ratio": 0.45})
     rigid, _ = workflow["tensile"](tmp_path, gel, 2, "hexagonal", 4.0)
-    sliding, _ = workflow["tensile"](tmp_path, gel, 2, "hexagonal", 4.0, clamps="sliding")
+    sliding, _ = workflow["tensile"](tmp_path, gel, 2, "hexagonal", 4.0, clamps={"clamps": "sliding"})
+    row, _ = workflow["tensile"](tmp_path, gel, 2, "hexagonal", 4.0, clamps={"clamps": "sliding", "clamp_length": 5.3})
     calibrate = measure_cases(gel, 2, "hexagonal", 4.0, tmp_path, keep=True)[1]
     assert [c.params for c in rigid] == [c.params for c in calibrate]
     assert all("clamps" not in c.params for c in rigid)
     assert [c.params for c in sliding] == [{**c.params, "clamps": "sliding"} for c in rigid]
     assert [c.out.parent.name for c in sliding] == ["tensile-hexagonal-2d-4mm-sliding"] * 2
+    assert [c.params for c in row] == [{**c.params, "clamp_length": 5.3} for c in sliding]
+    assert row[0].out.parent.name == "tensile-hexagonal-2d-4mm-sliding-clamp_length5.3"
