@@ -86,6 +86,10 @@ class Compression(Scene):
         if self.travel >= self.params.height:
             raise ParameterError(f"{self.travel_text()} would close the platens on each other "
                                  f"(height {self.params.height:g} mm)")
+        if self.params.confined and self.dim == 3 and self.params.packing == "hexagonal" and self.shape == "cylinder":
+            raise ParameterError("confined = true: the fcc lattice (packing 'hexagonal', dim 3) cut to a cylinder is "
+                                 "faceted, its wall touches a few spheres and holds nothing at small strain; give "
+                                 "shape = 'block' (flat faces the side walls touch everywhere)")
         if self.params.confined and self.params.platen_friction != 0:
             raise ParameterError(f"platen_friction = {self.params.platen_friction:g}: a confined compression has "
                                  f"lubricated platens (0) like its side walls, which share their wall law")

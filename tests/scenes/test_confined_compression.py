@@ -22,7 +22,7 @@ SIDE_LINES = re.compile(r"^(# side walls .*|# lubricated mould .*|region {10}sid
 
 
 @pytest.mark.parametrize("params", [dict(resolution=6.0), dict(resolution=6.0, bonded_platens=True),
-                                    dict(dim=3, resolution=8.0, packing="hexagonal"),
+                                    dict(dim=3, resolution=6.0, width=30.0, height=24.0),
                                     dict(dim=3, resolution=8.0, packing="hexagonal", shape="block")])
 def test_confined_adds_only_the_side_walls(params):
     """The default script (confined false, given or not) is the confined one without its side-wall lines."""
@@ -34,8 +34,8 @@ def test_confined_adds_only_the_side_walls(params):
 
 
 def test_the_side_walls_touch_the_outermost_particles():
-    """2D: planes at the block's sides; 3D cylinder: a cylindrical region wall about the sample's axis; 3D block:
-    the x and z planes. Every wall touches a particle (gap 0) and overlaps none; each has its fix gel/contact/energy
+    """2D: planes at the block's sides; 3D cylinder (random packing): a cylindrical region wall about the sample's
+    axis; 3D block: the x and z planes. Every wall touches a particle (gap 0) and overlaps none; each has its fix gel/contact/energy
     entry with the platens' frictionless law."""
     flat = scene("compression", resolution=4.0, packing="hexagonal", confined=True)
     script = flat.render()
@@ -43,12 +43,12 @@ def test_the_side_walls_touch_the_outermost_particles():
     assert " 1.0 0.0 damping" in law                      # frictionless (tangential mu 0)
     assert f"fix             side_walls all wall/gran granular {law} xplane 0.0 60.0 contacts" in script
     assert f"wall side_walls {law} xplane 0.0 60.0\n" in script
-    cylinder = scene("compression", dim=3, resolution=8.0, packing="hexagonal", confined=True)
+    cylinder = scene("compression", dim=3, resolution=6.0, width=30.0, height=24.0, confined=True)    # random
     g, (x, _, z), r = cylinder.geometry(), cylinder.sample.positions.T, cylinder.sample.radii
-    gaps = g["side_radius"] - (np.hypot(x - 30.0, z - 30.0) + r)
+    gaps = g["side_radius"] - (np.hypot(x - 15.0, z - 15.0) + r)
     assert gaps.min() == pytest.approx(0.0, abs=1e-9) and gaps.min() >= -1e-12
     script = cylinder.render()
-    assert (f"region          side_walls cylinder y 30.0 30.0 {number(g['side_radius'])} INF INF side in "
+    assert (f"region          side_walls cylinder y 15.0 15.0 {number(g['side_radius'])} INF INF side in "
             "units box") in script
     assert "fix             side_walls all wall/gran/region granular" in script and "wall side_walls " in script
     block = scene("compression", dim=3, resolution=8.0, packing="hexagonal", shape="block", confined=True)
@@ -66,6 +66,8 @@ def test_bad_values_are_refused():
         scene("compression", resolution=6.0, confined="sides")
     with pytest.raises(ParameterError, match=r"platen_friction = 0.3: a confined compression has lubricated platens"):
         scene("compression", resolution=6.0, confined=True, platen_friction=0.3)
+    with pytest.raises(ParameterError, match=r"confined = true: the fcc lattice .* give shape = 'block'"):
+        scene("compression", dim=3, resolution=8.0, packing="hexagonal", confined=True)
 
 
 def _elastic(gel, **params):
