@@ -63,6 +63,7 @@ from scipy.sparse.linalg import eigsh
 
 from .materials import Material
 from .parameters import ParameterError
+from .reference import volumetric
 from .samples import Sample
 
 #: Most relaxation intervals (quarter e-folds of the lowest mode) of one held relaxation: e^-60 of the start.
@@ -188,33 +189,30 @@ def _bond_matrices(sample: Sample, mat: Material, bonds=None, damping_factor=Non
 def volumetric_stiffness(sample: Sample, k_v) -> sparse.csr_matrix:
     """Stiffness of the volumetric term (docs/physics.md, "Volumetric term (option)") at its reference state.
 
-    ``E_v = sum_i c_i theta_i^2 / 2`` with ``c_i = (Q_i / S0_i) V_i``; at ``theta = 0`` its Hessian is
-    ``sum_i c_i g_i g_i^T`` exactly (the term ``c_i theta_i d^2 theta_i`` vanishes), ``g_i`` the gradient of
-    ``theta_i``: ``D r0^(D-1) / S0_i n_b`` on ``u_j - u_i`` of each bond ``b = (i, j)`` of particle ``i``.
-    Translational degrees of freedom only (the forces are central). Per particle it is bounded by
-    ``c_i |g_i|^2 (z_i + 1)``, about ``D^2 (z + 1) / z K_v V / r0^2`` for ``z`` equal bonds of length ``r0``
-    (Cauchy-Schwarz over the ``z + 1`` stars a particle is in); the eigenvalue of the assembled matrix is the
-    bound used. ``k_v``: a scalar or one value per bond, in the units of ``bond_coeff`` (V_i = pi r^2 per
-    unit thickness in 2D, as the plugin takes it).
+    ``E_v = sum_i c_i theta_i^2 / 2`` with ``c_i = K_i V_i``, ``theta_i = det B_i / det A_i - 1``; at
+    ``theta = 0`` (``B = A``) its Hessian is ``sum_i c_i g_i g_i^T`` exactly (the term ``c_i theta_i d^2
+    theta_i`` vanishes), ``g_i`` the gradient of ``J_i``: ``A_i^-1 R_b`` on ``u_j - u_i`` of each bond ``b``
+    of particle ``i`` (``R_b`` from i to j; from j the bond is ``-R_b`` on ``u_i - u_j``: the same).
+    Translational degrees of freedom only. Per particle it is bounded by ``c_i |g_i|^2 (z_i + 1)``,
+    ``|g_i|^2 = 2 tr(A_i^-1)``: about ``D^2 (z + 1) / z K_v V / r0^2`` for an isotropic star of ``z`` bonds
+    of length ``r0`` (Cauchy-Schwarz over the ``z + 1`` stars a particle is in), up to ``1 / DEGENERATE``
+    times more for a skewed one; the eigenvalue of the assembled matrix is the bound used. ``k_v``: a scalar
+    or one value per bond, in the units of ``bond_coeff`` (V_i = pi r^2 per unit thickness in 2D, as the
+    plugin takes it). Degenerate stars (:func:`lmpgel.reference.volumetric.regular`) carry nothing.
     """
     dim, n = sample.dim, sample.n_particles
     per = 3 if dim == 2 else 6
     i, j = sample.bonds[:, 0], sample.bonds[:, 1]
-    d = sample.positions[j] - sample.positions[i]
-    r0 = np.linalg.norm(d, axis=1)
-    unit = d[:, :dim] / r0[:, None]
-    k_v = np.broadcast_to(np.asarray(k_v, dtype=float), r0.shape)
-    both = np.concatenate((i, j))
-    s0 = np.bincount(both, weights=np.tile(r0**dim, 2), minlength=n)
-    q = np.bincount(both, weights=np.tile(k_v * r0**dim, 2), minlength=n)
-    r = sample.radii
-    volume = np.pi * r**2 if dim == 2 else 4.0 / 3.0 * np.pi * r**3
-    has = s0 > 0.0
-    c = np.where(has, q / np.where(has, s0, 1.0) * volume, 0.0)
-    # rows of G: theta of the bond's particle (i, then j); columns: translations of i (-) and j (+)
+    ref = sample.positions[j] - sample.positions[i]
+    k_v = np.broadcast_to(np.asarray(k_v, dtype=float), (len(ref),))
+    a, _, s0, q = volumetric.star_sums(i, j, ref, ref, k_v, n, dim)
+    ok = volumetric.regular(a)
+    volume = volumetric.particle_volume(sample.radii, dim)
+    c = np.where(ok, q / np.where(ok, s0, 1.0) * volume, 0.0)
+    inv = np.linalg.inv(np.where(ok[:, None, None], a, np.eye(dim)))
+    # rows of G: J of the bond's particle (i, then j); columns: translations of i (-) and j (+)
     owner = np.concatenate((i, j))
-    weight = np.tile(dim * r0 ** (dim - 1), 2) / np.where(has, s0, 1.0)[owner]
-    grad = weight[:, None] * np.tile(unit, (2, 1))
+    grad = np.einsum("bpq,bq->bp", inv[owner], np.tile(ref[:, :dim], (2, 1)))
     rows = np.repeat(owner, 2 * dim)
     cols = np.concatenate([np.tile(i, 2)[:, None] * per + np.arange(dim),
                            np.tile(j, 2)[:, None] * per + np.arange(dim)], axis=1).ravel()

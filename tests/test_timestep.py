@@ -99,7 +99,7 @@ def test_volumetric_stiffness_is_the_hessian_of_the_term(dim):
     system = ref.from_arrays(sample.positions, sample.radii, density=1.0, dt=1.0, dim=dim,
                              bonds=np.column_stack([sample.bonds, np.ones(sample.n_bonds, dtype=int)]),
                              bond_coeffs=coeffs)
-    volumetric.set_reference_lengths(system.bonds, system.table.K_v, system.x)
+    volumetric.set_reference_vectors(system.bonds, system.table.K_v, system.x)
     per = 3 if dim == 2 else 6
 
     def energy(x):

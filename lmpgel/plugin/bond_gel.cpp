@@ -259,7 +259,7 @@ BondGel::BondGel(LAMMPS *_lmp) :
     lam2(nullptr), half_inv_kn(nullptr), half_inv_ks(nullptr), id_fix(nullptr),
     fix(nullptr), r_estimate(nullptr), ord_n(nullptr), ord_t(nullptr), ord_i(nullptr),
     ord_j(nullptr), ord_ga(nullptr), ord_gk(nullptr), ord_igk(nullptr), blkstart(nullptr),
-    blkcount(nullptr), vol_type(nullptr), vol_ref(nullptr), vol_len(nullptr), vol_sum(nullptr),
+    blkcount(nullptr), vol_type(nullptr), vol_ref(nullptr), vol_sum(nullptr),
     vol_coef(nullptr),
     maxvolbond(0), maxvolatom(0), maxorder(0), maxblk(0),
     order_valid(0), order_ncalls(-1), order_generation(-1), order_nbondlist(-1),
@@ -277,7 +277,7 @@ BondGel::BondGel(LAMMPS *_lmp) :
 
   single_extra = 5;
   svector = new double[single_extra];
-  comm_forward = 1;    // the volumetric term's force coefficient of each ghost
+  comm_forward = 9;    // the volumetric term's force coefficient G (D x D) of each ghost
 
   id_fix = utils::strdup(ID_FIX);
   create_fix();
@@ -302,6 +302,10 @@ BondGel::~BondGel()
   memory->destroy(ord_igk);
   memory->destroy(blkstart);
   memory->destroy(blkcount);
+  memory->destroy(vol_type);
+  memory->destroy(vol_ref);
+  memory->destroy(vol_sum);
+  memory->destroy(vol_coef);
 
   if (allocated) {
     memory->destroy(setflag);
@@ -1080,7 +1084,7 @@ double BondGel::memory_usage()
 {
   double bytes = Bond::memory_usage();
   if (allocated) bytes += 18.0 * (atom->nbondtypes + 1) * sizeof(double);
-  bytes += (double) maxvolbond * (sizeof(int) + 2.0 * sizeof(double)) + 7.0 * maxvolatom * sizeof(double);
+  bytes += (double) maxvolbond * (sizeof(int) + 3.0 * sizeof(double)) + 49.0 * maxvolatom * sizeof(double);
   bytes += (4.0 * sizeof(int) + ((scale == RADII || cohesive) ? 3.0 * sizeof(double) : 0.0)) * maxorder;
   bytes += 2.0 * sizeof(int) * maxblk;
   return bytes;

@@ -84,11 +84,12 @@ class BondGel : public Bond {
   int order_nbondlist;
   int **order_bondlist;
   // volumetric term: per bond-list entry the type of a volumetric bond intact
-  // at the start of the step (0 otherwise) and its reference length; per atom
-  // the sums (kept bonds: r^D, r0^D, K_v r0^D; bonds broken in this step: the
-  // same) and the force coefficient A forward-communicated to the ghosts
+  // at the start of the step (0 otherwise) and its reference vector R (3 per
+  // entry, from bondlist[n][0] to [n][1]); per atom the sums (kept bonds:
+  // A, B, sum r0^D, sum K_v r0^D; bonds broken in this step: the same) and the
+  // force coefficient G (3 x 3) forward-communicated to the ghosts
   int *vol_type;
-  double *vol_ref, *vol_len, *vol_sum, *vol_coef;    // vol_len: r of each bond (3D)
+  double *vol_ref, *vol_sum, *vol_coef;
   int maxvolbond, maxvolatom;
   template <int DIM> void volumetric_start();
   template <int DIM> void volumetric_forces();

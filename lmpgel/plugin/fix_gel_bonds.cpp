@@ -36,9 +36,10 @@ static constexpr int DELTA_EVENT = 1024;
 // cumulative totals in the restart record: dissipated, released, tension, shear, cohesive
 static constexpr int NTOTAL = 5;
 // first value of the global restart record: layout version of this fix
-// (7303: the reference length r0 in every history row; 7302: the damage D
-// and the cohesive total; 7301 before)
-static constexpr double RESTART_TAG = 7303.0;
+// (7304: the reference vector R of the volumetric term in every history row;
+// 7303: its reference length r0; 7302: the damage D and the cohesive total;
+// 7301 before)
+static constexpr double RESTART_TAG = 7304.0;
 
 /* ---------------------------------------------------------------------- */
 
@@ -304,7 +305,7 @@ void FixGelBonds::refresh_store()
     memory->destroy(bondslot);
     memory->create(bondstore, maxbond, nstorew, "gel:bondstore");
     memory->create(bonddamage, maxbond, "gel:bonddamage");
-    memory->create(bondref, maxbond, "gel:bondref");
+    memory->create(bondref, maxbond, NREF, "gel:bondref");
     memory->create(bondslot, maxbond, 2, "gel:bondslot");
   }
 
@@ -319,7 +320,8 @@ void FixGelBonds::refresh_store()
     if (bondlist[n][2] <= 0) {
       bondslot[n][0] = bondslot[n][1] = -1;
       for (int k = 0; k < nstorew; k++) store[k] = 0.0;
-      bonddamage[n] = bondref[n] = 0.0;
+      bonddamage[n] = 0.0;
+      for (int k = 0; k < NREF; k++) bondref[n][k] = 0.0;
       continue;
     }
 
@@ -339,7 +341,8 @@ void FixGelBonds::refresh_store()
       bondlist[n][2] = 0;
       bondslot[n][0] = bondslot[n][1] = -1;
       for (int k = 0; k < nstorew; k++) store[k] = 0.0;
-      bonddamage[n] = bondref[n] = 0.0;
+      bonddamage[n] = 0.0;
+      for (int k = 0; k < NREF; k++) bondref[n][k] = 0.0;
       continue;
     }
 
@@ -356,7 +359,7 @@ void FixGelBonds::refresh_store()
       store[3] = src[5];
     }
     bonddamage[n] = src[DAMAGE];
-    bondref[n] = src[REF];
+    for (int k = 0; k < NREF; k++) bondref[n][k] = src[REF + k];
   }
 
   nstore = nbondlist;
@@ -394,7 +397,7 @@ void FixGelBonds::write_back()
       row[6] = src[6];
     }
     row[DAMAGE] = bonddamage[n];
-    row[REF] = bondref[n];
+    for (int k = 0; k < NREF; k++) row[REF + k] = bondref[n][k];
     for (int a = 0; a < 2; a++) {
       const int s = bondslot[n][a];
       if (s < 0) continue;
@@ -427,7 +430,8 @@ void FixGelBonds::break_bond(int n, int mode, double energy, int owner, const do
     bondslot[n][a] = -1;
   }
   for (int k = 0; k < nstorew; k++) bondstore[n][k] = 0.0;
-  bonddamage[n] = bondref[n] = 0.0;
+  bonddamage[n] = 0.0;
+  for (int k = 0; k < NREF; k++) bondref[n][k] = 0.0;
   if (exclude_bonded) newly_broken.emplace_back(itag, jtag);
 
   if (!owner) return;
@@ -700,7 +704,7 @@ int FixGelBonds::maxsize_restart()
 double FixGelBonds::memory_usage()
 {
   double bytes = (double) atom->nmax * stride * sizeof(double);
-  bytes += (double) maxbond * ((nstorew + 2) * sizeof(double) + 2 * sizeof(int));
+  bytes += (double) maxbond * ((nstorew + 1 + NREF) * sizeof(double) + 2 * sizeof(int));
   bytes += (double) maxevents * NEVENT * sizeof(double);
   return bytes;
 }

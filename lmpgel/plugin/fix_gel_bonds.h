@@ -3,7 +3,7 @@
 
    Fix GEL_BONDS: internal fix created by bond_style gel (fix ID GEL_BONDS).
    It owns
-   - the per-bond history (F_n, M[3], F_s[3], damage, reference length) as per-atom arrays over the
+   - the per-bond history (F_n, M[3], F_s[3], damage, reference vector) as per-atom arrays over the
      bond slots of each atom, so that it migrates with the atoms and is
      written to and read from restart files (idiom of fix BOND_HISTORY);
    - a per-bondlist copy of that history (bondstore) that the bond style
@@ -38,10 +38,13 @@ class FixGelBonds : public Fix {
  public:
   // history values per bond: F_n, M_x, M_y, M_z, F_s,x, F_s,y, F_s,z, the
   // damage D of a cohesive bond (0 for a brittle one) and the reference
-  // length r0 of the volumetric term (0 until the term first sees the bond)
-  static constexpr int NHIST = 9;
+  // vector R of the volumetric term, from the atom with the smaller ID to
+  // the other one (3 components, z = 0 in 2D; zero until the term first
+  // sees the bond)
+  static constexpr int NHIST = 11;
   static constexpr int DAMAGE = 7;    // offset of D in a history row
-  static constexpr int REF = 8;       // offset of r0 in a history row
+  static constexpr int REF = 8;       // offset of R in a history row
+  static constexpr int NREF = 3;      // components of R
   // values per bond in bondstore: NHIST3 = 7 in 3D (all but D, which is
   // in bonddamage); in 2D (M_x, M_y, F_s,z are zero) NHIST2 = 4: F_n, M_z,
   // F_s,x, F_s,y (the per-atom arrays, migration and restart files keep NHIST)
@@ -103,7 +106,7 @@ class FixGelBonds : public Fix {
   int nstore;            // rows valid (= neighbor->nbondlist when valid)
   double **bondstore;    // per-bondlist history [maxbond][nstorew]
   double *bonddamage;    // per-bondlist damage D [maxbond]
-  double *bondref;       // per-bondlist reference length r0 [maxbond] (0: not yet set)
+  double **bondref;      // per-bondlist reference vector R [maxbond][NREF] (smaller ID -> larger; 0: not yet set)
   int nstorew;           // columns of bondstore: store_width(dimension)
   int **bondslot;        // slot of the bond in bondlist[n][0], [n][1] (-1: ghost)
   int store_valid;       // bondstore/bondslot match the current bondlist

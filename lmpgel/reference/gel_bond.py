@@ -144,8 +144,8 @@ class BondState:
     D
         (B,) damage of a cohesive bond (0 for a brittle one): the bond carries
         its undamaged forces above times 1 - D (the normal force in tension only).
-    r0
-        (B,) reference length of the volumetric term (0 until the term first sees the bond).
+    R
+        (B, 3) reference vector ``x_j - x_i`` of the volumetric term (0 until the term first sees the bond).
     """
 
     def __init__(self, i, j, btype, ids):
@@ -163,7 +163,7 @@ class BondState:
         self.M = np.zeros((nb, 3))
         self.F_s = np.zeros((nb, 3))
         self.D = np.zeros(nb)
-        self.r0 = np.zeros(nb)
+        self.R = np.zeros((nb, 3))
 
     def __len__(self):
         return len(self.i)

@@ -243,7 +243,7 @@ class System:
 
         # gel bonds (eqs 1-5), then the volumetric term with the bonds intact after this step's breaks
         if len(self.bonds):
-            volumetric.set_reference_lengths(self.bonds, self.table.K_v, self.x)
+            volumetric.set_reference_vectors(self.bonds, self.table.K_v, self.x)
             types_before = self.bonds.btype.copy()
             res = gel_bond.compute_bonds(self.bonds, self.table, self.x, self.v, self.omega,
                                          self.radius, self.dt, setup, self.criterion, self.dim,

@@ -1,8 +1,9 @@
 """The volumetric term of bond_style gel (docs/physics.md, "Volumetric term (option)") in LAMMPS.
 
 Invariants of a free, undamped cluster (energy, momentum, angular momentum), rigid motions of a
-gapped, polydisperse and stretched cluster, the analytic uniform dilation (forces and virial), the
-energy budget across breaks, restart and 2 ranks against serial, and the refusals. The kernel's
+gapped, polydisperse and stretched cluster, the analytic uniform dilation (forces and virial), affine
+maps of it (volume preserving: no term; uniaxial: theta = the strain at every particle, free faces
+included), the energy budget across breaks, restart and 2 ranks against serial, and the refusals. The kernel's
 step-by-step agreement with the reference is tests/engine/test_plugin_vs_reference.py (f, g).
 """
 
@@ -62,28 +63,32 @@ def momenta(state, m, inertia):
 @pytest.mark.parametrize("dim", [2, 3])
 def test_volumetric_energy_is_conserved_to_second_order(tmp_path, dim):
     """The term alone (K_n = K_s = 1e-6: the bond's hypoelastic springs, which are not conservative under
-    finite rotations, out of the way), no damping, a free vibrating cluster for t = 200 at dt = 0.04 and
-    0.02: the total energy stays within 3e-4 of its start at 0.02 and its largest deviation falls by more
-    than 2.5 when the step halves (velocity Verlet's dt^2: the forces are the energy's derivative)."""
+    finite rotations, out of the way), no damping, a free vibrating cluster for t = 50 at dt = 0.02 and
+    0.01: the total energy stays within 1e-3 of its start at 0.01 and its largest deviation falls by more
+    than 3 when the step halves (velocity Verlet's dt^2: the forces are the energy's derivative; measured
+    3.1e-4 / 8.1e-5 in 2D, 3.0e-3 / 7.7e-4 in 3D). The term alone resists no volume-preserving distortion,
+    so the cluster drifts into ever more skewed shapes, whose stars are stiffer: the former definition's
+    t = 200 at dt = 0.04 becomes unstable in 3D near t = 100."""
     sample = cluster(dim)
     v, w = random_motion(sample.n_particles, dim, 0.05)
     data = sample.write_lammps_data(tmp_path / "c.data", velocities=v, omegas=w)
     soft = f"1e-06 1e-06 1e9 1e9 0 0 30 0.8 volumetric {K_V[dim]!r}"
     deviation = {}
-    for dt in (0.04, 0.02):
+    for dt in (0.02, 0.01):
         log = run_lmp(tmp_path / f"dt{dt}", script(data, dim, soft, dt)
-                      + thermo(int(round(1 / dt)), "step v_etotal f_GEL_BONDS[7]") + f"run {int(round(200 / dt))}\n")
+                      + thermo(int(round(1 / dt)), "step v_etotal f_GEL_BONDS[7]") + f"run {int(round(50 / dt))}\n")
         energy, volumetric = thermo_table(log, "v_etotal"), thermo_table(log, "f_GEL_BONDS[7]")
         assert volumetric.max() > 0.1 * energy[0], "the term must hold a real share of the energy"
         deviation[dt] = np.abs(energy - energy[0]).max() / energy[0]
-    assert deviation[0.02] < 3e-4, deviation
-    assert deviation[0.04] > 2.5 * deviation[0.02], deviation
+    assert deviation[0.01] < 1e-3, deviation
+    assert deviation[0.02] > 3.0 * deviation[0.01], deviation
 
 
 @pytest.mark.parametrize("dim", [2, 3])
 def test_free_cluster_conserves_momenta(tmp_path, dim):
     """Bonds and the term, no damping, 20,000 steps: momentum and angular momentum (orbital plus spin)
-    exact to round-off (central forces, no torque from the term)."""
+    exact to round-off (the term's forces are not central, but its energy is rotation invariant: no net
+    force or moment; it puts no torque on the spins)."""
     sample = cluster(dim)
     v, w = random_motion(sample.n_particles, dim, 0.05)
     data = sample.write_lammps_data(tmp_path / "c.data", velocities=v, omegas=w)
@@ -118,10 +123,11 @@ def test_breaks_book_the_volumetric_energy_as_released(tmp_path, dim):
 
 
 def in_process(tmp_path, sample, dim, bond_coeffs):
-    """The cluster in an in-process LAMMPS after a set-up (``run 0``: the reference lengths are taken)."""
+    """The cluster in an in-process LAMMPS after a set-up (``run 0``: the reference vectors are taken)."""
     lmp = lmpgel.lammps.start()
     data = sample.write_lammps_data(tmp_path / "c.data")
     lmp.commands_string(script(data, dim, bond_coeffs) + "compute p all pressure NULL virial\n"
+                        + "compute pa all pe/atom bond\n"
                         + "thermo_style custom step ebond f_GEL_BONDS[7] c_p vol\nthermo_modify norm no\n")
     lmp.command("run 0")
     return lmp
@@ -145,7 +151,7 @@ def set_positions(lmp, positions):
 
 @pytest.mark.parametrize("dim", [2, 3])
 def test_rigid_motion_of_a_stretched_cluster(tmp_path, dim):
-    """The gapped, polydisperse cluster stretched by 2 % along x (reference lengths from its made
+    """The gapped, polydisperse cluster stretched by 2 % along x (reference vectors from its made
     state) then turned and shifted rigidly: the volumetric energy is unchanged and the forces turn
     with it; unstretched, turned and shifted, it has no force and no energy."""
     sample = cluster(dim)
@@ -172,17 +178,28 @@ def test_rigid_motion_of_a_stretched_cluster(tmp_path, dim):
         lmp.command("run 0")
         assert volumetric_energy(lmp) == pytest.approx(energy, rel=1e-10)
         np.testing.assert_allclose(by_id(lmp, "f"), force @ turn.T, rtol=0, atol=1e-10 * np.abs(force).max())
-        assert np.abs(by_id(lmp, "torque")).max() < 1e-12      # central forces: no torque
+        assert np.abs(by_id(lmp, "torque")).max() < 1e-12      # the term puts no torque on the spins
     finally:
         lmp.close()
 
 
+def regular_stars(sample, dim):
+    """Per particle A = sum R R^T of its bonds ((n, D, D)) and whether it carries the term (numpy alone)."""
+    i, j = sample.bonds.T
+    ref = (sample.positions[j] - sample.positions[i])[:, :dim]
+    a = np.zeros((sample.n_particles, dim, dim))
+    for end in (i, j):
+        np.add.at(a, end, np.einsum("bp,bq->bpq", ref, ref))
+    return a, np.linalg.det(a) > 0.1 * (np.trace(a, axis1=1, axis2=2) / dim) ** dim
+
+
 @pytest.mark.parametrize("dim", [2, 3])
 def test_uniform_dilation_gives_the_analytic_forces_and_pressure(tmp_path, dim):
-    """Every bond scaled by 1 + e (positions about the origin): theta = (1 + e)^D - 1 at every
-    particle, E_v = sum K_v V_i theta^2 / 2, per-bond force (A_i + A_j) D r^(D-1) with A_i = K_v V_i
-    theta / S0_i, and the virial sum_b N_v r_b = (1 + e) dE_v/de = D (1 + e)^D theta sum K_v V_i, so
-    the virial pressure is -K_v phi theta (1 + e)^D, phi = sum V_i / volume (LAMMPS's c_p x vol)."""
+    """Every bond scaled by 1 + e (positions about the origin): J = (1 + e)^D at every particle of a
+    regular star, E_v = sum K_v V_i theta^2 / 2 over them, force (G_i + G_j) R on i per bond with G_i =
+    K_v V_i theta (1 + e)^(D-1) A_i^-1, and the virial sum_b f_b . r_b = (1 + e) dE_v/de = D (1 + e)^D theta
+    sum K_v V_i, so the virial pressure is -K_v phi theta (1 + e)^D, phi = sum V_i / volume over the
+    regular stars (LAMMPS's c_p x vol)."""
     sample = cluster(dim)
     lmp = in_process(tmp_path, sample, dim, coeffs(dim))
     try:
@@ -191,21 +208,52 @@ def test_uniform_dilation_gives_the_analytic_forces_and_pressure(tmp_path, dim):
         lmp.command("run 0")
         theta = (1.0 + e) ** dim - 1.0
         m, _ = masses_and_inertia(sample, dim)         # density 1: m = V
+        a, ok = regular_stars(sample, dim)
+        assert ok.sum() >= 0.8 * len(ok)
         k_v = K_V[dim]
-        assert volumetric_energy(lmp) == pytest.approx(np.sum(k_v * m * theta**2 / 2), rel=1e-12)
+        assert volumetric_energy(lmp) == pytest.approx(np.sum((k_v * m * theta**2 / 2)[ok]), rel=1e-12)
         assert lmp.get_thermo("ebond") == pytest.approx(volumetric_energy(lmp), rel=1e-14)
         i, j = sample.bonds.T
-        r0 = np.linalg.norm(sample.positions[j] - sample.positions[i], axis=1)
-        s0 = np.bincount(np.concatenate((i, j)), weights=np.concatenate((r0, r0)) ** dim)
-        a = k_v * m * theta / s0
-        pull = (a[i] + a[j]) * dim * ((1.0 + e) * r0) ** (dim - 1)
-        n = (sample.positions[j] - sample.positions[i]) / r0[:, None]
+        g = np.where(ok, k_v * m * theta * (1.0 + e) ** (dim - 1), 0.0)[:, None, None] * np.linalg.inv(a)
+        pull = np.einsum("bpq,bq->bp", g[i] + g[j], (sample.positions[j] - sample.positions[i])[:, :dim])
         want = np.zeros_like(sample.positions)
-        np.add.at(want, i, pull[:, None] * n)
-        np.add.at(want, j, -pull[:, None] * n)
+        np.add.at(want[:, :dim], i, pull)
+        np.add.at(want[:, :dim], j, -pull)
         np.testing.assert_allclose(by_id(lmp, "f"), want, rtol=0, atol=1e-11 * np.abs(want).max())
         virial = -lmp.numpy.extract_compute("p", 0, 0) * lmp.get_thermo("vol") * dim
-        assert virial == pytest.approx(dim * (1.0 + e) ** dim * theta * k_v * m.sum(), rel=1e-10)
+        assert virial == pytest.approx(dim * (1.0 + e) ** dim * theta * k_v * m[ok].sum(), rel=1e-10)
+    finally:
+        lmp.close()
+
+
+@pytest.mark.parametrize("dim", [2, 3])
+def test_affine_maps_measure_the_exact_volume_change(tmp_path, dim):
+    """The gapped, polydisperse cluster (irregular stars, free faces and corners) under affine maps:
+    volume preserving ones (diag(1.05, 1/1.05, 1), a simple shear 0.05) give no term energy and no force;
+    the uniaxial strain 1e-3 along x, then y, gives every particle theta = 1e-3 exactly, E_i = K_v V_i
+    theta^2 / 2 or 0 (a degenerate star). The former sum r^D / sum r0^D - 1 fails all three: it measured
+    a volume change in a distortion and a face's strain weighted by its bond directions."""
+    sample = cluster(dim)
+    lmp = in_process(tmp_path, sample, dim, coeffs(dim))
+    try:
+        m, _ = masses_and_inertia(sample, dim)
+        _, ok = regular_stars(sample, dim)
+        strain = 1e-3
+        stretch = 0.5 * K_V[dim] * m * strain**2
+        shear = np.eye(3)
+        shear[0, 1] = 0.05
+        for f in (np.diag([1.05, 1 / 1.05, 1.0]), shear):
+            set_positions(lmp, sample.positions @ f.T)
+            lmp.command("run 0")
+            assert abs(volumetric_energy(lmp)) < 1e-20 * stretch.sum()
+            assert np.abs(by_id(lmp, "f")).max() < 1e-10 * K_V[dim] * strain
+        for axis in range(dim):
+            f = np.eye(3)
+            f[axis, axis] += strain
+            set_positions(lmp, sample.positions @ f.T)
+            lmp.command("run 0")
+            per_atom = np.array(lmp.numpy.extract_compute("pa", 1, 1))[np.argsort(lmp.numpy.extract_atom("id"))]
+            np.testing.assert_allclose(per_atom, np.where(ok, stretch, 0.0), rtol=1e-9, atol=1e-12 * stretch.max())
     finally:
         lmp.close()
 
@@ -228,7 +276,7 @@ def restart_scripts(tmp_path, dim):
 
 @pytest.mark.parametrize("dim", [2, 3])
 def test_restart_mid_run_continues_bit_for_bit(tmp_path, dim):
-    """The reference lengths are history: two runs of 150 steps, the second one from a restart file
+    """The reference vectors are history: two runs of 150 steps, the second one from a restart file
     written after the first, end exactly where the same two runs in one process do (every column of
     every atom equal, bit for bit; dashpots on, so the set-up between the runs is part of both)."""
     straight, first, second = restart_scripts(tmp_path, dim)
@@ -243,7 +291,7 @@ def test_restart_mid_run_continues_bit_for_bit(tmp_path, dim):
 
 @pytest.mark.parametrize("dim", [2, 3])
 def test_two_ranks_match_serial(tmp_path, dim):
-    """A cluster split over 2 ranks (the ghosts' A by forward communication): 500 steps equal to the
+    """A cluster split over 2 ranks (the ghosts' G by forward communication): 500 steps equal to the
     serial run to 1e-9 (tests/engine/test_mpi.py's tolerance: only the order of force sums differs)."""
     sample = cluster(dim, size=(16, 16) if dim == 2 else (4, 4, 4))
     v, w = random_motion(sample.n_particles, dim, 0.05)
