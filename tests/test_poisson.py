@@ -69,13 +69,14 @@ def test_a_3d_gel_on_the_fcc_lattice_gets_the_fcc_mapping(nu):
 
 
 def test_the_3d_time_step_includes_the_bulk_stiffness():
-    """In 3D the term is most of the bulk stiffness: the scene's lambda_k is the one with K_v, 1.41 x the pair bonds'
-    at nu 0.45 (fcc, 6 mm; 7.26 x at 0.49, where the mapping stops: docs/poisson.md)."""
+    """In 3D the term is most of the bulk stiffness: the scene's lambda_k is the one with K_v, 1.446 x the pair
+    bonds' at nu 0.45 (fcc, 6 mm; 1.41 x with the former theta = S / S0 - 1, whose Hessian was softer at the
+    faces' half stars: docs/poisson.md)."""
     built = scene("tensile", material({**GEL, "poisson_ratio": 0.45}), dim=3, resolution=6.0)
     law = built.bonds
     assert law.volumetric_coeff == law.bonds["k_v"]
     ratio = built.stability.lambda_k / stability(built.sample, law.pair, walls=True, bonds=law).lambda_k
-    assert ratio == pytest.approx(1.41, rel=0.01)
+    assert ratio == pytest.approx(1.446, rel=0.01)
 
 
 @pytest.mark.parametrize("kind", [("random", 2), ("random", 3)])

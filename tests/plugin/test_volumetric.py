@@ -350,3 +350,18 @@ def test_plain_kernel_refuses_the_term():
                    "bond_coeff 1 1.0 1.0 1e9 1e9 0 0 30 1.0 volumetric 2.5", "create_bonds single/bond 1 1 2",
                    "run 0"]
     assert "gel/plain has no volumetric term" in refused(lines)
+
+
+def test_a_restart_of_the_former_layout_is_refused(tmp_path):
+    """A restart file whose GEL_BONDS record has the layout of the reference lengths (7303, before the
+    reference vectors) is refused with a message naming both layouts, not misread."""
+    _, first, second = restart_scripts(tmp_path, 2)
+    run_lmp(tmp_path / "b", first.replace("run 150\n", "run 10\n"))
+    path = tmp_path / "mid.restart"
+    raw = path.read_bytes()
+    tag = np.float64(7304.0).tobytes()
+    assert raw.count(tag) == 1
+    path.write_bytes(raw.replace(tag, np.float64(7303.0).tobytes()))
+    with pytest.raises(RuntimeError) as error:
+        run_lmp(tmp_path / "c", second)
+    assert "restart record has layout 7303" in str(error.value) and "layout 7304 only" in str(error.value)
