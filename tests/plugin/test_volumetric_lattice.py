@@ -26,17 +26,17 @@ from test_lattice import pulled_lattice  # noqa: E402
 
 @pytest.mark.parametrize("nu", [0.25, 0.45, 0.49])
 def test_the_lattice_has_the_poisson_ratio_and_modulus_asked(tmp_path, nu):
-    """k_s = k_n = 1, K_v from the mapping: the interior's nu within 0.01 of the asked one (measured 0.2495,
-    0.4562, 0.4881), the core's virial modulus within 1 % of E = k_n / (k_n / E) (+0.34, +0.20, +0.81 %),
-    the clamp modulus within 2 % (-0.1, +0.5, +1.05 %: near incompressibility the clamped columns' constraint
-    outweighs the soft free edges)."""
+    """k_s = k_n = 1, K_v from the mapping: the interior's nu within 0.01 of the asked one (measured 0.2490,
+    0.4550, 0.4864), the core's virial modulus within 1 % of E = k_n / (k_n / E) (+0.26, -0.01, +0.60 %),
+    the clamp modulus within 2.5 % (-1.38, -1.92, -1.55 %: the soft free edges; with the former theta = sum
+    r^D / sum r0^D - 1, whose edge half stars overweighted the strain, -0.1, +0.5, +1.05 %)."""
     kn_over_e, kv_over_e = hexagonal_volumetric(nu, 1.0)
     youngs = float(1.0 / kn_over_e)
     coeffs = f"1.0 1.0 1e9 1e9 0.5 0.5 30 0.8 volumetric {float(kv_over_e * youngs)!r}"
     clamp, core, poisson = pulled_lattice(tmp_path, coeffs)
     assert poisson == pytest.approx(nu, abs=0.01)
     assert core == pytest.approx(youngs, rel=0.01)
-    assert clamp == pytest.approx(youngs, rel=0.02)
+    assert clamp == pytest.approx(youngs, rel=0.025)
 
 
 def test_refuses_a_poisson_ratio_below_the_pair_bonds():
@@ -67,16 +67,15 @@ def fcc_coefficients(nu, alpha):
 @pytest.mark.parametrize("nu, alpha", FCC_CASES)
 def test_the_fcc_lattice_has_the_poisson_ratio_and_modulus_asked(tmp_path, nu, alpha):
     """The 12 x 10 x 10 cell fcc patch (4800 spheres, 14 diameters across) pulled along a cube axis: the
-    section's Poisson ratio (the mean of y's and z's) within 0.02 of the asked one (measured 0.2510, 0.4607,
-    0.5084), the clamp modulus (force over the section) within 5 % of E (-4.9, -2.0, -1.4 %). Near incompressibility
-    the free faces' spheres, whose half stars of bonds see a volumetric strain many times the bulk's, make a stiff
-    skin that contracts the section more than the bulk does: the section's nu is above the bulk's, 0.018 at 0.49
-    here, 0.010 on a 20-diameter patch (0.467 asked: 0.4769) -- a 1 / width effect; the pair bonds' free faces are
-    soft instead (the clamp modulus -4.9 %)."""
+    section's Poisson ratio (the mean of y's and z's) within 0.01 of the asked one (measured 0.2510, 0.4485,
+    0.4955), the clamp modulus (force over the section) within 6 % of E (-4.88, -4.93, -5.03 %): the pair bonds'
+    soft free faces, with or without the term. The term's theta = det F - 1 sees a free face's half star
+    strain as the bulk's; the former sum r^D / sum r0^D - 1 overweighted it, a stiff skin that contracted the
+    section (nu 0.4607, 0.5084) and offset the soft one (clamp -2.0, -1.4 %)."""
     youngs, coeffs = fcc_coefficients(nu, alpha)
     clamp, _, poisson = pulled_lattice(tmp_path, coeffs, dim=3)
-    assert poisson == pytest.approx(nu, abs=0.02)
-    assert clamp == pytest.approx(youngs, rel=0.05)
+    assert poisson == pytest.approx(nu, abs=0.01)
+    assert clamp == pytest.approx(youngs, rel=0.06)
 
 
 def test_without_the_term_the_fcc_mapping_is_lattice_theory():
