@@ -45,9 +45,10 @@ class Compression(Scene):
                   why="as wall_friction: 0 (lubricated) to 10 (no slip in practice)"),
         Parameter("bonded_platens", "-", False, "glue the particles within one mean diameter of each platen to "
                   "it (held rigidly: no slip, no lift-off)", kind=bool, choices=(False, True)),
-        Parameter("confined", "-", False, "frictionless rigid side walls on the sample's lateral faces (2D: the "
-                  "planes at its sides; 3D: the cylinder's wall or the block's four faces), touching its outermost "
-                  "particles: a confined compression (uniaxial strain)", kind=bool, choices=(False, True)),
+        Parameter("confined", "-", False, "frictionless rigid side walls on the sample's lateral faces, touching "
+                  "its outermost particles (2D: planes at its sides; 3D: the cylinder's wall or the block's four "
+                  "faces): a confined compression, uniaxial strain (docs/scenes.md, 'Compression')", kind=bool,
+                  choices=(False, True)),
     )
 
     @classmethod

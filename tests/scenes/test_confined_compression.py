@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 import lmpgel
-from lmpgel.analysis import FractureAnalysis, Morphology
+from lmpgel.analysis import EnergyBudget, FractureAnalysis, Morphology
 from lmpgel.files import number
 from lmpgel.materials import material
 from lmpgel.parameters import ParameterError
@@ -85,7 +85,7 @@ def test_a_confined_gel_has_the_p_wave_modulus(tmp_path):
     compliance. Their ratio, where the ends cancel, 1.2467 against 1 / (1 - nu^2) = 1.2539 (-0.6 %: the side walls'
     contact compliance and the zigzag faces let the sample widen by 0.02 of the axial strain). Tolerances: 5 % for
     the modulus (the issue's bound), 2 % for the ratio; confined at least 15 % stiffer than unconfined (without
-    the walls the two are the same run)."""
+    the walls the two are the same run). The energy budget closes as the unconfined run's (1e-5)."""
     gel = material({"youngs_modulus": 40.0, "tensile_strength": 20.0, "poisson_ratio": 0.45, "name": "gel45"})
     params = dict(packing="hexagonal", resolution=4.0)
     elastic = _elastic(gel, **params)
@@ -102,6 +102,8 @@ def test_a_confined_gel_has_the_p_wave_modulus(tmp_path):
     assert moduli[True] == pytest.approx(p_wave, rel=0.05)
     assert moduli[True] / moduli[False] == pytest.approx(1 / (1 - 0.45 ** 2), rel=0.02)
     assert moduli[True] > 1.15 * moduli[False]
+    # the side walls' elastic energy is in the budget (their fix gel/contact/energy entries): measured 1.4e-5
+    assert EnergyBudget(tmp_path / "confined-True").run().results.closure_error < 1e-3
     morph = Morphology(tmp_path / "confined-True").run()
     walls = next(c for c in morph.results.frames[-1]["loaders"] if c["name"] == "side walls")
     assert (walls["x0"], walls["x1"]) == (0.0, 60.0)          # drawn where they stand
