@@ -24,7 +24,7 @@ from typing import TYPE_CHECKING, Mapping
 
 import numpy as np
 
-from .gels import VOLUMETRIC_LATTICES, coefficients, edge_factor, toughness
+from .gels import VOLUMETRIC_LATTICES, coefficients, edge_factor, toughness, volumetric_limits, volumetric_moduli
 from .materials import MEASURED_KEYS, Material, is_measured
 from .parameters import ParameterError
 
@@ -166,7 +166,7 @@ def _moduli(values: Mapping, packing: str, dim: int, resolution: float, width: f
     c = coefficients(packing, dim)
     edge = None if width is None else edge_factor(resolution, width, depth, dim)
     nu = values.get("poisson_ratio")
-    bulk = nu is not None and nu > c.poisson_limits[1] + 1e-12 and c.kind in VOLUMETRIC_LATTICES
+    bulk = nu is not None and nu > c.poisson_limits[1] + 1e-12 and c.kind in volumetric_limits()
     alpha = 1.0 if nu is None or bulk else _alpha_for(c, nu)
     if not min(c.alpha) <= alpha <= max(c.alpha):
         raise ParameterError(f"k_s / k_n = {alpha:g} is outside the measured table of the {c.kind} packing")
@@ -186,7 +186,7 @@ def _moduli(values: Mapping, packing: str, dim: int, resolution: float, width: f
         if values.get("fracture_energy") is not None:
             raise ParameterError(f"fracture_energy with poisson_ratio = {nu:g}: the toughness map is not measured "
                                  f"with the volumetric term (docs/poisson.md); give one of the two")
-        kn, k_v, modulus = _volumetric(c, nu, E, edge)
+        kn, k_v, modulus, mapping = _volumetric(c, nu, E, edge, resolution)
     sigma_n = s * kn
     # shear: not measured (no shear scene). Assumed: the packing's shear strength is to the bond's as its
     # tensile strength to the bond's tensile strength.
@@ -209,7 +209,7 @@ def _moduli(values: Mapping, packing: str, dim: int, resolution: float, width: f
               "seed_spread": c.seed_spread(resolution)}
     if bulk:
         origin["volumetric"] = {"k_v": k_v, "k_v_over_youngs_modulus": k_v / E,
-                                "mapping": VOLUMETRIC_LATTICES[c.kind][0].__name__}
+                                "mapping": mapping}
     if tough is not None:
         origin["toughness"] = tough
     return moduli, origin, {"modulus": modulus, "command": c.command}
@@ -223,26 +223,27 @@ def _alpha_for(c, nu: float) -> float:
     except ParameterError as error:
         if nu <= c.poisson_limits[1]:
             raise
-        mapped = " and ".join(f"{kind} (up to {upper:g})" for kind, (_, upper) in VOLUMETRIC_LATTICES.items())
-        raise ParameterError(f"{error}; the volumetric term that reaches higher is mapped for the {mapped} lattices "
+        mapped = " and ".join(f"{kind} (up to {upper:g})" for kind, (upper, _) in volumetric_limits().items())
+        raise ParameterError(f"{error}; the volumetric term that reaches higher is mapped for the {mapped} packings "
                              f"only (docs/poisson.md)") from None
 
 
-def _volumetric(c, nu: float, E: float, edge: float | None) -> tuple[float, float, float]:
-    """(k_n, K_v [kPa], E / k_n) of a gel whose Poisson ratio ``nu`` is beyond the pair bonds (k_s = k_n).
+def _volumetric(c, nu: float, E: float, edge: float | None, resolution: float) -> tuple[float, float, float, str]:
+    """(k_n, K_v [kPa], E / k_n, the mapping's name) of a gel whose Poisson ratio ``nu`` is beyond the pair bonds
+    (k_s = k_n).
 
-    Lattice theory with the term (:data:`lmpgel.gels.VOLUMETRIC_LATTICES`: hexagonal 2D in plane stress, fcc 3D) for
-    the bulk, both moduli divided by the free-face factor like the table's (``edge``: default the table's sample's).
+    The bulk packing's map (:func:`lmpgel.gels.volumetric_moduli`: lattice theory with the term for the hexagonal
+    2D lattice in plane stress and fcc 3D, the measured table for the random packings), both moduli divided by the
+    free-face factor like the table's (``edge``: default the table's sample's).
     """
-    mapping, upper = VOLUMETRIC_LATTICES[c.kind]
+    upper, why = volumetric_limits()[c.kind]
     if nu > upper + 1e-12:
-        stress = " (plane stress; docs/poisson.md)" if c.dim == 2 else " (docs/poisson.md: above it the pull to " \
-                                                                        "fracture is unstable)"
-        raise ParameterError(f"poisson_ratio = {nu:g}: the {c.kind} lattice with the volumetric term is mapped and "
-                             f"measured up to nu = {upper:g}{stress}")
-    kn_over_e, kv_over_e = (float(x) for x in mapping(nu, 1.0))
+        what = "lattice" if c.kind in VOLUMETRIC_LATTICES else "packing"
+        raise ParameterError(f"poisson_ratio = {nu:g}: the {c.kind} {what} with the volumetric term is mapped and "
+                             f"measured up to nu = {upper:g} ({why})")
+    kn_over_e, kv_over_e, mapping = volumetric_moduli(c, nu, resolution)
     edge = c.measured_edge if edge is None else edge
-    return E * kn_over_e / edge, E * kv_over_e / edge, edge / kn_over_e
+    return E * kn_over_e / edge, E * kv_over_e / edge, edge / kn_over_e, mapping
 
 
 def psi_peak(sigma_n: float, kn: float, resolution: float) -> float:

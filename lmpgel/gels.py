@@ -53,6 +53,8 @@ from .parameters import ParameterError
 
 #: The measured toughness map (workflows/toughness_map.py --write-data): Gamma / G_b against the bonds' ductility.
 TOUGHNESS_FILE = Path(__file__).resolve().parent / "data" / "toughness.json"
+#: The measured volumetric table of the random packings (workflows/volumetric_table.py --write-data).
+VOLUMETRIC_FILE = Path(__file__).resolve().parent / "data" / "volumetric.json"
 #: Packing kinds: (packing parameter, dim) -> name in the docs.
 KINDS = {("hexagonal", 2): "hexagonal 2D", ("random", 2): "random 2D", ("hexagonal", 3): "fcc 3D",
          ("random", 3): "random 3D"}
@@ -148,6 +150,94 @@ def fcc_volumetric(nu, alpha=1.0):
 #: time step of the intact packing does not cover) and the small-strain nu is 0.516.
 VOLUMETRIC_LATTICES = {KINDS["hexagonal", 2]: (hexagonal_volumetric, 0.49),
                        KINDS["hexagonal", 3]: (fcc_volumetric, 0.45)}
+
+
+@dataclass(frozen=True)
+class VolumetricTable:
+    """The measured volumetric table of a random packing (an entry of lmpgel/data/volumetric.json).
+
+    A random packing has no lattice theory of the term: at k_s = k_n, E / k_n and nu were measured for each
+    K_v / k_n by the micro-macro table's elastic pull on its sample, the mean over ``seeds``
+    (workflows/volumetric_table.py). nu grows with K_v / k_n; ``largest_poisson_ratio`` is the largest nu the pulls
+    to fracture verified (docs/poisson.md).
+    """
+
+    kind: str
+    kv_over_kn: tuple[float, ...]
+    modulus: tuple[float, ...]
+    poisson: tuple[float, ...]
+    largest_poisson_ratio: float
+    resolution: float
+    width: float
+    depth: float | None = None
+    dim: int = 2
+    seeds: tuple[int, ...] = (1,)
+    modulus_sd: tuple[float, ...] = ()
+    poisson_sd: tuple[float, ...] = ()
+    command: str = ""
+    note: str = ""
+    limit_note: str = ""
+
+    @property
+    def measured_edge(self) -> float:
+        """:func:`edge_factor` of the sample the table was measured on."""
+        return edge_factor(self.resolution, self.width, self.depth, self.dim)
+
+    def ratio_for(self, nu: float) -> float:
+        """K_v / k_n that gives the Poisson ratio ``nu`` (linear between the measured points)."""
+        if not self.poisson[0] <= nu <= self.poisson[-1]:
+            raise ParameterError(f"poisson_ratio = {nu:g}: the {self.kind} volumetric table covers {self.poisson[0]:g} "
+                                 f"to {self.poisson[-1]:g} ({VOLUMETRIC_FILE})")
+        return float(np.interp(nu, self.poisson, self.kv_over_kn))
+
+    def moduli(self, nu: float, size: float = 1.0) -> tuple[float, float]:
+        """``(k_n / E, K_v / E)`` of the bulk packing (no free faces) for a Poisson ratio ``nu``; ``size``: the
+        packing's modulus at the sample's mean diameter over that at the table's (:meth:`Coefficients.size_factors`)."""
+        ratio = self.ratio_for(nu)
+        youngs = float(np.interp(ratio, self.kv_over_kn, self.modulus)) / self.measured_edge * size
+        return 1 / youngs, ratio / youngs
+
+
+@lru_cache(maxsize=None)
+def volumetric_tables() -> dict[str, VolumetricTable]:
+    """The measured volumetric tables by kind name (``random 2D``, ...); empty without lmpgel/data/volumetric.json."""
+    data = json.loads(VOLUMETRIC_FILE.read_text()) if VOLUMETRIC_FILE.exists() else {}
+    kinds = {f"{packing}-{dim}d": (packing, dim) for packing, dim in KINDS if packing == "random"}
+    tables = {}
+    for key, entry in data.items():
+        if key not in kinds:
+            raise ParameterError(f"{VOLUMETRIC_FILE}: unknown packing kind {key!r} (allowed: {', '.join(kinds)})")
+        table = VolumetricTable(kind=KINDS[kinds[key]], dim=kinds[key][1], **_tuples(entry))
+        if np.any(np.diff(table.poisson) <= 0):
+            raise ParameterError(f"{VOLUMETRIC_FILE}: {key}'s poisson must grow with kv_over_kn, got {table.poisson}")
+        tables[table.kind] = table
+    return tables
+
+
+#: Why each lattice's mapping stops where it does (docs/poisson.md).
+LATTICE_LIMITS = {KINDS["hexagonal", 2]: "plane stress; docs/poisson.md",
+                  KINDS["hexagonal", 3]: "docs/poisson.md: above it the pull to fracture is unstable"}
+
+
+def volumetric_limits() -> dict[str, tuple[float, str]]:
+    """The packing kinds mapped with the volumetric term: the largest Poisson ratio each is mapped to, and why."""
+    limits = {kind: (upper, LATTICE_LIMITS[kind]) for kind, (_, upper) in VOLUMETRIC_LATTICES.items()}
+    limits.update({kind: (t.largest_poisson_ratio, t.limit_note) for kind, t in volumetric_tables().items()})
+    return limits
+
+
+def volumetric_moduli(c: "Coefficients", nu: float, resolution: float | None = None) -> tuple[float, float, str]:
+    """``(k_n / E, K_v / E, mapping)`` of the bulk packing of kind ``c`` with the term at Poisson ratio ``nu``, k_s =
+    k_n: lattice theory (:data:`VOLUMETRIC_LATTICES`) or the measured table (:func:`volumetric_tables`, its
+    modulus moved with the packing's size table to ``resolution``); ``mapping`` names which."""
+    if c.kind in VOLUMETRIC_LATTICES:
+        mapping = VOLUMETRIC_LATTICES[c.kind][0]
+        kn_over_e, kv_over_e = (float(x) for x in mapping(nu, 1.0))
+        return kn_over_e, kv_over_e, mapping.__name__
+    table = volumetric_tables()[c.kind]
+    size = 1.0 if resolution is None else \
+        c.size_factors(resolution)["modulus"] / c.size_factors(table.resolution)["modulus"]
+    return (*table.moduli(nu, size), f"measured table ({VOLUMETRIC_FILE.name}, {c.kind})")
 
 
 # The micro-macro table, measured by workflows/micro_macro.py (its command and sample with each entry).

@@ -1,4 +1,4 @@
-"""A gel's Poisson ratio beyond the pair bonds: the volumetric term, wired (issue 30 item 3, hexagonal 2D and fcc 3D).
+"""A gel's Poisson ratio beyond the pair bonds: the volumetric term, wired (issue 30 item 3; the random packings: tests/test_poisson_random.py).
 
 docs/poisson.md. No runs here (instant); the tensile runs are in tests/scenes/test_poisson_tensile.py.
 """
@@ -79,13 +79,16 @@ def test_the_3d_time_step_includes_the_bulk_stiffness():
 
 
 @pytest.mark.parametrize("kind", [("random", 2), ("random", 3)])
-def test_the_other_packings_refuse_it_naming_the_ones_mapped(kind):
+def test_a_packing_without_its_volumetric_table_refuses_it_naming_the_ones_mapped(kind, monkeypatch):
+    """Without its measured table (lmpgel/data/volumetric.json; tests/test_poisson_random.py has the random packings
+    with it) a packing keeps its pair-bond range and names the packings the term is mapped for."""
+    monkeypatch.setattr(gels, "volumetric_tables", lambda: {})
     c = gels.coefficients(*kind)
     low, high = c.poisson_limits
     with pytest.raises(ParameterError, match=rf"poisson_ratio = 0.45: a {c.kind} packing of bonds gives "
                                              rf"{low:.3g} <= nu <= {high:.3g}.*the volumetric term that reaches higher "
                                              rf"is mapped for the hexagonal 2D \(up to 0.49\) and fcc 3D \(up to "
-                                             rf"0.45\) lattices only"):
+                                             rf"0.45\) packings only"):
         scene("tensile", material({**GEL, "poisson_ratio": 0.45}), packing=kind[0], dim=kind[1], resolution=8.0)
 
 
