@@ -109,7 +109,7 @@ def test_a_file_names_itself_in_the_refusal_and_overrides_are_checked_too(tmp_pa
 def test_a_poisson_ratio_beyond_the_packing_is_refused_with_its_limit(kind):
     c = gels.coefficients(*kind)
     low, high = c.poisson_limits
-    asked = -0.1          # above its range every packing gets the volumetric term: test_poisson.py, test_poisson_random.py
+    asked = -0.1          # above its range every packing gets the volumetric term: test_poisson(_random).py
     with pytest.raises(ParameterError, match=rf"poisson_ratio = {asked:g}: a {c.kind} packing of bonds gives "
                                              rf"{low:.3g} <= nu <= {high:.3g}"):
         scene("tensile", material({**GEL, "poisson_ratio": asked}), packing=kind[0], dim=kind[1],

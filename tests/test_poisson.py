@@ -1,4 +1,5 @@
-"""A gel's Poisson ratio beyond the pair bonds: the volumetric term, wired (issue 30 item 3; the random packings: tests/test_poisson_random.py).
+"""A gel's Poisson ratio beyond the pair bonds: the volumetric term, wired (issue 30 item 3; the random packings:
+tests/test_poisson_random.py).
 
 docs/poisson.md. No runs here (instant); the tensile runs are in tests/scenes/test_poisson_tensile.py.
 """

@@ -10,10 +10,11 @@ measured. At k_s = k_n (the presets' ratio, at which the fracture table is measu
 ``kn`` = ``ks`` = 100 kPa, ``k_v`` = ratio x ``kn``, unbreakable, clamp strain 0.04 in lmpgel calibrate's step
 budget, the virtual extensometer over axial strain 0.01-0.04) on the table's sample (2 mm in 2D, 6 mm in 3D) for
 every packing seed of ``--seeds``. Writes ``DIR/volumetric_table.csv``, prints the markdown table and, with
-``--write-data``, writes the entries into ``lmpgel/data/volumetric.json`` (read by :func:`lmpgel.gels.volumetric_tables`):
-the table is the seeds' mean (the packing kind's, as the micro-macro table's size table is), their standard deviation
-beside it. ``--limit`` gives each entry's ``largest_poisson_ratio``, the largest nu the pulls to fracture at the
-verified resolutions finished stably, and why it stops there (docs/poisson.md); without it the file's are kept.
+``--write-data``, writes the entries into ``lmpgel/data/volumetric.json`` (read by
+:func:`lmpgel.gels.volumetric_tables`): the table is the seeds' mean (the packing kind's, as the micro-macro table's
+size table is), their standard deviation beside it. ``--limit`` gives each entry's ``largest_poisson_ratio``, the
+largest nu the pulls to fracture at the verified resolutions finished stably, and why it stops there
+(docs/poisson.md); without it the file's are kept.
 """
 
 from __future__ import annotations
