@@ -56,18 +56,41 @@ class Tensile(Scene):
     COLUMNS = ("strain",)
     PARAMETERS = (
         Parameter("clamp_length", "mm", None, "length of each clamped end zone (auto: the larger of 5 mm "
-                  "and two particle diameters)", low=0.0, high=1e4, low_open=True, auto="auto",
+                  "and two particle diameters; sliding clamps: the outermost row)", low=0.0, high=1e4, low_open=True, auto="auto",
                   why="shorter than half the sample (checked)"),
         notch_parameter(0.0),
         Parameter("clamps", "-", "rigid", "how the clamps hold the ends: 'rigid', carried along y and held in x (and "
                   "z): the ends cannot contract laterally; 'sliding', carried along y and free in x (and z): "
-                  "frictionless grips, the ends contract with the sample (docs/poisson.md)", kind=str,
+                  "frictionless grips that hold the outermost row at each end (auto clamp_length), the ends contract with the "
+                  "sample (docs/poisson.md)", kind=str,
                   choices=("rigid", "sliding")),
     )
 
     @property
     def clamp_length(self) -> float:
-        return self.params.clamp_length or max(5.0, 2 * self.resolution)
+        """Depth of the clamp zones [mm]: as given; auto, the larger of 5 mm and two diameters, or for sliding
+        clamps the deeper of the two end rows (:attr:`clamp_zones`)."""
+        if self.params.clamp_length or not self.holds_end_rows:
+            return self.params.clamp_length or max(5.0, 2 * self.resolution)
+        lower, upper = self.clamp_zones
+        return max(lower, self.params.height - upper)
+
+    @property
+    def holds_end_rows(self) -> bool:
+        """Sliding clamps with the auto clamp length hold only the outermost row at each end: the continuum's
+        frictionless grip (u_y given on the end, x free). A zone several rows deep moves as one in y, is not
+        stretched and contracts only as far as the gauge pulls it in, so the first bonds break at its edge next to
+        the free faces and the strength falls with the particle size (docs/poisson.md, "Sliding clamps")."""
+        return self.params.get("clamps", "rigid") == "sliding" and not self.params.clamp_length
+
+    @property
+    def clamp_zones(self) -> tuple[float, float]:
+        """(top of the lower clamp zone, bottom of the upper) [mm]: the clamped particles' centres lie up to the
+        first and from the second. End rows: centres within half a mean diameter of the outermost at each end."""
+        if not self.holds_end_rows:
+            return self.clamp_length, self.params.height - self.clamp_length
+        y, half = self._packing.positions[:, 1], self.resolution / 2
+        return float(y.min() + half), float(y.max() - half)
 
     @classmethod
     def profile(cls, dim: int = 2) -> Profile:
@@ -95,12 +118,13 @@ class Tensile(Scene):
     def gauge_length(self) -> float:
         """The initial distance between the innermost clamped particle centres [mm]."""
         y, fixed = self.sample.positions[:, 1], self.supports()["fixed"]
-        lower = fixed & (y <= self.clamp_length)
+        lower = fixed & (y <= self.clamp_zones[0])
         return float(y[fixed & ~lower].min() - y[lower].max())
 
     def _check(self) -> None:
         p = self.params
-        free = p.height - 2 * self.clamp_length
+        # (end rows leave the whole sample but two rows: checked without building the packing)
+        free = p.height - (2 * self.resolution if self.holds_end_rows else 2 * self.clamp_length)
         if free < 2 * self.resolution:
             raise ParameterError(f"clamp_length = {self.clamp_length:g} mm leaves {free:g} mm between the clamps, "
                                  f"less than two particles (height {p.height:g} mm)")
@@ -144,14 +168,14 @@ class Tensile(Scene):
         return {"y": self.notch_y, "x0": x0, "tip": x0 + self.params.notch_length, "bonds_cut": self._notched[1]}
 
     def supports(self) -> dict:
-        """The clamped particles (centres within clamp_length of either end)."""
-        y = self.sample.positions[:, 1]
-        return {"fixed": (y <= self.clamp_length) | (y >= self.params.height - self.clamp_length)}
+        """The clamped particles (centres in the clamp zones at either end)."""
+        y, (lower, upper) = self.sample.positions[:, 1], self.clamp_zones
+        return {"fixed": (y <= lower) | (y >= upper)}
 
     def geometry(self) -> dict:
-        p = self.params
-        return {"size_text": self.size_text(), "clamp_length": self.clamp_length,
-                "lower_top": self.clamp_length, "upper_bottom": p.height - self.clamp_length,
+        lower, upper = self.clamp_zones
+        return {"size_text": self.size_text(), "clamp_length": self.clamp_length, "lower_top": lower,
+                "upper_bottom": upper, **({"end_rows": self.resolution / 2} if self.holds_end_rows else {}),
                 "gauge_length": self.gauge_length, "cross_section": self.cross_section, "notch": self.notch()}
 
     def context(self, resume=None, versions=None) -> dict:

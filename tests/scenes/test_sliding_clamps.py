@@ -40,10 +40,12 @@ def test_the_default_clamps_are_the_rigid_ones(params):
     assert "sliding" not in _scripts(**params)
 
 
-@pytest.mark.parametrize("dim, resolution", [(2, 4.0), (3, 8.0)])
-def test_a_sliding_script_differs_in_its_clamp_commands_only(dim, resolution):
-    """x and z NULL in fix move linear (LAMMPS integrates them with the forces), y as the rigid clamps'."""
-    rigid, sliding = (_scripts(dim=dim, resolution=resolution, clamps=c).splitlines() for c in ("rigid", "sliding"))
+@pytest.mark.parametrize("dim, resolution, length", [(2, 4.0, 8.0), (3, 8.0, 16.0)])
+def test_a_sliding_script_differs_in_its_clamp_commands_only(dim, resolution, length):
+    """With the same clamp zone (the rigid clamps' auto length given): x and z NULL in fix move linear (LAMMPS
+    integrates them with the forces), y as the rigid clamps'."""
+    rigid, sliding = (_scripts(dim=dim, resolution=resolution, clamps=c, clamp_length=length).splitlines()
+                      for c in ("rigid", "sliding"))
     diff = [line for line in difflib.ndiff(rigid, sliding) if line[:1] in "+-"]
     removed = [line[2:] for line in diff if line[0] == "-"]
     added = [line[2:] for line in diff if line[0] == "+" and not line.startswith("+ #")]
@@ -54,11 +56,39 @@ def test_a_sliding_script_differs_in_its_clamp_commands_only(dim, resolution):
     assert any(line.startswith("+ # sliding clamps:") for line in diff)
 
 
-def test_held_sliding_clamps_are_free_in_x_and_z():
-    """The held loader's clamps follow the loading time in y; x and z are integrated (NULL, NULL in fix move)."""
+@pytest.mark.parametrize("params, rows", [(dict(resolution=4.0), (2.0, 74.75)),
+                                          (dict(resolution=6.0, dim=3), (3.0, 75.12)),
+                                          (dict(resolution=4.0, packing="random"), None)],
+                         ids=["hexagonal", "fcc", "random"])
+def test_sliding_clamps_hold_the_end_rows(params, rows):
+    """Sliding clamps with the auto clamp_length hold the outermost row (layer) at each end: centres within half a
+    mean diameter of the outermost one (the lattices' next rows lie 0.87 d and 0.71 d further in); a given
+    clamp_length is kept; the script says which particles the clamps hold."""
+    built = scene("tensile", clamps="sliding", **params)
+    y, fixed = built.sample.positions[:, 1], built.supports()["fixed"]
+    lower, upper = built.clamp_zones
+    assert np.all(fixed == ((y <= lower) | (y >= upper)))
+    assert lower == pytest.approx(y.min() + built.resolution / 2) and upper == pytest.approx(y.max() - built.resolution / 2)
+    if rows is not None:
+        assert sorted(set(np.round(y[fixed], 2))) == list(rows)
+    assert built.clamp_length == pytest.approx(max(lower, built.params.height - upper))
+    assert "clamps hold the outermost row of particles at each end" in built.render(versions=VERSIONS)
+    given = scene("tensile", clamps="sliding", clamp_length=8.0, **params)
+    assert given.clamp_zones == (8.0, given.params.height - 8.0)
+
+
+def test_held_clamps_are_held_or_free_in_x_and_z_as_asked():
+    """The held loader's clamps follow the loading time in y; sliding ones are integrated in x and z (NULL, NULL in
+    fix move variable), rigid ones are held there (a zero displacement and velocity: NULL would integrate them)."""
     script = _scripts(resolution=4.0, hold_tolerance=1e-5, clamps="sliding")
     assert "fix             clamp_lower lower move variable NULL v_lower_dy NULL NULL v_lower_vy NULL" in script
     assert "# sliding clamps:" in script
+    rigid = _scripts(resolution=4.0, hold_tolerance=1e-5)
+    assert "fix             clamp_lower lower move variable v_clamp_zero v_lower_dy NULL v_clamp_zero v_lower_vy NULL" \
+        in rigid                                                      # 2D: LAMMPS refuses a z variable
+    rigid = _scripts(resolution=8.0, dim=3, hold_tolerance=1e-5)
+    assert ("fix             clamp_lower lower move variable v_clamp_zero v_lower_dy v_clamp_zero v_clamp_zero "
+            "v_lower_vy v_clamp_zero") in rigid
 
 
 def test_pure_shear_keeps_rigid_clamps():
@@ -91,36 +121,54 @@ def _clamp_x(run) -> tuple[np.ndarray, list[np.ndarray]]:
     return clamped, [np.asarray(f["columns"]["x"])[clamped] for f in frames]
 
 
+def _spread(run) -> tuple[list[float], list[float], int]:
+    """The clamp particles' x spread and mean x in every dump, and the last dump before the peak."""
+    clamped, xs = _clamp_x(run)
+    peak = run.series.step[run.series.force.idxmax()]
+    before = [k for k, f in enumerate(run.frames()) if f["step"] < peak][-1]
+    return [float(x.max() - x.min()) for x in xs], [float(x.mean()) for x in xs], before
+
+
 def test_sliding_clamps_contract_with_a_gel_with_a_poisson_ratio(tmp_path):
-    """nu 0.45 (the volumetric term), the default pull to fracture at 4 mm. Measured: the clamp particles' x spread
-    shrinks from 56.0 to 51.1 mm by the dump before the peak (rigid: not at all), their mean x stays on the sample's
-    mirror line to 4e-13 mm (the symmetric lattice and its zero x momentum: no sideways drift), and the peak stress
-    is 16.49 kPa against the rigid clamps' 14.81. The first breaks are still bonds across the clamp edge next to the
-    free faces, as with rigid clamps: the clamp zone's rows move together in y, so the zone is not stretched and
-    contracts only as far as the gauge pulls it in (docs/poisson.md, "Sliding clamps")."""
+    """nu 0.45 (the volumetric term), the default pull to fracture at 4 mm. Measured: the sliding clamps' end rows
+    contract from 56.0 to 46.0 mm by the dump before the peak (rigid: not at all), their mean x stays on the sample's
+    mirror line to 1e-12 mm (the symmetric lattice and its zero x momentum: no sideways drift), and the peak stress
+    is 20.90 kPa, the asked strength 20 within +4.5 %, against the rigid clamps' 14.81 (-26 %: their corners break
+    first). The first bonds to break join an end row to the next row (the end row's half star of bonds), next to
+    the free faces (docs/poisson.md, "Sliding clamps")."""
     gel = {**GEL, "poisson_ratio": 0.45}
     sliding, rigid = (_pull(tmp_path, gel, c) for c in ("sliding", "rigid"))
     for run, shrinks in ((sliding, True), (rigid, False)):
-        clamped, xs = _clamp_x(run)
-        peak = run.series.step[run.series.force.idxmax()]
-        before = [k for k, f in enumerate(run.frames()) if f["step"] < peak][-1]
-        spread = [float(x.max() - x.min()) for x in xs]
-        assert (spread[0] - spread[before] > 2.0) if shrinks else spread[before] == pytest.approx(spread[0], abs=1e-9)
-        assert all(abs(x.mean() - xs[0].mean()) < 1e-6 for x in xs)
-    assert sliding.summary["peak_stress"] > 1.05 * rigid.summary["peak_stress"]
+        spread, mean, before = _spread(run)
+        assert (spread[0] - spread[before] > 8.0) if shrinks else spread[before] == pytest.approx(spread[0], abs=1e-9)
+        assert all(abs(m - mean[0]) < 1e-6 for m in mean)
+    assert sliding.summary["peak_stress"] == pytest.approx(20.0, rel=0.06)
+    assert rigid.summary["peak_stress"] < 0.8 * 20.0
     geometry, start = sliding.record["geometry"], sliding.frame(0)["columns"]
     y0 = dict(zip(start["id"], start["y"]))
     for _, bond in sliding.breaks.iloc[:2].iterrows():
         lo, hi = sorted((y0[bond["id_i"]], y0[bond["id_j"]]))
-        assert lo <= geometry["lower_top"] < hi or lo < geometry["upper_bottom"] <= hi, "a bond across a clamp edge"
+        assert lo <= geometry["lower_top"] < hi or lo < geometry["upper_bottom"] <= hi, "a bond from an end row"
+
+
+def test_held_rigid_clamps_do_not_move_sideways(tmp_path):
+    """The held loader's rigid clamps (fix move variable) kept x and z NULL, which LAMMPS integrates with the forces:
+    they slid. Held now: over 10 mm of a held pull of the nu 0.45 gel at 4 mm the clamp rows' x spread stays 56.0 mm
+    to 1e-9 (it fell to 53.95 mm before the fix)."""
+    run = _pull(tmp_path, {**GEL, "poisson_ratio": 0.45}, "rigid", hold_tolerance=1e-5, stroke=10.0)
+    clamped, xs = _clamp_x(run)
+    assert len(xs) >= 5
+    assert all(np.allclose(x, xs[0], atol=1e-9) for x in xs)
 
 
 def test_the_force_is_the_clamp_force(tmp_path):
     """A gel without a Poisson ratio (k_s = k_n, nu -0.006) has no lateral contraction for the clamps to hold: the
-    sliding clamps' force column (the sum of the forces on the clamp particles in y) is the rigid ones' at every
+    sliding clamps' force column (the sum of the forces on the clamp particles in y; the rigid clamps' zone) is the
+    rigid ones' at every
     row of the pull at the same strain: measured within 2.7e-5 (the slight lateral motion nu -0.006 leaves),
     asserted within 1e-3."""
-    sliding, rigid = (_pull(tmp_path, GEL, c, stroke=8.0, output_interval=0.4) for c in ("sliding", "rigid"))
+    sliding, rigid = (_pull(tmp_path, GEL, c, stroke=8.0, output_interval=0.4, clamp_length=8.0)
+                       for c in ("sliding", "rigid"))
     a, b = sliding.series, rigid.series
     assert len(a) == len(b) and np.array_equal(a.step, b.step) and np.array_equal(a.strain, b.strain)
     loaded = b.force > 0.1 * b.force.max()
