@@ -75,8 +75,11 @@ def test_between_the_points_and_at_other_sizes_it_is_the_packings_size_and_free_
     assert law.bonds.kn == pytest.approx(40.0 / (youngs * size * (1 - 4 / 60) / (1 - 2 / 60)), rel=1e-9)
     assert law.bonds["k_v"] == pytest.approx(ratio * law.bonds.kn, rel=1e-9)
     assert law.origin["volumetric"]["mapping"] == "measured table (volumetric.json, random 2D)"
-    (line,) = re.findall(r"^bond_coeff +(.*)$", scripts(built)["in.lammps"], flags=re.M)
+    script = scripts(built)["in.lammps"]
+    (line,) = re.findall(r"^bond_coeff +(.*)$", script, flags=re.M)
     assert line.split()[-2] == "volumetric"
+    assert "from poisson_ratio 0.45 by the measured table (volumetric.json, random 2D), K_v/E" in script
+    assert "lattice theory" not in script
     assert float(line.split()[-1]) == pytest.approx(law.volumetric_coeff, rel=1e-6)
 
 
