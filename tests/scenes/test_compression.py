@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import json
 
+import numpy as np
 import pytest
 
 import lmpgel
@@ -109,3 +110,19 @@ def test_bonded_platens_carry_the_load_through_the_glued_layers(tmp_path):
     assert names == ["lower platen", "upper platen", "lower bonded layer", "upper bonded layer"]
     top = [next(c for c in f["loaders"] if c["name"] == "upper bonded layer") for f in (first, last)]
     assert top[0]["y1"] - top[1]["y1"] == pytest.approx(last["displacement"] - first["displacement"], rel=1e-6)
+
+
+def test_held_bonded_platens_hold_their_layers_in_x(tmp_path):
+    """The held loader moves the upper glued layer with fix move variable, whose x (and z) were NULL: LAMMPS
+    integrated them and the glued layer slid outwards with the bulging sample. Now it is held: its particles' x
+    stay as they started to 1e-9 mm over a held compression to 2 mm (hexagonal 2D, 4 mm)."""
+    result = lmpgel.run("compression", "high", out=tmp_path / "run", resolution=4.0, packing="hexagonal", stroke=4.0,
+                        stop_displacement=2.0, speed=0.5, step_budget=6000, bonded_platens=True, hold_tolerance=1e-5,
+                        progress=False, report=False)
+    frames = result.frames()
+    geometry = result.record["geometry"]
+    start = frames[0]["columns"]
+    glued = np.asarray(start["y"]) >= geometry["upper_bottom"]
+    assert glued.sum() >= 10 and len(frames) >= 3
+    x0 = np.asarray(start["x"])[glued]
+    assert all(np.allclose(np.asarray(f["columns"]["x"])[glued], x0, atol=1e-9) for f in frames)
