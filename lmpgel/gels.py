@@ -145,11 +145,11 @@ def fcc_volumetric(nu, alpha=1.0):
 
 
 #: The lattices mapped with the volumetric term, by kind: (the mapping, the largest Poisson ratio a gel by measured
-#: properties gets with it, measured on the tensile scene: docs/poisson.md). fcc 3D stops at 0.45: at 0.49 the 6 mm
-#: pull to fracture is unstable (a sphere left with few bonds has the term's stiffness (12 / n)^2 times, which the
-#: time step of the intact packing does not cover) and the small-strain nu is 0.516.
+#: properties gets with it, measured on the tensile scene: docs/poisson.md).
 VOLUMETRIC_LATTICES = {KINDS["hexagonal", 2]: (hexagonal_volumetric, 0.49),
-                       KINDS["hexagonal", 3]: (fcc_volumetric, 0.45)}
+                       KINDS["hexagonal", 3]: (fcc_volumetric, 0.49)}
+#: Each mapped lattice's theory of its pair bonds alone (E / k_n and nu at k_s / k_n).
+PAIR_THEORIES = {KINDS["hexagonal", 2]: hexagonal_theory, KINDS["hexagonal", 3]: fcc_theory}
 
 
 @dataclass(frozen=True)
@@ -216,7 +216,7 @@ def volumetric_tables() -> dict[str, VolumetricTable]:
 
 #: Why each lattice's mapping stops where it does (docs/poisson.md).
 LATTICE_LIMITS = {KINDS["hexagonal", 2]: "plane stress; docs/poisson.md",
-                  KINDS["hexagonal", 3]: "docs/poisson.md: above it the pull to fracture is unstable"}
+                  KINDS["hexagonal", 3]: "docs/poisson.md: the pulls to fracture at 6, 4 and 3 mm measured up to it"}
 
 
 def volumetric_limits() -> dict[str, tuple[float, str]]:
@@ -229,10 +229,15 @@ def volumetric_limits() -> dict[str, tuple[float, str]]:
 def volumetric_moduli(c: "Coefficients", nu: float, resolution: float | None = None) -> tuple[float, float, str]:
     """``(k_n / E, K_v / E, mapping)`` of the bulk packing of kind ``c`` with the term at Poisson ratio ``nu``, k_s =
     k_n: lattice theory (:data:`VOLUMETRIC_LATTICES`) or the measured table (:func:`volumetric_tables`, its
-    modulus moved with the packing's size table to ``resolution``); ``mapping`` names which."""
+    modulus moved with the packing's size table to ``resolution``); ``mapping`` names which. Lattice theory is for
+    the infinite lattice: both moduli are divided by the cut lattice's measured E / k_n of the pair bonds at k_s =
+    k_n (the micro-macro table's, free faces divided out, at ``resolution``) over its theory's (:data:`PAIR_THEORIES`;
+    fcc 0.963 at 6 mm, 0.973 at 3 mm; hexagonal 2D 1.0002), so that the gel with the term keeps the softness of
+    the lattice as cut (docs/poisson.md, "fcc 3D")."""
     if c.kind in VOLUMETRIC_LATTICES:
         mapping = VOLUMETRIC_LATTICES[c.kind][0]
-        kn_over_e, kv_over_e = (float(x) for x in mapping(nu, 1.0))
+        cut = c.modulus_at(1.0, 1.0, resolution) / float(PAIR_THEORIES[c.kind](1.0)[0])
+        kn_over_e, kv_over_e = (float(x) / cut for x in mapping(nu, 1.0))
         return kn_over_e, kv_over_e, mapping.__name__
     table = volumetric_tables()[c.kind]
     size = 1.0 if resolution is None else \

@@ -30,9 +30,12 @@ def bond_coeff(built) -> list[str]:
 @pytest.mark.parametrize("nu", [0.45, 0.49])
 def test_a_gel_beyond_the_pair_bonds_gets_the_mapped_volumetric_term(nu):
     """k_s = k_n, k_n and K_v from hexagonal lattice theory with the term, each divided by the free-face factor
-    (1 - d/W) like the table's modulus, and K_v times the thickness in 2D on the bond_coeff line."""
+    (1 - d/W) like the table's modulus and by the cut lattice's pair-bond E / k_n at k_s = k_n over theory's (1.0002
+    in 2D), and K_v times the thickness in 2D on the bond_coeff line."""
     built = scene("tensile", material({**GEL, "poisson_ratio": nu}), resolution=4.0, thickness=2.0)
-    kn_over_e, kv_over_e = gels.hexagonal_volumetric(nu, 1.0)
+    cut = gels.coefficients("hexagonal", 2).modulus_at(1.0, 1.0, 4.0) / float(gels.hexagonal_theory(1.0)[0])
+    assert cut == pytest.approx(1.0, abs=0.001)
+    kn_over_e, kv_over_e = (x / cut for x in gels.hexagonal_volumetric(nu, 1.0))
     edge = 1 - 4.0 / 60.0
     coeff = bond_coeff(built)
     assert coeff[-2] == "volumetric" and len(coeff) == 11
@@ -56,11 +59,14 @@ def test_within_the_pair_bonds_there_is_no_term(given):
 @pytest.mark.parametrize("nu", [0.3, 0.45])
 def test_a_3d_gel_on_the_fcc_lattice_gets_the_fcc_mapping(nu):
     """The fcc 3D tensile sample (60 x 60 mm section): k_s = k_n, k_n and K_v from fcc lattice theory with the term
-    (lmpgel.gels.fcc_volumetric) divided by the free-face factor (1 - d/W)(1 - d/D), K_v as it is on the bond_coeff
-    line (3D: no thickness), the comment naming the fcc mapping."""
+    (lmpgel.gels.fcc_volumetric) divided by the free-face factor (1 - d/W)(1 - d/D) and by the cut lattice's measured
+    pair-bond E / k_n at k_s = k_n over theory's (the micro-macro table's 1.7328 / 0.81 against 2 pi / (2 sqrt 2):
+    0.963 at 6 mm), K_v as it is on the bond_coeff line (3D: no thickness), the comment naming the fcc mapping."""
     built = scene("tensile", material({**GEL, "poisson_ratio": nu}), dim=3, resolution=6.0)
-    kn_over_e, kv_over_e = gels.fcc_volumetric(nu, 1.0)
     edge = (1 - 6.0 / 60.0) ** 2
+    cut = gels.coefficients("hexagonal", 3).modulus_at(1.0, 1.0, 6.0) / (2 * gels.FCC_BOND)
+    assert cut == pytest.approx(0.963, abs=0.001)
+    kn_over_e, kv_over_e = (x / cut for x in gels.fcc_volumetric(nu, 1.0))
     coeff = bond_coeff(built)
     assert coeff[-2] == "volumetric" and coeff[1] == coeff[2]
     assert float(coeff[-1]) == pytest.approx(40.0 * kv_over_e / edge, rel=1e-12)
@@ -90,7 +96,7 @@ def test_a_packing_without_its_volumetric_table_refuses_it_naming_the_ones_mappe
     with pytest.raises(ParameterError, match=rf"poisson_ratio = 0.45: a {c.kind} packing of bonds gives "
                                              rf"{low:.3g} <= nu <= {high:.3g}.*the volumetric term that reaches higher "
                                              rf"is mapped for the hexagonal 2D \(up to 0.49\) and fcc 3D \(up to "
-                                             rf"0.45\) packings only"):
+                                             rf"0.49\) packings only"):
         scene("tensile", material({**GEL, "poisson_ratio": 0.45}), packing=kind[0], dim=kind[1], resolution=8.0)
 
 
@@ -98,10 +104,10 @@ def test_beyond_what_is_measured_and_with_a_toughness_it_is_refused():
     with pytest.raises(ParameterError, match=r"poisson_ratio = 0.495: the hexagonal 2D lattice with the volumetric "
                                              r"term is mapped and measured up to nu = 0.49 \(plane stress"):
         scene("tensile", material({**GEL, "poisson_ratio": 0.495}), resolution=4.0)
-    with pytest.raises(ParameterError, match=r"poisson_ratio = 0.46: the fcc 3D lattice with the volumetric term "
-                                             r"is mapped and measured up to nu = 0.45 \(docs/poisson.md: above it the "
-                                             r"pull to fracture is unstable\)"):
-        scene("tensile", material({**GEL, "poisson_ratio": 0.46}), dim=3, resolution=6.0)
+    with pytest.raises(ParameterError, match=r"poisson_ratio = 0.495: the fcc 3D lattice with the volumetric term "
+                                             r"is mapped and measured up to nu = 0.49 \(docs/poisson.md: the pulls to "
+                                             r"fracture at 6, 4 and 3 mm measured up to it\)"):
+        scene("tensile", material({**GEL, "poisson_ratio": 0.495}), dim=3, resolution=6.0)
     with pytest.raises(ParameterError, match="fracture_energy with poisson_ratio = 0.45: the toughness map is not "
                                              "measured with the volumetric term"):
         scene("tensile", material({**GEL, "poisson_ratio": 0.45, "fracture_energy": 20.0}), resolution=4.0)
