@@ -22,7 +22,7 @@ from test_volumetric_lattice import fcc_coefficients  # noqa: E402
 
 @pytest.mark.parametrize("nu", [0.3, 0.45, 0.49])
 def test_the_confined_lattice_has_the_p_wave_modulus(tmp_path, nu):
-    """Measured: M +0.56, +1.02, +1.16 % of E / (1 - nu^2) for nu 0.3, 0.45, 0.49 (1.10, 1.25, 1.32 E), the lateral
+    """Measured: M +0.49, +0.88, +0.99 % of E / (1 - nu^2) for nu 0.3, 0.45, 0.49 (1.10, 1.25, 1.32 E), the lateral
     strain -0.009, -0.013, -0.014 of the axial; within 5 % (the issue's bound) and 0.02."""
     kn_over_e, kv_over_e = hexagonal_volumetric(nu, 1.0)
     youngs = float(1.0 / kn_over_e)
@@ -36,9 +36,10 @@ def test_the_confined_lattice_has_the_p_wave_modulus(tmp_path, nu):
 def test_the_confined_fcc_lattice_has_the_3d_p_wave_modulus(tmp_path, nu):
     """The fcc patch of tests/engine/test_lattice.py (14 diameters across) pulled along a cube axis with its four side
     faces held normal to themselves: the clamp stress over the strain is the 3D P-wave modulus E (1 - nu) / ((1 + nu)
-    (1 - 2 nu)) (3.45 E and 17.1 E at 0.45, 0.49), measured +2.2 and +2.8 %; within 5 % (the issue's bound). The
-    interior's lateral strain +0.023, +0.028 of the axial (the faces' stiff skin of the unconfined pull pushes it
-    out); within 0.05."""
+    (1 - 2 nu)) (3.79 E and 17.1 E at 0.45, 0.49), measured -3.77 and -4.11 %: the patch's soft free faces, as its
+    unconfined clamp modulus (-4.9 %; with the former theta = sum r^D / sum r0^D - 1 the faces' stiff skin gave +2.2
+    and +2.8 %); within 5 % (the issue's bound). The interior's lateral strain -0.024, -0.026 of the axial; within
+    0.05."""
     youngs, coeffs = fcc_coefficients(nu, 1.0)
     clamp, _, lateral = pulled_lattice(tmp_path, coeffs, confined=True, dim=3)
     assert abs(lateral) < 0.05

@@ -80,7 +80,8 @@ class Tensile(Scene):
         """Sliding clamps with the auto clamp length hold only the outermost row at each end: the continuum's
         frictionless grip (u_y given on the end, x free). A zone several rows deep moves as one in y, is not
         stretched and contracts only as far as the gauge pulls it in, so the first bonds break at its edge next to
-        the free faces and the strength falls with the particle size (docs/poisson.md, "Sliding clamps")."""
+        the free faces (an 8 mm zone: a nu 0.45 gel's strength fell 17-32 % from 4 to 1 mm, measured with the first
+        volumetric strain; docs/scenes.md, "Tensile")."""
         return self.params.get("clamps", "rigid") == "sliding" and not self.params.clamp_length
 
     @property

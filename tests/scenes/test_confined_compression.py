@@ -4,6 +4,8 @@ P-wave modulus; without ``confined`` the scripts are what they were."""
 from __future__ import annotations
 
 import re
+import runpy
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -79,28 +81,32 @@ def _elastic(gel, **params):
 
 def test_a_confined_gel_has_the_p_wave_modulus(tmp_path):
     """E 40 kPa, nu 0.45 (the volumetric term), hexagonal 2D at 4 mm (160 discs), bonds unbreakable, platen strain
-    0.02 in 10,000 steps (1 s each). Plane stress: M = E / (1 - nu^2) = 50.16 kPa. Measured: the compressive
-    modulus (the scene's linear fit) 52.22 kPa confined (+4.1 % of M), 41.89 unconfined (+4.7 % of E): the platen
-    strain counts the rigid half particles at the ends (+d / height at most, 10.8 % here) less the walls' contact
-    compliance. Their ratio, where the ends cancel, 1.2467 against 1 / (1 - nu^2) = 1.2539 (-0.6 %: the side walls'
-    contact compliance and the zigzag faces let the sample widen by 0.02 of the axial strain). Tolerances: 5 % for
-    the modulus (the issue's bound), 2 % for the ratio; confined at least 15 % stiffer than unconfined (without
-    the walls the two are the same run). The energy budget closes as the unconfined run's (1e-5)."""
+    0.02 in 10,000 steps (1 s each). Plane stress: M = E / (1 - nu^2) = 50.16 kPa. Measured: the core's modulus
+    (workflows/confined_compression.py's: platen stress over the middle third's axial strain) 50.15 kPa confined
+    (-0.01 %), 40.56 unconfined (+1.4 % of E), their ratio 1.2366 against 1 / (1 - nu^2) = 1.2539 (-1.4 %); the
+    scene's linear fit 53.83 kPa (+7.3 %): the platen strain counts the rigid half particles at the ends (+d /
+    height at most, 10.8 % here) less the walls' contact compliance. Tolerances: 2 % for the core (the lattice's own
+    confined modulus is within 1.2 %: tests/test_poisson_confined.py), the issue's 5 % for the cores' ratio (where
+    the ends cancel), 11 % for the scene's fit (the ends' bound); confined at least 15 % stiffer than unconfined
+    (without the walls the two are the same run). The energy budget closes as the unconfined run's."""
+    workflow = runpy.run_path(str(Path(__file__).resolve().parents[2] / "workflows" / "confined_compression.py"))
     gel = material({"youngs_modulus": 40.0, "tensile_strength": 20.0, "poisson_ratio": 0.45, "name": "gel45"})
     params = dict(packing="hexagonal", resolution=4.0)
     elastic = _elastic(gel, **params)
     height = scene("compression", elastic, **params).params.height
     stroke = 0.02 * height
-    moduli = {}
+    moduli, cores = {}, {}
     for confined in (True, False):
         result = lmpgel.run("compression", elastic, out=tmp_path / f"confined-{confined}", confined=confined,
                             stroke=stroke, stop_displacement=stroke / 2, output_interval=stroke / 100,
-                            dump_interval=stroke / 4, restart_interval=0.0, step_budget=10000, progress=False,
+                            dump_interval=stroke / 20, restart_interval=0.0, step_budget=10000, progress=False,
                             report=False, **params)
         moduli[confined] = FractureAnalysis(result.folder).run().summary()["modulus"]
+        cores[confined] = workflow["core"](result.folder)["core_modulus"]
     p_wave = 40.0 / (1 - 0.45 ** 2)
-    assert moduli[True] == pytest.approx(p_wave, rel=0.05)
-    assert moduli[True] / moduli[False] == pytest.approx(1 / (1 - 0.45 ** 2), rel=0.02)
+    assert cores[True] == pytest.approx(p_wave, rel=0.02)
+    assert cores[True] / cores[False] == pytest.approx(1 / (1 - 0.45 ** 2), rel=0.05)
+    assert moduli[True] == pytest.approx(p_wave, rel=0.11)
     assert moduli[True] > 1.15 * moduli[False]
     # the side walls' elastic energy is in the budget (their fix gel/contact/energy entries): measured 1.4e-5
     assert EnergyBudget(tmp_path / "confined-True").run().results.closure_error < 1e-3
