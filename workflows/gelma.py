@@ -1,15 +1,16 @@
 """A worked example with measured numbers: a UV-crosslinked GelMA hydrogel, calibrated in tension, predicted in
 compression and under a flat punch.
 
-    python workflows/gelma.py [--dim 2|3] [--resolution MM] [--out DIR] [--np N] [--set key=value ...]
-                              [--workers N | --scheduler ADDRESS]
+    python workflows/gelma.py [--dim 2|3] [--resolution MM] [--poisson-ratio NU] [--out DIR] [--np N]
+                              [--set key=value ...] [--workers N | --scheduler ADDRESS]
 
 The measurements (Int. J. Bioprinting 9(5) (2023) 750, Table 2; mean +- standard deviation):
 tension: Young's modulus 33 +- 6 kPa, fracture strain 48.43 +- 4.05 %; compression: modulus 21 +- 6 kPa,
 fracture strain 52.12 +- 0.33 %. Steps:
 
 1. ``lmpgel calibrate`` to the tensile numbers (hexagonal packing, the tensile scene's default, at
-   ``--resolution``): the material file ``DIR/gelma.toml``;
+   ``--resolution``; with ``--poisson-ratio`` that target too, the paper gives none: docs/poisson.md): the
+   material file ``DIR/gelma.toml``;
 2. the tensile test with it at the scene defaults (the check of the calibration);
 3. the compression test in the calibration's packing (hexagonal) on the scene's squat sample, to platen
    strain 0.8 (the gel fails near 0.52; the scene's default stroke, strain 0.5, would stop short): the
@@ -57,6 +58,7 @@ def parse(argv):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--dim", type=int, choices=(2, 3), default=2)
     parser.add_argument("--resolution", type=float, help="mean particle diameter [mm] (default: the scenes')")
+    parser.add_argument("--poisson-ratio", type=float, help="a Poisson ratio to calibrate to as well (not measured)")
     parser.add_argument("--out", default="runs/gelma")
     parser.add_argument("--np", type=int, default=1, dest="nprocs", help="MPI ranks per run")
     parser.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
@@ -82,7 +84,7 @@ def main(argv=None) -> int:
     out.mkdir(parents=True, exist_ok=True)
     resolution = args.resolution
     fit = calibrate({"youngs_modulus": MEASURED["tension"]["modulus"][0],
-                     "fracture_strain": MEASURED["tension"]["fracture_strain"][0]},
+                     "fracture_strain": MEASURED["tension"]["fracture_strain"][0], "poisson_ratio": args.poisson_ratio},
                     dim=args.dim, resolution=resolution, work=out / "calibration")
     write(fit, out / "gelma.toml")
     gel = material(out / "gelma.toml")
