@@ -20,21 +20,26 @@ from lmpgel.scenes import scene
 GEL = {"youngs_modulus": 40.0, "tensile_strength": 20.0}
 
 
-def test_the_elastic_pull_has_the_poisson_ratio_and_modulus_asked(tmp_path):
-    """nu = 0.45 asked (K_v from hexagonal lattice theory): the extensometer (lmpgel calibrate's elastic pull) measures
-    nu 0.439 and E +3.0 % at 4 mm (+2.4 % at 2 mm, +1.9 % at 1 mm: docs/poisson.md); asserted within 0.02 and 3.5 %."""
-    built = scene("tensile", material({**GEL, "poisson_ratio": 0.45}), resolution=4.0)
+@pytest.mark.parametrize("clamps, nu_tolerance, e_tolerance", [("sliding", 0.01, 0.03), ("rigid", 0.02, 0.04)])
+def test_the_elastic_pull_has_the_poisson_ratio_and_modulus_asked(tmp_path, clamps, nu_tolerance, e_tolerance):
+    """nu = 0.45 asked (K_v from hexagonal lattice theory), 4 mm: the extensometer (lmpgel calibrate's elastic pull,
+    axial strain 0.01-0.04) measures, with sliding clamps (the end rows free to contract), nu 0.447 and E -2.1 %
+    (-2.0, -1.9 % at 2, 1 mm), asserted within the issue's 0.02 (here 0.01) and 3 %; with the scene's rigid clamps
+    nu 0.439 and E -3.5 % (-3.2, -3.3 % at 2, 1 mm: not the particles but the short strip's clamped ends and the
+    finite strain, docs/poisson.md, "Tension"), asserted within 0.02 and 4 %."""
+    built = scene("tensile", material({**GEL, "poisson_ratio": 0.45}), resolution=4.0, clamps=clamps)
     bonds = built.bonds.bonds
     assert bonds["k_v"] > 0
     unbreakable = material({**bonds.as_dict(), "n_bond": 100 * bonds.kn, "s_bond": 100 * bonds.kn})
     stroke = ELASTIC_STRAIN * built.gauge_length
     result = lmpgel.run("tensile", unbreakable, out=tmp_path / "elastic", progress=False, report=False,
-                        resolution=4.0, stroke=stroke, step_budget=ELASTIC_STEPS, output_interval=stroke / 40,
-                        dump_interval=stroke / 20, stop_displacement=0.5 * stroke, restart_interval=0.0)
+                        resolution=4.0, clamps=clamps, stroke=stroke, step_budget=ELASTIC_STEPS,
+                        output_interval=stroke / 40, dump_interval=stroke / 20, stop_displacement=0.5 * stroke,
+                        restart_interval=0.0)
     assert "volumetric" in (result.folder / "in.lammps").read_text()
     m = moduli(result.folder, ELASTIC_RANGE)
-    assert m["poisson_ratio"] == pytest.approx(0.45, abs=0.02)
-    assert m["youngs_modulus"] == pytest.approx(40.0, rel=0.035)
+    assert m["poisson_ratio"] == pytest.approx(0.45, abs=nu_tolerance)
+    assert m["youngs_modulus"] == pytest.approx(40.0, rel=e_tolerance)
 
 
 @pytest.mark.parametrize("nu, low, high", [(None, -0.05, 0.05), (0.45, 0.4, 0.5)])
@@ -53,14 +58,17 @@ def test_results_hold_the_tensile_poisson_ratio(tmp_path, nu, low, high):
 
 
 def test_at_small_strain_the_modulus_is_the_asked_one(tmp_path):
-    """workflows/poisson_check.py at 4 mm, nu 0.45, 10 x calibrate's steps: E +0.6 % over axial strains
-    0.002-0.012, +3.1 % over 0.01-0.04 and +4.5 % over 0.03-0.04 (the term's second-order stiffening,
-    docs/poisson.md); asserted: within 1.5 % at small strain, and growing with the strain."""
+    """workflows/poisson_check.py at 4 mm, nu 0.45, 10 x calibrate's steps, on a sample twice the scene's length (60 x
+    160 mm: the clamped ends' hold on the lateral contraction stays out of the gauge's middle): E -0.80 % over axial
+    strains 0.002-0.012 and nu 0.4545, -2.33 % over 0.01-0.04 and -3.17 % over 0.03-0.04 (the modulus falls with the
+    strain, as a rubber's; the former theta rose: docs/poisson.md); asserted: within 1.5 % and 0.01 at small strain,
+    and falling with the strain."""
     workflow = runpy.run_path(str(Path(__file__).resolve().parents[2] / "workflows" / "poisson_check.py"))
-    result = workflow["check"](0.45, 4.0, 80.0, 10.0, tmp_path / "check")
+    result = workflow["check"](0.45, 4.0, 160.0, 10.0, tmp_path / "check")
     small, table, late = (result["moduli"][r]["youngs_modulus"] for r in workflow["RANGES"])
     assert small == pytest.approx(40.0, rel=0.015)
-    assert small < table < late
+    assert result["moduli"][workflow["RANGES"][0]]["poisson_ratio"] == pytest.approx(0.45, abs=0.01)
+    assert small > table > late
 
 
 @pytest.mark.slow
