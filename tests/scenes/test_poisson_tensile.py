@@ -73,15 +73,15 @@ def test_at_small_strain_the_modulus_is_the_asked_one(tmp_path):
 
 @pytest.mark.slow
 def test_the_fcc_3d_pull_has_the_modulus_asked_at_small_strain(tmp_path):
-    """The 3D tensile sample (fcc, 6 mm, 1521 spheres; 30 s), nu 0.45 asked (K_v from lmpgel.gels.fcc_volumetric):
-    workflows/poisson_check.py --dim 3 measures E +0.12 % over axial strains 0.002-0.012 and +4.4 % over 0.01-0.04,
-    nu 0.470 and 0.482 (docs/poisson.md: the free faces' stiff skin on a section 10 diameters wide and the term's
-    second order, larger in 3D); asserted: E within 1.5 % at small strain and growing with the strain, nu within
-    0.025."""
+    """The 3D tensile sample (fcc, 6 mm, 1521 spheres; 30 s), nu 0.45 asked (K_v from lmpgel.gels.fcc_volumetric and
+    the cut lattice's softness): workflows/poisson_check.py --dim 3 measures E -2.10 % over axial strains 0.002-0.012
+    and nu 0.4533, -4.14 % over 0.01-0.04 and -5.20 % over 0.03-0.04 (the modulus falls with the strain; the
+    continuum of this clamped block reads -5.0 %, docs/poisson.md, "fcc 3D"); asserted: E within 3 % and nu within
+    0.02 at small strain, and falling with the strain."""
     workflow = runpy.run_path(str(Path(__file__).resolve().parents[2] / "workflows" / "poisson_check.py"))
     result = workflow["check"](0.45, 6.0, 80.0, 10.0, tmp_path / "check", dim=3)
     assert "volumetric" in (result["folder"] / "in.lammps").read_text()
     small, table, late = (result["moduli"][r]["youngs_modulus"] for r in workflow["RANGES"])
-    assert small == pytest.approx(40.0, rel=0.015)
-    assert small < table < late
-    assert result["moduli"][workflow["RANGES"][0]]["poisson_ratio"] == pytest.approx(0.45, abs=0.025)
+    assert small == pytest.approx(40.0, rel=0.03)
+    assert small > table > late
+    assert result["moduli"][workflow["RANGES"][0]]["poisson_ratio"] == pytest.approx(0.45, abs=0.02)
