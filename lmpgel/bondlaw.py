@@ -24,7 +24,7 @@ from typing import TYPE_CHECKING, Mapping
 
 import numpy as np
 
-from .gels import VOLUMETRIC_LATTICES, coefficients, edge_factor, toughness, volumetric_limits, volumetric_moduli
+from .gels import KINDS, VOLUMETRIC_LATTICES, coefficients, edge_factor, toughness, volumetric_limits, volumetric_moduli
 from .materials import MEASURED_KEYS, Material, is_measured
 from .parameters import ParameterError
 
@@ -236,11 +236,15 @@ def _volumetric(c, nu: float, E: float, edge: float | None, resolution: float) -
     2D lattice in plane stress and fcc 3D, the measured table for the random packings), both moduli divided by the
     free-face factor like the table's (``edge``: default the table's sample's).
     """
-    upper, why = volumetric_limits()[c.kind]
+    limits = volumetric_limits()
+    upper, why = limits[c.kind]
     if nu > upper + 1e-12:
         what = "lattice" if c.kind in VOLUMETRIC_LATTICES else "packing"
+        other = [f"; packing = '{packing}' ({kind}) is mapped up to {limits[kind][0]:g}"
+                 for (packing, dim), kind in KINDS.items()
+                 if dim == c.dim and kind != c.kind and kind in limits and limits[kind][0] >= nu]
         raise ParameterError(f"poisson_ratio = {nu:g}: the {c.kind} {what} with the volumetric term is mapped and "
-                             f"measured up to nu = {upper:g} ({why})")
+                             f"measured up to nu = {upper:g} ({why}){''.join(other)}")
     kn_over_e, kv_over_e, mapping = volumetric_moduli(c, nu, resolution)
     edge = c.measured_edge if edge is None else edge
     return E * kn_over_e / edge, E * kv_over_e / edge, edge / kn_over_e, mapping

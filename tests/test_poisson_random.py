@@ -127,3 +127,15 @@ def test_a_random_2d_pull_has_the_poisson_ratio_and_modulus_asked(tmp_path):
     m = moduli(result.folder, ELASTIC_RANGE)
     assert m["poisson_ratio"] == pytest.approx(0.45, abs=0.02)
     assert m["youngs_modulus"] == pytest.approx(40.0, rel=0.03)
+
+
+def test_a_random_3d_gel_beyond_its_table_is_pointed_to_the_fcc_lattice():
+    """nu 0.45 in 3D is beyond the random 3D table (its nu saturates near 0.446) but within the fcc lattice's 0.49:
+    the one-line refusal names that packing; at 0.495, beyond both, it names none."""
+    gel = {**GEL, "poisson_ratio": 0.45}
+    with pytest.raises(ParameterError, match=r"up to nu = 0\.44 .*; packing = 'hexagonal' \(fcc 3D\) is mapped up to "
+                                             r"0\.49$"):
+        scene("puncture", material(gel), dim=3, resolution=8.0)
+    with pytest.raises(ParameterError) as error:
+        scene("puncture", material({**gel, "poisson_ratio": 0.495}), dim=3, resolution=8.0)
+    assert "packing = " not in str(error.value)
