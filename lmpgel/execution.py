@@ -33,6 +33,9 @@ from .series import series_rows, write_csv
 
 PROGRESS_TAG = "@@lmpgel-progress"
 DONE_TAG = "@@lmpgel-done"
+#: Rank 0's result on disk as well as on stdout: mpiexec has lost the last stdout line of a finished run on a loaded
+#: machine (exit 0, no DONE_TAG line), and a finished run must not be marked failed.
+DONE_FILE = ".lmpgel-done.json"
 #: Variables every scene block defines (templates/base.lammps.j2), besides one per time-series column:
 #: the loop prints and tests them, and the runner reports the first two.
 SCENE_VARIABLES = ("displacement", "force", "stress", "power")
@@ -256,7 +259,11 @@ def _run_mpi(folder: Path, script: str, nprocs: int, report) -> dict:
         elif words[:1] == [DONE_TAG]:
             result = json.loads(line.split(None, 1)[1])
     stderr = process.stderr.read()
-    if process.wait() != 0 or result is None:
+    done = folder / DONE_FILE
+    if process.wait() == 0 and result is None and done.exists():
+        result = json.loads(done.read_text())
+    done.unlink(missing_ok=True)
+    if process.returncode != 0 or result is None:
         raise RunError(f"{' '.join(command)} failed ({process.returncode}):\n{stderr[-3000:]}\n{last_error(folder)}")
     return result
 
@@ -268,6 +275,7 @@ def _child(argv: list[str]) -> int:
         print(PROGRESS_TAG, step, loaded, max_steps, repr(float(displacement)), repr(float(force)), flush=True)
     result = run_script(folder, script, report)
     if result["rank"] == 0:
+        (folder / DONE_FILE).write_text(json.dumps(result))
         print(DONE_TAG, json.dumps(result), flush=True)
     return 0
 
