@@ -76,7 +76,7 @@ def test_the_fcc_3d_pull_has_the_modulus_asked_at_small_strain(tmp_path):
     """The 3D tensile sample (fcc, 6 mm, 1521 spheres; 30 s), nu 0.45 asked (K_v from lmpgel.gels.fcc_volumetric and
     the cut lattice's softness): workflows/poisson_check.py --dim 3 measures E -2.10 % over axial strains 0.002-0.012
     and nu 0.4533, -4.14 % over 0.01-0.04 and -5.20 % over 0.03-0.04 (the modulus falls with the strain; the
-    continuum of this clamped block reads -5.0 %, docs/poisson.md, "fcc 3D"); asserted: E within 3 % and nu within
+    continuum of this clamped block reads -4.3 %, docs/poisson.md, "fcc 3D"); asserted: E within 3 % and nu within
     0.02 at small strain, and falling with the strain."""
     workflow = runpy.run_path(str(Path(__file__).resolve().parents[2] / "workflows" / "poisson_check.py"))
     result = workflow["check"](0.45, 6.0, 80.0, 10.0, tmp_path / "check", dim=3)
