@@ -13,7 +13,7 @@ can follow it. The stop rule is the script's own (LAMMPS variables), so
 
 MPI runs start ``mpiexec -n N python -m lmpgel.execution <run> <script>``,
 which runs the same code on every rank and reports progress to this process
-on its standard output.
+on its standard output; rank 0 leaves its result in the run folder.
 """
 
 from __future__ import annotations
@@ -32,9 +32,8 @@ from .layout import CHUNK_SCRIPT, FINISH_SCRIPT, SCRIPT, RunError
 from .series import series_rows, write_csv
 
 PROGRESS_TAG = "@@lmpgel-progress"
-DONE_TAG = "@@lmpgel-done"
-#: Rank 0's result on disk as well as on stdout: mpiexec has lost the last stdout line of a finished run on a loaded
-#: machine (exit 0, no DONE_TAG line), and a finished run must not be marked failed.
+#: Rank 0's result, in the run folder: not a last line on stdout, which mpiexec has lost from a finished run on a
+#: loaded machine (exit 0, no line), so that the run was marked failed.
 DONE_FILE = ".lmpgel-done.json"
 #: Variables every scene block defines (templates/base.lammps.j2), besides one per time-series column:
 #: the loop prints and tests them, and the runner reports the first two.
@@ -250,20 +249,17 @@ def _run_mpi(folder: Path, script: str, nprocs: int, report) -> dict:
                                        nprocs)
     except RuntimeError as exc:
         raise RunError(str(exc)) from None
+    done = folder / DONE_FILE
+    done.unlink(missing_ok=True)                 # not an earlier run's
     process = subprocess.Popen(command, env=environment, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    result = None
     for line in process.stdout:
         words = line.split()
         if words[:1] == [PROGRESS_TAG]:
             report(int(words[1]), int(words[2]), int(words[3]), float(words[4]), float(words[5]))
-        elif words[:1] == [DONE_TAG]:
-            result = json.loads(line.split(None, 1)[1])
     stderr = process.stderr.read()
-    done = folder / DONE_FILE
-    if process.wait() == 0 and result is None and done.exists():
-        result = json.loads(done.read_text())
+    result = json.loads(done.read_text()) if process.wait() == 0 and done.exists() else None
     done.unlink(missing_ok=True)
-    if process.returncode != 0 or result is None:
+    if result is None:
         raise RunError(f"{' '.join(command)} failed ({process.returncode}):\n{stderr[-3000:]}\n{last_error(folder)}")
     return result
 
@@ -276,7 +272,6 @@ def _child(argv: list[str]) -> int:
     result = run_script(folder, script, report)
     if result["rank"] == 0:
         (folder / DONE_FILE).write_text(json.dumps(result))
-        print(DONE_TAG, json.dumps(result), flush=True)
     return 0
 
 

@@ -121,20 +121,22 @@ def test_a_relative_out_folder_runs_to_the_end(tmp_path, monkeypatch):
     assert not (tmp_path / "runs" / "relative" / "runs").exists()
 
 
-@pytest.mark.parametrize("writes_file, prints_line", [(True, False), (True, True), (False, False)])
+@pytest.mark.parametrize("writes_file, prints_line", [(True, False), (True, True), (False, False), (False, True)])
 def test_a_finished_mpi_run_whose_last_stdout_line_was_lost_is_not_failed(tmp_path, monkeypatch, writes_file,
                                                                           prints_line):
-    """Seen on a loaded machine: mpiexec exited 0 but rank 0's DONE_TAG line never reached this process, and the
-    finished run was marked failed. Rank 0 also writes its result to DONE_FILE: read when the line is missing,
-    removed either way; with neither, the run has failed."""
+    """Seen on a loaded machine: mpiexec exited 0 but rank 0's last stdout line (its result, as it was then) never
+    reached this process, and the finished run was marked failed. Rank 0 writes its result to DONE_FILE instead:
+    read whatever stdout carried, removed before (an earlier run's) and after; without it the run has failed,
+    whatever stdout said."""
     import json  # noqa: PLC0415
     import sys  # noqa: PLC0415
     from lmpgel import lammps  # noqa: PLC0415
     result = {"reason": "stroke", "lammps_version": "x", "rank": 0}
     body = (f"open({str(tmp_path / execution.DONE_FILE)!r}, 'w').write({json.dumps(result)!r})\n" if writes_file
-            else "") + (f"print({execution.DONE_TAG!r}, {json.dumps(result)!r})\n" if prints_line else "")
+            else "") + (f"print('@@lmpgel-done', {json.dumps(result)!r})\n" if prints_line else "")
     child = tmp_path / "child.py"
     child.write_text(body or "pass\n")
+    (tmp_path / execution.DONE_FILE).write_text('{"reason": "an earlier run"}')     # removed before the start
     monkeypatch.setattr(lammps, "mpiexec", lambda argv, nprocs: ([sys.executable, str(child)], None))
     if writes_file:
         assert execution._run_mpi(tmp_path, "in.lammps", 2, lambda *a: None) == result
