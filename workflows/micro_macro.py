@@ -35,6 +35,7 @@ from pathlib import Path
 
 import pandas as pd
 
+from lmpgel import gels
 from lmpgel.analysis.extensometer import moduli
 from lmpgel.calibrate import ELASTIC_RANGE, ELASTIC_STEPS, ELASTIC_STRAIN, FRACTURE_STEPS
 from lmpgel.campaign import Case, add_arguments, finished
@@ -43,7 +44,7 @@ from lmpgel.runfolder import RunFolder
 from lmpgel.scenes import scene
 
 #: The checkout's data file (not an installed copy's: a non-editable install would keep the new entries to itself).
-MICRO_MACRO_FILE = Path(__file__).resolve().parents[1] / "lmpgel" / "data" / "micro_macro.json"
+MICRO_MACRO_FILE = Path(__file__).resolve().parents[1] / "lmpgel" / "data" / gels.MICRO_MACRO_FILE.name
 
 KINDS = {"hexagonal-2d": ("hexagonal", 2), "random-2d": ("random", 2), "fcc-3d": ("hexagonal", 3),
          "random-3d": ("random", 3)}

@@ -28,11 +28,12 @@ from pathlib import Path
 import pandas as pd
 
 import lmpgel
+from lmpgel import gels
 from lmpgel.bondlaw import psi_peak
 from lmpgel.scenes import scene
 
 #: The checkout's data file (not an installed copy's: a non-editable install would keep the new entries to itself).
-TOUGHNESS_FILE = Path(__file__).resolve().parents[1] / "lmpgel" / "data" / "toughness.json"
+TOUGHNESS_FILE = Path(__file__).resolve().parents[1] / "lmpgel" / "data" / gels.TOUGHNESS_FILE.name
 
 KINDS = {"hexagonal-2d": ("hexagonal", 2), "random-2d": ("random", 2), "fcc-3d": ("hexagonal", 3),
          "random-3d": ("random", 3)}

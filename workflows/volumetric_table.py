@@ -27,6 +27,7 @@ from pathlib import Path
 
 import pandas as pd
 
+from lmpgel import gels
 from lmpgel.analysis.extensometer import moduli
 from lmpgel.calibrate import ELASTIC_RANGE, ELASTIC_STEPS, ELASTIC_STRAIN
 from lmpgel.campaign import Case, add_arguments, finished
@@ -35,7 +36,7 @@ from lmpgel.runfolder import RunFolder
 from lmpgel.scenes import scene
 
 #: The checkout's data file (not an installed copy's: a non-editable install would keep the new entries to itself).
-VOLUMETRIC_FILE = Path(__file__).resolve().parents[1] / "lmpgel" / "data" / "volumetric.json"
+VOLUMETRIC_FILE = Path(__file__).resolve().parents[1] / "lmpgel" / "data" / gels.VOLUMETRIC_FILE.name
 
 KINDS = {"random-2d": ("random", 2), "random-3d": ("random", 3)}
 RESOLUTION = {2: 2.0, 3: 6.0}
