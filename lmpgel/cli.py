@@ -186,7 +186,7 @@ def _summary(result) -> None:
               f"before the {_until(qs)} ({verdict}, limit {number(qs['limit'])})")
         expected = s.get("expected_error")
         if expected:
-            lines = [f"{name.replace('_', ' ')} {error_text(terms)}" for name, terms in expected.items()
+            lines = [f"{name.replace('_', ' ')} {error_text(terms, name)}" for name, terms in expected.items()
                      if isinstance(terms, dict) and name not in ("measured_with", *POST_PEAK)]
             print(f"  expected error (fidelity {expected['fidelity']}, docs/studies/fidelity.md): {'; '.join(lines)}")
         after = [] if peak_at_end(s) and not s.get("fractured") else post_peak_lines(s)   # nothing came after it

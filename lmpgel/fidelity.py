@@ -65,6 +65,9 @@ REFERENCE = "reference"
 #: of the mass scale after its peak (docs/reports.md, "After the peak"): a remedy need not leave these as
 #: they are, but every run states their measured spread, as it does its pre-peak numbers.
 POST_PEAK = ("strain_energy_after_fracture", "strain_energy_final", "broken_tension", "broken_shear")
+#: The numbers whose error is a difference, not a fraction: a Poisson ratio can be near 0 (the hexagonal lattice's,
+#: k_s = k_n), where a fraction of it says nothing.
+ABSOLUTE = frozenset({"poisson_ratio"})
 
 
 def study(path: Path | None = None) -> dict:
@@ -102,9 +105,13 @@ def same_case(recorded: dict, parameters: dict, scene_parameters) -> bool:
     return recorded.keys() <= parameters.keys() and all(filled.get(k) == v for k, v in parameters.items())
 
 
-def gel_key(mat) -> str:
-    """How the study names a gel: ``measured`` for one by measured properties, else the material's name."""
-    return "measured" if mat.is_measured else mat.name
+def gel_key(built) -> str:
+    """How the study names a scene's gel: ``measured`` for one by measured properties, ``measured-volumetric`` for
+    one whose Poisson ratio takes the volumetric term (another model: its errors are its own), else the
+    material's name."""
+    if not built.material.is_measured:
+        return built.material.name
+    return "measured-volumetric" if built.bonds.volumetric else "measured"
 
 
 def expected_error(built, data: dict | None = None) -> dict:
@@ -118,14 +125,14 @@ def expected_error(built, data: dict | None = None) -> dict:
     resolution only) -- the seed mean's error at this resolution against the finest (measured at one
     step budget, taken for every one); ``packing`` (random packings only) -- the sd over the seeds /
     mean at this resolution and budget. A value is a
-    fraction, ``"reference"`` where the run is the study's reference, ``"not measured"`` where the study
+    fraction (a difference for :data:`ABSOLUTE`), ``"reference"`` where the run is the study's reference, ``"not measured"`` where the study
     has no such point. Every number of :data:`POST_PEAK` is listed, measured or not, and so is the loader's work
     to a stated depth of a scene that reports it. ``measured_with`` names the
     study's gel, seeds and fixed knob of each term.
     """
     data = study() if data is None else data
     p = built.params
-    case = {"scene": built.name, "gel": gel_key(built.material)}
+    case = {"scene": built.name, "gel": gel_key(built)}
     parameters = study_parameters(built)
     series = [s for s in data["series"] if all(s[k] == v for k, v in case.items())
               and same_case(s["parameters"], parameters, built.all_parameters())]
@@ -154,9 +161,9 @@ def expected_error(built, data: dict | None = None) -> dict:
         terms["packing"] = lookup("step_budget", "spread")
         if terms["packing"][0] == NOT_MEASURED:
             terms["packing"] = lookup("resolution", "spread")
-    work = type(built).profile(built.dim).work_to_depth
-    work = [work.name] if work else []
-    work += ["poisson_ratio"] if built.name == "tensile" else []        # its extensometer's (results.json)
+    profile = type(built).profile(built.dim)
+    work = [profile.work_to_depth.name] if profile.work_to_depth else []
+    work += ["poisson_ratio"] if profile.extensometer else []        # its extensometer's (results.json)
     names = list(dict.fromkeys(["peak_force", *(q for value, _ in terms.values() if isinstance(value, dict)
                                                 for q in value), *work, *POST_PEAK]))
     out = {"fidelity": p.fidelity, "resolution": built.resolution, "step_budget": built.step_budget,
@@ -196,10 +203,11 @@ def percent(fraction: float, signed: bool = False) -> str:
     return f"{float(f'{100 * fraction:.2g}'):{'+' if signed else ''}g} %"
 
 
-def error_text(errors: dict) -> str:
-    """One property's expected error as a report says it: '+-0.5 % (time step), +-9 % (packing)'."""
+def error_text(errors: dict, name: str = "") -> str:
+    """One property's expected error as a report says it: '+-0.5 % (time step), +-9 % (packing)'; for a property
+    of :data:`ABSOLUTE` (``name``) the difference itself: '+-0.004 (resolution)'."""
     def one(term, value):
         if isinstance(value, str):
             return f"{value} ({term})"
-        return f"±{percent(abs(value))} ({term})"
+        return f"±{abs(value):.2g} ({term})" if name in ABSOLUTE else f"±{percent(abs(value))} ({term})"
     return ", ".join(one(term, value) for term, value in errors.items())

@@ -75,6 +75,33 @@ def test_the_expected_error_is_the_study_s_point_or_says_not_measured():
     assert fidelity.error_text(g["peak_force"]) == "not measured (time step), ±7 % (resolution), ±35 % (packing)"
 
 
+def test_a_gel_with_the_volumetric_term_is_its_own_case_and_states_its_poisson_ratio_s_error():
+    """A gel whose Poisson ratio takes the volumetric term is another model: a study of the pair-bond gel by
+    properties does not speak for it, nor its study for the pair-bond gel; each tensile run lists the Poisson
+    ratio of its extensometer with the error its own study measured."""
+    pair, bulk = {"youngs_modulus": 40.0, "fracture_strain": 0.5}, {"youngs_modulus": 40.0, "fracture_strain": 0.5,
+                                                                   "poisson_ratio": 0.45}
+    assert fidelity.gel_key(scene("tensile", pair)) == "measured"
+    assert fidelity.gel_key(scene("tensile", bulk)) == "measured-volumetric"
+    assert fidelity.gel_key(scene("tensile", "high")) == "high"
+
+    def series(gel, k):
+        point = {"value": 4.0, "hold_tolerance": 0.0, "error": {"peak_force": 0.01 * k, "poisson_ratio": 0.001 * k}}
+        return {"scene": "tensile", "dim": 2, "packing": "hexagonal", "seeds": [1], "gel": gel, "measured_with": gel,
+                "knob": "resolution", "fixed": {"step_budget": 150000}, "reference": 1.0, "points": [point],
+                "parameters": fidelity.study_parameters(scene("tensile", pair))}
+    data = {"series": [series("measured", 1), series("measured-volumetric", 2)]}
+    for gel, k in ((pair, 1), (bulk, 2)):
+        e = fidelity.expected_error(scene("tensile", gel, resolution=4.0), data)
+        assert e["peak_force"]["resolution"] == pytest.approx(0.01 * k)
+        assert e["poisson_ratio"]["resolution"] == pytest.approx(0.001 * k)
+    # the puncture has no extensometer: no Poisson ratio to state
+    assert "poisson_ratio" not in fidelity.expected_error(scene("puncture", "high"), data)
+    # a Poisson ratio's error is a difference (near 0 a fraction of it says nothing), a force's a fraction
+    assert fidelity.error_text({"resolution": -0.0042}, "poisson_ratio") == "±0.0042 (resolution)"
+    assert fidelity.error_text({"resolution": -0.0042}, "peak_force") == "±0.42 % (resolution)"
+
+
 def test_a_run_carries_its_fidelity_s_expected_error_into_results_and_its_summary(tmp_path, monkeypatch, capsys):
     """lmpgel run --fidelity with an explicit budget (it wins); results.json and the printed summary carry the
     study's numbers at that budget (the report's row: test_report.py)."""

@@ -11,7 +11,7 @@ import re
 import pytest
 
 from lmpgel import gels
-from lmpgel.fidelity import NOT_MEASURED, expected_error
+from lmpgel.fidelity import LEVELS, expected_error
 from lmpgel.materials import material
 from lmpgel.parameters import ParameterError
 from lmpgel.prepare import scripts
@@ -136,7 +136,14 @@ def test_a_bond_material_with_k_v_renders_the_keyword():
     assert built.bonds.volumetric_coeff == 1234.5
 
 
-def test_the_tensile_expected_error_of_the_poisson_ratio_is_not_measured():
-    built = scene("tensile", material({**GEL, "poisson_ratio": 0.45}), resolution=4.0)
-    assert set(expected_error(built)["poisson_ratio"].values()) == {NOT_MEASURED}
+@pytest.mark.parametrize("dim", (2,))
+def test_the_packaged_study_states_the_tensile_poisson_ratio_s_error_at_every_preset(dim):
+    """A gel with the volumetric term in the tensile test: its Poisson ratio's expected error is the fidelity
+    study's series of such a gel (E40-fs0.5-nu0.45; docs/studies/fidelity.md), a difference at every preset:
+    the resolution term at draft and default, the time step at the default's resolution, 'reference' at fine."""
+    gel = material({**GEL, "poisson_ratio": 0.45})
+    e = {level: expected_error(scene("tensile", gel, dim=dim, fidelity=level))["poisson_ratio"] for level in LEVELS}
+    assert isinstance(e["draft"]["resolution"], float) and isinstance(e["default"]["resolution"], float), e
+    assert isinstance(e["default"]["time step"], float) and abs(e["default"]["time step"]) < 0.01, e
+    assert e["fine"]["resolution"] == "reference", e
     assert "poisson_ratio" not in expected_error(scene("puncture", material(GEL), resolution=4.0))

@@ -38,7 +38,7 @@ from lmpgel.analysis.convergence import quantities
 from lmpgel.analysis.curves import fracture_key
 from lmpgel.campaign import add_arguments, finished
 from lmpgel.fidelity import (DATA, LEVELS, PER_BOND_RESOLUTION, RESOLUTIONS, STEP_BUDGETS, error_text, expected_error,
-                             study_parameters)
+                             gel_key, study_parameters)
 from lmpgel.materials import material
 from lmpgel.report.figures import pareto, save
 from lmpgel.scenes import scene as make_scene, scene_class
@@ -48,9 +48,12 @@ from speed_accuracy import markdown, series, series_cases as series_cases_of  # 
 
 #: The gels of the resolution knob: by measured properties, the same gel at every resolution. The puncture's
 #: fracture strain gives a fracture point within the stroke in every run, from 4 to 1 mm (docs/studies/fidelity.md);
-#: the tensile one is docs/gels.md's.
+#: the tensile one is docs/gels.md's; the nearly incompressible one is that gel with a hydrogel's Poisson ratio, 0.45
+#: (the volumetric term: docs/poisson.md).
 GELS = {"puncture": {"name": "E40-fs0.2", "youngs_modulus": 40.0, "fracture_strain": 0.2},
-        "tensile": {"name": "E40-fs0.5", "youngs_modulus": 40.0, "fracture_strain": 0.5}}
+        "tensile": {"name": "E40-fs0.5", "youngs_modulus": 40.0, "fracture_strain": 0.5},
+        "tensile-nu": {"name": "E40-fs0.5-nu0.45", "youngs_modulus": 40.0, "fracture_strain": 0.5,
+                       "poisson_ratio": 0.45}}
 BUDGETS = (20000, 37500, 50000, 75000, 100000, 150000, 600000)
 #: name: (scene, gel (a preset name or a GELS key), knob, values, seeds, the other knob fixed)
 SERIES = {
@@ -104,6 +107,15 @@ SERIES = {
                                       {"dim": 3, "step_budget": 150000}),
     "compression-gel-budget-3d": ("compression", "puncture", "step_budget", (20000, 50000, 200000), (1, 2, 3),
                                   {"dim": 3, "resolution": 3.0}),
+    # the tensile gel with nu = 0.45 (the volumetric term): both knobs as the tensile gel's, 2D and 3D
+    "tensile-nu-resolution": ("tensile", "tensile-nu", "resolution", (4.0, 3.0, 2.0, 1.5, 1.0), (1,),
+                              {"step_budget": 150000}),
+    "tensile-nu-budget": ("tensile", "tensile-nu", "step_budget", (20000, 50000, 150000, 600000), (1,),
+                          {"resolution": 2.0}),
+    "tensile-nu-resolution-3d": ("tensile", "tensile-nu", "resolution", (6.0, 4.0, 3.0, 2.0), (1,),
+                                 {"dim": 3, "step_budget": 150000}),
+    "tensile-nu-budget-3d": ("tensile", "tensile-nu", "step_budget", (20000, 50000, 150000, 600000), (1,),
+                             {"dim": 3, "resolution": 3.0}),
 }
 
 
@@ -148,8 +160,17 @@ def series_cases(name: str, out: Path) -> list:
 def _series_arguments(name: str, out: Path) -> tuple:
     scene, gel, knob, values, seeds, fixed = SERIES[name]
     dim = case_of(name)[1]
-    folder = out / f"{scene}-{gel if gel not in GELS else 'gel'}{'-3d' if dim == 3 else ''}"
+    folder = out / f"{scene}-{_folder_gel(gel)}{'-3d' if dim == 3 else ''}"
     return scene, gel_of(gel), knob, values, seeds, folder, 1, fixed
+
+
+def _folder_gel(gel: str) -> str:
+    """How a series' folder names its gel: a preset by name, a gel by properties 'gel' (with its Poisson ratio
+    where it gives one: 'gel-nu0.45')."""
+    if gel not in GELS:
+        return gel
+    nu = GELS[gel].get("poisson_ratio")
+    return "gel" if nu is None else f"gel-nu{nu:g}"
 
 
 def _run_name(s) -> str:
@@ -167,12 +188,12 @@ def data(summaries: dict) -> dict:
         scene, gel, knob, values, seeds, fixed = SERIES[name]
         _, dim, packing = case_of(name)
         properties = quantities(scene_class(scene).profile(dim).as_dict())
-        gel_values = GELS.get(gel)
+        built = make_scene(scene, gel_of(gel), **fixed)
         out["series"].append({
             "name": name, "scene": scene, "dim": dim, "packing": packing, "measured": out["measured"],
-            "gel": "measured" if gel_values else gel, "measured_with": gel_values or gel, "knob": knob,
+            "gel": gel_key(built), "measured_with": GELS.get(gel, gel), "knob": knob,
             "fixed": fixed, "seeds": list(seeds),
-            "parameters": study_parameters(make_scene(scene, gel_of(gel), **fixed)),      # what else it held
+            "parameters": study_parameters(built),      # what else it held
             "reference": float(summary.loc[summary["reference"], knob].iloc[0]),
             "points": [{"value": float(row[knob]),
                         "hold_tolerance": make_scene(scene, gel_of(gel), **fixed,
@@ -204,6 +225,8 @@ def presets_table(study: dict) -> str:
             f"tensile, {GELS['tensile']['name']}": ("tensile", "tensile", "tensile-gel-resolution"),
             "tensile 3D, high": ("tensile", "high", "tensile-high-budget-3d"),
             f"tensile 3D, {GELS['tensile']['name']}": ("tensile", "tensile", "tensile-gel-resolution-3d"),
+            f"tensile, {GELS['tensile-nu']['name']}": ("tensile", "tensile-nu", "tensile-nu-resolution"),
+            f"tensile 3D, {GELS['tensile-nu']['name']}": ("tensile", "tensile-nu", "tensile-nu-resolution-3d"),
             "compression, high": ("compression", "high", "compression-high-budget"),
             f"compression, {GELS['puncture']['name']}": ("compression", "puncture", "compression-gel-resolution"),
             "compression, low": ("compression", "low", "compression-low-budget"),

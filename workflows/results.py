@@ -110,7 +110,7 @@ def shown(row: dict, key: str) -> str:
 def expected(name: str, gel: str, dim: int, keys, level: str = "default") -> str:
     """The expected error the package states for these results of a default (lmpgel.fidelity.expected_error)."""
     errors = fidelity.expected_error(scene(name, gel, dim=dim, fidelity=level))
-    return "; ".join(f"{key.replace('_', ' ')} {fidelity.error_text(errors[key])}" for key in keys if key in errors)
+    return "; ".join(f"{key.replace('_', ' ')} {fidelity.error_text(errors[key], key)}" for key in keys if key in errors)
 
 
 def default_lines(rows: list[dict]) -> list[str]:

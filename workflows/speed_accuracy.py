@@ -29,7 +29,7 @@ import pandas as pd
 
 from lmpgel.analysis import knob_summary, speed_against_error
 from lmpgel.campaign import Case, add_arguments, finished
-from lmpgel.fidelity import POST_PEAK, percent, same_at_every_resolution
+from lmpgel.fidelity import ABSOLUTE, POST_PEAK, percent, same_at_every_resolution
 from lmpgel.materials import material
 from lmpgel.report.figures import save, speed_error
 from lmpgel.scenes import scene as make_scene, scene_names
@@ -98,9 +98,12 @@ def series_cases(scene: str, gel, knob: str, values, seeds, out: Path, nprocs: i
     return [[Case(b, None, out / name(b), nprocs, dict(progress=False, report=False)) for b in row] for row in built]
 
 
-def pct(value, signed=True) -> str:
-    """A relative error in percent, two significant digits (errors span orders of magnitude); '-' for none."""
-    return "-" if value is None or value != value else percent(value, signed)
+def pct(value, signed=True, name: str = "") -> str:
+    """A relative error in percent, two significant digits (errors span orders of magnitude); a quantity of
+    :data:`lmpgel.fidelity.ABSOLUTE` (``name``) its difference; '-' for none."""
+    if value is None or value != value:
+        return "-"
+    return f"{value:{'+' if signed else ''}.2g}" if name in ABSOLUTE else percent(value, signed)
 
 
 def markdown(summary: pd.DataFrame, knob: str, after_the_peak: bool = False) -> str:
@@ -118,8 +121,8 @@ def markdown(summary: pd.DataFrame, knob: str, after_the_peak: bool = False) -> 
         if row["reference"]:
             cells = [f"reference: {row[n]:.4g}" for n in names]
         else:
-            cells = [f"{pct(row[f'error_{n}'])}, {pct(row[f'worst_{n}'], False)}, {pct(row[f'spread_{n}'], False)}"
-                     for n in names]
+            cells = [f"{pct(row[f'error_{n}'], name=n)}, {pct(row[f'worst_{n}'], False, n)}, "
+                     f"{pct(row[f'spread_{n}'], False, n)}" for n in names]
         lines.append(f"| {value} | {row['particles']:,.0f} | {row['steps']:,.0f} | {row['wall_time']:.1f} | "
                      f"{row['particle_steps_per_second']:.3g} | {row['wall_time_ratio']:.2f} | "
                      f"{row['kinetic_over_strain']:.2g} | " + " | ".join(cells) + " |")

@@ -26,18 +26,29 @@ import numpy as np
 import pandas as pd
 
 from .curves import FractureAnalysis, fracture_key
-from ..fidelity import POST_PEAK
+from .extensometer import poisson_ratio
+from ..fidelity import ABSOLUTE, POST_PEAK
 from ..case import with_defaults
 from ..runfolder import RunFolder
 
 
 def quantities(profile: dict) -> tuple[str, ...]:
-    """The fracture properties compared (keys of :meth:`FractureAnalysis.summary`): the peak force, where
-    the fracture point is, the profile's fit and the strain energy at fracture, the loader's work to a stated
-    depth where the profile has it; then the numbers after the peak (:data:`lmpgel.fidelity.POST_PEAK`)."""
+    """The fracture properties compared (keys of :meth:`FractureAnalysis.summary`, and results.json's Poisson
+    ratio): the peak force, where the fracture point is, the profile's fit and the strain energy at fracture, the
+    loader's work to a stated depth where the profile has it, the Poisson ratio where it has an extensometer; then
+    the numbers after the peak (:data:`lmpgel.fidelity.POST_PEAK`)."""
     work = (profile["work_to_depth"]["name"],) if profile.get("work_to_depth") else ()
+    work += ("poisson_ratio",) if profile.get("extensometer") else ()
     return ("peak_force", fracture_key(profile), profile["fit"]["name"], "strain_energy_at_fracture", *work,
             *POST_PEAK)
+
+
+def error_of(name: str, value, exact) -> float | None:
+    """A quantity's error against the reference: :func:`relative_error`, or the difference for a quantity of
+    :data:`lmpgel.fidelity.ABSOLUTE` (a Poisson ratio)."""
+    if name not in ABSOLUTE:
+        return relative_error(value, exact)
+    return None if value is None or exact is None else value - exact
 
 
 def relative_error(value, exact) -> float | None:
@@ -106,11 +117,12 @@ def speed_against_error(folders, reference: str | Path | None = None, knob: str 
     ref = (int(np.argmax(cost)) if reference is None
            else [run.folder.resolve() for run in runs].index(Path(reference).resolve()))
     compared = quantities(runs[0].profile)
-    ref_summary, ref_curve = analyses[ref].summary(), analyses[ref].results.curve
+    summaries = [_compared(analysis) for analysis in analyses]
+    ref_summary, ref_curve = summaries[ref], analyses[ref].results.curve
     stop = analyses[ref].results.fracture.position
     rows = []
-    for run, analysis in zip(runs, analyses):
-        summary, done = analysis.summary(), run.summary
+    for run, analysis, summary in zip(runs, analyses, summaries):
+        done = run.summary
         row = {"run": run.folder.name, "reference": analysis is analyses[ref], "seed": run.parameter("seed"),
                "resolution": run.parameter("resolution"), "step_budget": run.parameter("step_budget"),
                "particles": done["particles"], "mass_scale": done["mass_scale"], "timestep": done["timestep"],
@@ -120,11 +132,20 @@ def speed_against_error(folders, reference: str | Path | None = None, knob: str 
         for name in compared:
             value, exact = summary[name], ref_summary[name]
             row[name] = value
-            row[f"error_{name}"] = relative_error(value, exact)
+            row[f"error_{name}"] = error_of(name, value, exact)
         row["curve_error"] = curve_error(analysis.results.curve, ref_curve, stop)
         rows.append(row)
     table = pd.DataFrame(rows)
     return table.iloc[np.argsort(table["particles"] * table["steps"], kind="stable")].reset_index(drop=True)
+
+
+def _compared(analysis: FractureAnalysis) -> dict:
+    """A run's fracture properties, and its extensometer's Poisson ratio where the profile has one (results.json's,
+    :func:`lmpgel.analysis.properties.properties`)."""
+    summary = analysis.summary()
+    if analysis.profile.get("extensometer"):
+        summary["poisson_ratio"] = poisson_ratio(analysis.run_folder.folder)
+    return summary
 
 
 def knob_summary(table: pd.DataFrame, knob: str) -> pd.DataFrame:
@@ -136,7 +157,8 @@ def knob_summary(table: pd.DataFrame, knob: str) -> pd.DataFrame:
     (that mean against the mean at the reference value: the knob's systematic error), ``worst_<quantity>``
     (the largest |error| of one seed's run against the same seed's reference: what one run may be off) and
     ``spread_<quantity>`` (sd over the seeds / mean: the packing's scatter, NaN for one seed). The
-    reference value is the one of the rows marked ``reference``.
+    reference value is the one of the rows marked ``reference``. A quantity of :data:`lmpgel.fidelity.ABSOLUTE`
+    has differences for errors and the sd itself for its spread.
     """
     compared = [c.removeprefix("error_") for c in table.columns if c.startswith("error_")]
     reference_value = table.loc[table["reference"], knob].iloc[0]
@@ -151,13 +173,14 @@ def knob_summary(table: pd.DataFrame, knob: str) -> pd.DataFrame:
             values = runs[name].astype(float)
             row[name] = values.mean()
             row[f"worst_{name}"] = runs[f"error_{name}"].astype(float).abs().max()
-            row[f"spread_{name}"] = values.std(ddof=1) / abs(values.mean()) if len(values) > 1 else np.nan
+            scale = 1.0 if name in ABSOLUTE else abs(values.mean())
+            row[f"spread_{name}"] = values.std(ddof=1) / scale if len(values) > 1 else np.nan
         rows.append(row)
     out = pd.DataFrame(rows)
     ref = out[out["reference"]].iloc[0]
     out["wall_time_ratio"] = out["wall_time"] / ref["wall_time"]
     for name in compared:
-        out[f"error_{name}"] = (out[name] - ref[name]) / ref[name]
+        out[f"error_{name}"] = out[name] - ref[name] if name in ABSOLUTE else (out[name] - ref[name]) / ref[name]
     return out
 
 

@@ -61,16 +61,20 @@ LINEAR_RANGE = (0.1, 0.4)
 
 
 def moduli(folder: str | Path, strain_range=None) -> dict:
-    """Young's modulus [kPa] and Poisson ratio from the dumps whose axial strain is in ``strain_range``.
+    """Young's modulus [kPa] and Poisson ratio from the dumps up to the peak stress whose axial strain is in
+    ``strain_range``.
 
     ``strain_range`` defaults to :data:`LINEAR_RANGE` times the clamp strain at the peak stress. Also
-    the clamp modulus (stress over clamp strain over the same dumps) for comparison.
+    the clamp modulus (stress over clamp strain over the same dumps) for comparison. Dumps after the peak
+    are never read: once the sample has broken, its pieces unload and the middle of the gauge passes back
+    through the range (a 1.5 mm pull of a nu 0.45 gel read nu 0.57 from them).
     """
     series, _ = read_timeseries(folder)
+    at_peak = int(series["stress"].to_numpy().argmax())
     if strain_range is None:
-        peak = float(series["strain"].iloc[int(series["stress"].to_numpy().argmax())])
+        peak = float(series["strain"].iloc[at_peak])
         strain_range = (LINEAR_RANGE[0] * peak, LINEAR_RANGE[1] * peak)
-    steps = set(series["step"].astype(int))
+    steps = set(series["step"].astype(int)[:at_peak + 1])
     rows = [r for r in strains(folder) if strain_range[0] <= r["axial"] <= strain_range[1] and r["step"] in steps]
     if len(rows) < 2:
         raise ValueError(f"{folder}: fewer than two dumps with axial strain in {strain_range} "

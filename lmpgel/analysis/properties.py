@@ -84,7 +84,7 @@ def properties(run, fracture: FractureAnalysis | None = None, budget: EnergyBudg
     # the fracture energy (toughness) is what the pure-shear test measures; no other scene does
     values.update(toughness(fracture) if fracture.profile.get("pure_shear") else {"fracture_energy": None})
     # the tensile scene's lateral contraction, by the extensometer the convergence workflow measures nu with
-    values["poisson_ratio"] = poisson_ratio(run.folder) if run.scene == "tensile" else None
+    values["poisson_ratio"] = poisson_ratio(run.folder) if fracture.profile.get("extensometer") else None
     # a gel by toughness: what its resolution can carry of its fracture energy, in one sentence (docs/gels.md)
     note = ((run.record.get("bond_law") or {}).get("origin") or {}).get("toughness", {}).get("note")
     if note:

@@ -33,6 +33,7 @@ import numpy as np  # noqa: E402
 from .. import units  # noqa: E402
 from ..analysis.curves import SUMMARY_UNITS, fracture_key  # noqa: E402
 from ..analysis.ensemble import NEAR_ZERO  # noqa: E402
+from ..fidelity import ABSOLUTE  # noqa: E402
 
 #: Colours by material (the paper's two gels), then a cycle for others.
 COLOURS = {"high": "#c92a2a", "low": "#1971c2"}
@@ -212,7 +213,8 @@ def speed_error(summary, scene: str, knob: str = "step_budget"):
     for k, name in enumerate(errors):
         error = others[f"error_{name}"].abs().astype(float)
         ax.plot(others["wall_time"], error.where(error > 0), "o-", color=CYCLE[k % len(CYCLE)], lw=1.2,
-                label="load curve (RMS / peak)" if name == "curve_error" else name.replace("_", " "))
+                label="load curve (RMS / peak)" if name == "curve_error" else
+                name.replace("_", " ") + (" (difference)" if name in ABSOLUTE else ""))
     for _, row in others.iterrows():
         ax.text(row["wall_time"], 0.02, _knob_label(knob, row[knob]), transform=ax.get_xaxis_transform(),
                 fontsize=7, rotation=90, va="bottom", ha="center", color="#495057")

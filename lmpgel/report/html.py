@@ -189,7 +189,8 @@ def expected_error_lines(expected: dict | None) -> tuple[str, list[str]]:
     after the peak have theirs beside their values (:func:`errors_beside_values`)."""
     if not expected:
         return "", []
-    return expected["fidelity"], [f"{name.replace('_', ' ')}: {error_text(terms)}" for name, terms in expected.items()
+    return expected["fidelity"], [f"{name.replace('_', ' ')}: {error_text(terms, name)}"
+                                  for name, terms in expected.items()
                                   if isinstance(terms, dict) and name not in ("measured_with", *POST_PEAK)]
 
 
@@ -199,7 +200,7 @@ def errors_beside_values(expected: dict | None) -> dict:
     recorded."""
     if not expected:
         return {}
-    return {name: error_text(terms) for name, terms in expected.items()
+    return {name: error_text(terms, name) for name, terms in expected.items()
             if isinstance(terms, dict) and name != "measured_with"}
 
 

@@ -240,6 +240,9 @@ class Profile:
     quasi_static_until: str | None = None
     work_to_depth: DepthWork | None = None    #: the loader's work to a stated depth, besides the points
     pure_shear: PureShear | None = None   #: the pure-shear test's fracture energy, where the scene is one
+    #: whether results.json has the sample's Poisson ratio by the virtual extensometer in the middle of the gauge
+    #: (lmpgel.analysis.extensometer): a uniaxial pull's, the tensile test's
+    extensometer: bool = False
 
     def __post_init__(self):
         if not self.points or self.points[0].rule != "paper":

@@ -110,7 +110,7 @@ class Tensile(Scene):
                             "strength, fracture strain). Thick pale lines: the linear fit of the modulus over the "
                             "stated strain range."),),
             morphology_caption="Fig 2c/d style", initial_caption="Fig 3b style", loader_text="blue: clamps",
-            columns=cls.column_units(), strength="tensile_strength")
+            columns=cls.column_units(), strength="tensile_strength", extensometer=True)
 
     def default_stroke(self) -> float:
         return 1.0 * self.gauge_length       # engineering strain 1

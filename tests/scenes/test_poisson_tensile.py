@@ -12,6 +12,7 @@ from pathlib import Path
 import pytest
 
 import lmpgel
+from lmpgel import fidelity
 from lmpgel.analysis.extensometer import moduli, poisson_ratio
 from lmpgel.calibrate import ELASTIC_RANGE, ELASTIC_STEPS, ELASTIC_STRAIN
 from lmpgel.materials import material
@@ -46,7 +47,8 @@ def test_the_elastic_pull_has_the_poisson_ratio_and_modulus_asked(tmp_path, clam
 def test_results_hold_the_tensile_poisson_ratio(tmp_path, nu, low, high):
     """The default pull to fracture at 4 mm (1 s of a fast pull): results.json's poisson_ratio is the extensometer's
     over the dumps from 10 % to 40 % of the peak strain (measured -0.021 and 0.476: the fast default pull, not the
-    quasi-static elastic one), with the expected error 'not measured'."""
+    quasi-static elastic one), with the expected error the fidelity study measured for its gel at 4 mm (the pair-bond
+    gel's and the volumetric one's apart: lmpgel/data/fidelity.json, docs/studies/fidelity.md), a difference."""
     gel = {**GEL, **({} if nu is None else {"poisson_ratio": nu})}
     run = lmpgel.run("tensile", material(gel), out=tmp_path / "run", progress=False, report=False, resolution=4.0,
                      restart_interval=0.0)
@@ -54,7 +56,11 @@ def test_results_hold_the_tensile_poisson_ratio(tmp_path, nu, low, high):
     assert summary["poisson_ratio"] == poisson_ratio(run.folder)
     assert low < summary["poisson_ratio"] < high
     assert summary["units"]["poisson_ratio"] == "-"
-    assert set(summary["expected_error"]["poisson_ratio"].values()) == {"not measured"}
+    expected = summary["expected_error"]["poisson_ratio"]
+    assert expected["time step"] == "not measured"            # the budget series ran at 2 mm
+    series = "tensile-gel-resolution" if nu is None else "tensile-nu-resolution"
+    point = next(p for s in fidelity.study()["series"] if s["name"] == series for p in s["points"] if p["value"] == 4.0)
+    assert expected["resolution"] == point["error"]["poisson_ratio"] and abs(expected["resolution"]) < 0.03
 
 
 def test_at_small_strain_the_modulus_is_the_asked_one(tmp_path):
