@@ -24,7 +24,8 @@ from typing import TYPE_CHECKING, Mapping
 
 import numpy as np
 
-from .gels import KINDS, VOLUMETRIC_LATTICES, coefficients, edge_factor, toughness, volumetric_limits, volumetric_moduli
+from .gels import (KINDS, VOLUMETRIC_LATTICES, coefficients, edge_factor, toughness, volumetric_fracture, volumetric_limits,
+                   volumetric_moduli)
 from .materials import MEASURED_KEYS, Material, is_measured
 from .parameters import ParameterError
 
@@ -168,6 +169,9 @@ def _moduli(values: Mapping, packing: str, dim: int, resolution: float, width: f
     nu = values.get("poisson_ratio")
     bulk = nu is not None and nu > c.poisson_limits[1] + 1e-12 and c.kind in volumetric_limits()
     alpha = 1.0 if nu is None or bulk else _alpha_for(c, nu)
+    fracture = None
+    if bulk:        # the term's fracture: the table's at k_s = k_n times the measured factors at nu
+        c, fracture = volumetric_fracture(c, nu)
     if not min(c.alpha) <= alpha <= max(c.alpha):
         raise ParameterError(f"k_s / k_n = {alpha:g} is outside the measured table of the {c.kind} packing")
     E = values["youngs_modulus"]
@@ -186,7 +190,7 @@ def _moduli(values: Mapping, packing: str, dim: int, resolution: float, width: f
         if values.get("fracture_energy") is not None:
             raise ParameterError(f"fracture_energy with poisson_ratio = {nu:g}: the toughness map is not measured "
                                  f"with the volumetric term (docs/poisson.md); give one of the two")
-        kn, k_v, modulus, mapping = _volumetric(c, nu, E, edge, resolution)
+        kn, k_v, modulus, mapping = volumetric_bonds(c, nu, E, edge, resolution)
     sigma_n = s * kn
     # shear: not measured (no shear scene). Assumed: the packing's shear strength is to the bond's as its
     # tensile strength to the bond's tensile strength.
@@ -209,7 +213,7 @@ def _moduli(values: Mapping, packing: str, dim: int, resolution: float, width: f
               "seed_spread": c.seed_spread(resolution)}
     if bulk:
         origin["volumetric"] = {"k_v": k_v, "k_v_over_youngs_modulus": k_v / E,
-                                "mapping": mapping}
+                                "mapping": mapping, "fracture": fracture}
     if tough is not None:
         origin["toughness"] = tough
     return moduli, origin, {"modulus": modulus, "command": c.command}
@@ -228,7 +232,7 @@ def _alpha_for(c, nu: float) -> float:
                              f"only (docs/poisson.md)") from None
 
 
-def _volumetric(c, nu: float, E: float, edge: float | None, resolution: float) -> tuple[float, float, float, str]:
+def volumetric_bonds(c, nu: float, E: float, edge: float | None, resolution: float) -> tuple[float, float, float, str]:
     """(k_n, K_v [kPa], E / k_n, the mapping's name) of a gel whose Poisson ratio ``nu`` is beyond the pair bonds
     (k_s = k_n).
 

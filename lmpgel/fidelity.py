@@ -87,11 +87,13 @@ UNMATCHED = frozenset({"seed", "fidelity", "resolution", "step_budget", "dump_in
 def study_parameters(built) -> dict:
     """The scene parameters a study series records and a run must share with it (a 10 mm stroke or another
     sample height is another case): as asked, so that what the scene derives from a knob (the tensile stroke
-    from the resolution) follows the knob. The hold is not among them: resolved, it may change with the
-    resolution (auto holds a 3D puncture of coarse spheres), so each point records its own
-    (``hold_tolerance``) and a run must share that."""
-    return {name: d["value"] for name, d in built.params.describe().items()
-            if name not in UNMATCHED and name != "hold_tolerance"}
+    from the resolution) follows the knob; but a mode left to auto (the tensile clamps) as resolved, since it
+    follows the gel (sliding clamps for one with the volumetric term), not a knob. The hold is not among them:
+    resolved, it may change with the resolution (auto holds a 3D puncture of coarse spheres), so each point
+    records its own (``hold_tolerance``) and a run must share that."""
+    resolved = built.parameters()
+    return {name: resolved[name]["value"] if d["value"] is None and name in built.follows_gel else d["value"]
+            for name, d in built.params.describe().items() if name not in UNMATCHED and name != "hold_tolerance"}
 
 
 def same_case(recorded: dict, parameters: dict, scene_parameters) -> bool:

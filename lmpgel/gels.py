@@ -43,7 +43,7 @@ from __future__ import annotations
 
 import json
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from functools import lru_cache
 from pathlib import Path
 
@@ -55,6 +55,8 @@ from .parameters import ParameterError
 TOUGHNESS_FILE = Path(__file__).resolve().parent / "data" / "toughness.json"
 #: The measured volumetric table of the random packings (workflows/volumetric_table.py --write-data).
 VOLUMETRIC_FILE = Path(__file__).resolve().parent / "data" / "volumetric.json"
+#: The fracture of the gels with the volumetric term over the micro-macro table's (workflows/volumetric_fracture.py).
+VOLUMETRIC_FRACTURE_FILE = Path(__file__).resolve().parent / "data" / "volumetric_fracture.json"
 #: Packing kinds: (packing parameter, dim) -> name in the docs.
 KINDS = {("hexagonal", 2): "hexagonal 2D", ("random", 2): "random 2D", ("hexagonal", 3): "fcc 3D",
          ("random", 3): "random 3D"}
@@ -224,6 +226,39 @@ def volumetric_limits() -> dict[str, tuple[float, str]]:
     limits = {kind: (upper, LATTICE_LIMITS[kind]) for kind, (_, upper) in VOLUMETRIC_LATTICES.items()}
     limits.update({kind: (t.largest_poisson_ratio, t.limit_note) for kind, t in volumetric_tables().items()})
     return limits
+
+
+@lru_cache(maxsize=None)
+def _volumetric_fracture_data() -> dict:
+    return json.loads(VOLUMETRIC_FRACTURE_FILE.read_text()) if VOLUMETRIC_FRACTURE_FILE.exists() else {}
+
+
+def volumetric_fracture(c: "Coefficients", nu: float) -> tuple["Coefficients", str]:
+    """The coefficients ``c`` of a packing (k_s = k_n) with the fracture of its gel with the volumetric term at
+    Poisson ratio ``nu``, and where that comes from.
+
+    Pulled with sliding clamps, such a gel contracts laterally and its bonds across the load shear more: on the
+    lattices it breaks at a fracture strain 12-18 % and a strength 20-30 % below the pair-bond gel's of the same E
+    and bond break strain (break strains up to 0.5). At each break strain of the table its fracture strain and
+    strength are the table's times the factors measured by workflows/volumetric_fracture.py (linear in nu between
+    the measured ones, the nearest beyond them; docs/poisson.md, "Fracture in tension"). A kind without them
+    is refused: its break strain would be the pair-bond table's, 16-30 % off, silently.
+    """
+    key = next(f"{packing}-{dim}d" for (packing, dim), kind in KINDS.items() if kind == c.kind)
+    entry = _volumetric_fracture_data().get(key)
+    if entry is None:
+        raise ParameterError(f"poisson_ratio = {nu:g} with a fracture property: the fracture of the {c.kind} packing "
+                             f"with the volumetric term is not measured ({VOLUMETRIC_FRACTURE_FILE} has no {key}; "
+                             f"python workflows/volumetric_fracture.py --kinds {key} --write-data)")
+    if not np.allclose(entry["break_strain"], c.break_strain):
+        raise ParameterError(f"{VOLUMETRIC_FRACTURE_FILE}: {key}'s break strains {entry['break_strain']} are not the "
+                             f"micro-macro table's {list(c.break_strain)}: re-measure it")
+    fracture = [np.interp(nu, entry["poisson"], column) for column in np.transpose(entry["fracture_strain"])]
+    strength = [np.interp(nu, entry["poisson"], column) for column in np.transpose(entry["strength"])]
+    return (replace(c, fracture_strain=tuple(float(f) for f in np.multiply(c.fracture_strain, fracture)),
+                    strength=tuple(float(g) for g in np.multiply(c.strength, strength))),
+            f"measured ({VOLUMETRIC_FRACTURE_FILE.name}, {key}, nu {min(entry['poisson']):g}-"
+            f"{max(entry['poisson']):g})")
 
 
 def volumetric_moduli(c: "Coefficients", nu: float, resolution: float | None = None) -> tuple[float, float, str]:

@@ -85,12 +85,13 @@ def test_a_gel_with_the_volumetric_term_is_its_own_case_and_states_its_poisson_r
     assert fidelity.gel_key(scene("tensile", bulk)) == "measured-volumetric"
     assert fidelity.gel_key(scene("tensile", "high")) == "high"
 
-    def series(gel, k):
+    def series(gel, k, given):       # each as the study records it: its gel's clamps as resolved (rigid, sliding)
         point = {"value": 4.0, "hold_tolerance": 0.0, "error": {"peak_force": 0.01 * k, "poisson_ratio": 0.001 * k}}
         return {"scene": "tensile", "dim": 2, "packing": "hexagonal", "seeds": [1], "gel": gel, "measured_with": gel,
                 "knob": "resolution", "fixed": {"step_budget": 150000}, "reference": 1.0, "points": [point],
-                "parameters": fidelity.study_parameters(scene("tensile", pair))}
-    data = {"series": [series("measured", 1), series("measured-volumetric", 2)]}
+                "parameters": fidelity.study_parameters(scene("tensile", given))}
+    data = {"series": [series("measured", 1, pair), series("measured-volumetric", 2, bulk)]}
+    assert data["series"][1]["parameters"]["clamps"] == "sliding"
     for gel, k in ((pair, 1), (bulk, 2)):
         e = fidelity.expected_error(scene("tensile", gel, resolution=4.0), data)
         assert e["peak_force"]["resolution"] == pytest.approx(0.01 * k)

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import re
 
+import numpy as np
 import pytest
 
 from lmpgel import gels
@@ -147,3 +148,58 @@ def test_the_packaged_study_states_the_tensile_poisson_ratio_s_error_at_every_pr
     assert isinstance(e["default"]["time step"], float) and abs(e["default"]["time step"]) < 0.01, e
     assert e["fine"]["resolution"] == "reference", e
     assert "poisson_ratio" not in expected_error(scene("puncture", material(GEL), resolution=4.0))
+
+
+def test_a_gel_with_the_term_has_sliding_clamps_unless_asked_otherwise():
+    """clamps auto: a gel with the volumetric term slides (held rigidly it breaks at the clamp corners first, at a
+    strain that falls with the particle size), a pair-bond gel and the per-bond presets keep the paper's rigid ones;
+    an explicit choice wins; pure shear's clamps are rigid; parameters.json records the resolved one."""
+    bulk = material({**GEL, "poisson_ratio": 0.45})
+    assert scene("tensile", bulk, resolution=4.0).clamps == "sliding"
+    assert scene("tensile", bulk, resolution=4.0, clamps="rigid").clamps == "rigid"
+    assert scene("tensile", material(GEL), resolution=4.0).clamps == "rigid"
+    assert scene("tensile", "high").clamps == "rigid"
+    assert scene("pure_shear", bulk, resolution=4.0).clamps == "rigid"
+    assert scene("tensile", bulk, resolution=4.0).parameters()["clamps"]["value"] == "sliding"
+    assert "sliding clamps" in scripts(scene("tensile", bulk, resolution=4.0))["in.lammps"]
+    with pytest.raises(ParameterError, match="clamps"):
+        scene("tensile", bulk, clamps="glued")
+
+
+@pytest.mark.parametrize("packing, dim, nu", [("hexagonal", 2, 0.45), ("random", 2, 0.45), ("hexagonal", 3, 0.45),
+                                              ("random", 3, 0.44)])
+def test_a_gel_with_the_term_is_mapped_to_the_fracture_it_asks_by_the_measured_factors(packing, dim, nu):
+    """The fracture of a gel with the term: the micro-macro table's fracture strain and strength at each bond break
+    strain times the factors of lmpgel/data/volumetric_fracture.json at nu (recomputed here from the file, linear
+    in nu between its points); the gel asks fracture strain 0.3 and gets the break strain that gives it. On the
+    hexagonal 2D lattice that is larger than the pair-bond gel's (with the term it breaks earlier: factor 0.82)."""
+    import json       # noqa: PLC0415
+    entry = json.loads(gels.VOLUMETRIC_FRACTURE_FILE.read_text())[f"{packing}-{dim}d"]
+    c = gels.coefficients(packing, dim)
+    d = c.resolution
+    factor = [np.interp(nu, entry["poisson"], column) for column in np.transpose(entry["fracture_strain"])]
+    size = c.size_factors(d)["fracture_strain"]
+    curve = np.array((0.0, *c.fracture_strain)) * np.array((0.0, *factor)) * size
+    expected = float(np.interp(0.3, curve, (0.0, *c.break_strain)))
+    given = {"youngs_modulus": 40.0, "fracture_strain": 0.3}
+    term = scene("tensile", material({**given, "poisson_ratio": nu}), packing=packing, dim=dim, resolution=d)
+    origin = term.bonds.origin
+    assert origin["bond_break_strain"] == pytest.approx(expected, rel=1e-9)
+    assert origin["expected_fracture_strain"] == pytest.approx(0.3, rel=1e-9)
+    assert origin["volumetric"]["fracture"].startswith("measured")
+    pair = scene("tensile", material(given), packing=packing, dim=dim, resolution=d).bonds.origin
+    assert packing != "hexagonal" or dim != 2 or origin["bond_break_strain"] > 1.1 * pair["bond_break_strain"]
+
+
+def test_the_shipped_fracture_factors_cover_every_mapped_packing():
+    """Every packing the term is mapped for has its fracture factors, at the micro-macro table's break strains, up to
+    its mapped Poisson ratio; each factor within 0.5-1.4 of the table's (measured 0.68-1.36)."""
+    import json       # noqa: PLC0415
+    data = json.loads(gels.VOLUMETRIC_FRACTURE_FILE.read_text())
+    for kind, (upper, _) in gels.volumetric_limits().items():
+        (packing, dim), = [k for k, v in gels.KINDS.items() if v == kind]
+        entry = data[f"{packing}-{dim}d"]
+        assert entry["break_strain"] == list(gels.coefficients(packing, dim).break_strain), kind
+        assert max(entry["poisson"]) >= upper - 1e-9, kind
+        for column in ("fracture_strain", "strength"):
+            assert 0.5 < np.min(entry[column]) and np.max(entry[column]) < 1.4, (kind, column)

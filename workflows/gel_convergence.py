@@ -2,7 +2,7 @@
 
     python workflows/gel_convergence.py [--gel E=40,fracture_strain=0.5] [--resolutions 4,3,2] [--dim 2]
                                         [--packing hexagonal] [--seeds 1,2,3] [--scene tensile|compression|puncture]
-                                        [--stroke MM] [--clamps rigid|sliding] [--clamp-lengths MM,...] [--out DIR]
+                                        [--stroke MM] [--clamps auto|rigid|sliding] [--clamp-lengths MM,...] [--out DIR]
                                         [--workers N | --scheduler ADDRESS]
 
 For each resolution, the tensile scene twice: a short pull of the gel with unbreakable
@@ -16,9 +16,9 @@ crack area, the summed cross-sections of the broken bonds, J/m^2; ``--stroke``: 
 default the scene's). With ``--scene compression`` the compression test to platen strain 0.8
 (compressive modulus, strength and failure strain). ``--seeds``: packing seeds of the tensile runs
 (a random packing's seed-to-seed spread); with more than one, also the seed means and standard
-deviations. ``--clamps sliding``: the tensile runs with clamps free to contract laterally (the
-tensile scene's ``clamps``; a gel with a Poisson ratio breaks at rigid clamps' corners, docs/poisson.md),
-their case folders and CSV named ``...-sliding``; ``--clamp-lengths``: the tensile scene's ``clamp_length``, one
+deviations. ``--clamps``: the tensile scene's ``clamps`` (default auto: sliding for a gel with the volumetric
+term, else rigid; a gel with a Poisson ratio breaks at rigid clamps' corners, docs/poisson.md), given, its case
+folders and CSV named ``...-sliding`` or ``...-rigid``; ``--clamp-lengths``: the tensile scene's ``clamp_length``, one
 per resolution (e.g. the end row only). Writes ``DIR/gel_convergence_<case>.csv`` and
 ``DIR/gel_convergence.png`` and prints the markdown tables of docs/gels.md. Every run is one campaign
 (``--workers`` / ``--scheduler``, docs/campaigns.md); ``wall_time`` is the runs' own (results.json).
@@ -169,15 +169,15 @@ def main(argv=None) -> int:
     parser.add_argument("--seeds", default="1", help="packing seeds of the tensile runs, comma-separated")
     parser.add_argument("--scene", default="tensile", choices=tuple(TABLES))
     parser.add_argument("--stroke", type=float, default=None, help="puncture: the punch's stroke [mm]")
-    parser.add_argument("--clamps", default="rigid", choices=("rigid", "sliding"),
-                        help="tensile runs: the scene's clamps (sliding: free to contract laterally)")
+    parser.add_argument("--clamps", default="auto", choices=("auto", "rigid", "sliding"),
+                        help="tensile runs: the scene's clamps (sliding: free to contract laterally; auto: the scene's)")
     parser.add_argument("--clamp-lengths", default=None,
                         help="tensile runs: clamp_length [mm] at each resolution, comma-separated (default: auto)")
     parser.add_argument("--out", default="runs/gel-convergence")
     add_arguments(parser)
     args = parser.parse_args(argv)
     resolutions = [float(r) for r in args.resolutions.split(",")]
-    if (args.clamps != "rigid" or args.clamp_lengths) and args.scene != "tensile":
+    if (args.clamps != "auto" or args.clamp_lengths) and args.scene != "tensile":
         parser.error("--clamps and --clamp-lengths: only the tensile scene has such clamps (give --scene tensile)")
     lengths = [float(x) for x in args.clamp_lengths.split(",")] if args.clamp_lengths else [None] * len(resolutions)
     if len(lengths) != len(resolutions):
@@ -188,7 +188,7 @@ def main(argv=None) -> int:
     rows = []
     seeds = [int(s) for s in args.seeds.split(",")]
     tag = {"puncture": "puncture_random_2d", "tensile": f"{args.packing}_{args.dim}d"}.get(
-        args.scene, f"{args.scene}_{args.packing}_{args.dim}d") + ("_sliding" if args.clamps == "sliding" else "") + (
+        args.scene, f"{args.scene}_{args.packing}_{args.dim}d") + ("" if args.clamps == "auto" else f"_{args.clamps}") + (
         "_clamp_lengths" if args.clamp_lengths else "")
     csv = out / f"gel_convergence_{tag}.csv"
     planned = []
@@ -199,7 +199,7 @@ def main(argv=None) -> int:
             elif args.scene == "compression":
                 planned.append(compression(out, gel, args.dim, args.packing, resolution))
             else:
-                clamps = {"clamps": args.clamps} if args.clamps != "rigid" else {}
+                clamps = {"clamps": args.clamps} if args.clamps != "auto" else {}
                 planned.append(tensile(out, gel, args.dim, args.packing, resolution, seed,
                                        {**clamps, **({"clamp_length": length} if length else {})}))
     finished([case for cases, _ in planned for case in cases], args)

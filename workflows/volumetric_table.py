@@ -49,11 +49,11 @@ def pull(out: Path, packing: str, dim: int, ratio: float, seed: int):
     resolution = RESOLUTION[dim]
     gel = material({"name": f"kv{ratio:g}-elastic", "bond_scale": "radii", "kn": KN, "ks": KN, "n_bond": 100 * KN,
                     "s_bond": 100 * KN, "k_v": ratio * KN})
-    built = scene("tensile", gel, packing=packing, dim=dim, resolution=resolution, seed=seed)
+    built = scene("tensile", gel, packing=packing, dim=dim, resolution=resolution, seed=seed, clamps="rigid")
     folder = out / f"{packing}-{dim}d-{resolution:g}mm-seed{seed}-kv{ratio:g}"
     stroke = ELASTIC_STRAIN * built.gauge_length
     case = Case("tensile", gel, folder, params=dict(
-        progress=False, report=False, packing=packing, dim=dim, resolution=resolution, seed=seed,
+        progress=False, report=False, packing=packing, dim=dim, resolution=resolution, seed=seed, clamps="rigid",
         restart_interval=0.0, stroke=stroke, step_budget=ELASTIC_STEPS, output_interval=stroke / 40,
         dump_interval=stroke / 20, stop_displacement=0.5 * stroke))
 

@@ -155,6 +155,9 @@ class Scene:
     #: the scene's own time-series columns (after ``stress``; :data:`lmpgel.columns.COLUMNS` has their units)
     COLUMNS: tuple[str, ...] = ()
     defaults: dict = {}
+    #: parameters whose auto value follows the gel, not a numerical knob (the tensile clamps slide for a gel with
+    #: the volumetric term): the fidelity study compares them as resolved (:func:`lmpgel.fidelity.study_parameters`)
+    follows_gel: tuple[str, ...] = ()
 
     def __init_subclass__(cls, **kwargs):
         super().__init_subclass__(**kwargs)

@@ -3,11 +3,15 @@
 The particles whose centres lie within ``clamp_length`` of either end are
 the clamps: ``fix move linear`` carries them apart along y at half the
 clamp separation speed each, without rotation; every other particle is
-integrated. With ``clamps = "rigid"`` (the default) they are held in x (and
+integrated. With ``clamps = "rigid"`` they are held in x (and
 z) too, so the ends cannot contract laterally and a gel with a Poisson
 ratio breaks first at the four clamp corners (docs/poisson.md); with
 ``"sliding"`` they are integrated in x (and z) with their forces, as
-frictionless grips: the ends contract with the sample. Nothing acts on the
+frictionless grips: the ends contract with the sample. ``auto`` (the
+default) is rigid, the paper's, but for a gel with the volumetric term:
+held rigidly, its lateral contraction breaks it at the clamp corners
+first, at a strain that falls with the particle size (nu 0.45: fracture
+strain 0.29 at 4 mm, 0.20 at 1 mm), so its clamps slide. Nothing acts on the
 sample in x but itself, so its x momentum stays zero and the sliding
 clamps do not drift sideways together. The force is the pull of the sample on the clamps (the sum of
 the forces on each clamp's particles, averaged over the two); stress is
@@ -54,16 +58,17 @@ class Tensile(Scene):
     #: (low 0.40, high 0.61 measured; a random packing breaks at 0.18 / 0.26): docs/scenes.md
     defaults = {"packing": "hexagonal"}
     COLUMNS = ("strain",)
+    follows_gel = ("clamps",)      # sliding for a gel with the volumetric term
     PARAMETERS = (
         Parameter("clamp_length", "mm", None, "length of each clamped end zone (auto: the larger of 5 mm "
                   "and two particle diameters; sliding clamps: the outermost row)", low=0.0, high=1e4, low_open=True, auto="auto",
                   why="shorter than half the sample (checked)"),
         notch_parameter(0.0),
-        Parameter("clamps", "-", "rigid", "how the clamps hold the ends: 'rigid', carried along y and held in x (and "
+        Parameter("clamps", "-", None, "how the clamps hold the ends: 'rigid', carried along y and held in x (and "
                   "z): the ends cannot contract laterally; 'sliding', carried along y and free in x (and z): "
                   "frictionless grips that hold the outermost row at each end (auto clamp_length), the ends contract with the "
-                  "sample (docs/poisson.md)", kind=str,
-                  choices=("rigid", "sliding")),
+                  "sample (auto: sliding for a gel with the volumetric term, else rigid; docs/poisson.md)", kind=str,
+                  choices=("rigid", "sliding"), auto="auto"),
     )
 
     @property
@@ -76,13 +81,22 @@ class Tensile(Scene):
         return max(lower, self.params.height - upper)
 
     @property
+    def clamps(self) -> str:
+        """'rigid' or 'sliding': as asked; auto, sliding for a gel with the volumetric term (held rigidly, it breaks
+        at the clamp corners first, at a strain that does not converge with the resolution: docs/poisson.md), else
+        rigid (the paper's). Pure shear, which shares the clamps and has no such parameter: rigid."""
+        if "clamps" not in self.params:
+            return "rigid"
+        return self.params.clamps or ("sliding" if self.bonds.volumetric else "rigid")
+
+    @property
     def holds_end_rows(self) -> bool:
         """Sliding clamps with the auto clamp length hold only the outermost row at each end: the continuum's
         frictionless grip (u_y given on the end, x free). A zone several rows deep moves as one in y, is not
         stretched and contracts only as far as the gauge pulls it in, so the first bonds break at its edge next to
         the free faces (an 8 mm zone: a nu 0.45 gel's strength fell 17-32 % from 4 to 1 mm, measured with the first
         volumetric strain; docs/scenes.md, "Tensile")."""
-        return self.params.get("clamps", "rigid") == "sliding" and not self.params.clamp_length
+        return self.clamps == "sliding" and not self.params.clamp_length
 
     @property
     def clamp_zones(self) -> tuple[float, float]:
@@ -181,11 +195,12 @@ class Tensile(Scene):
 
     def context(self, resume=None, versions=None) -> dict:
         context = super().context(resume, versions)
-        # pure shear, which shares the clamps, has no such parameter: its clamps are rigid
-        context.update(integrate_group="free", loader="clamps", clamps=self.params.get("clamps", "rigid"))
+        context.update(integrate_group="free", loader="clamps", clamps=self.clamps)
         return context
 
     def parameters(self) -> dict:
         described = super().parameters()
         described["clamp_length"]["value"] = self.clamp_length
+        if "clamps" in described:
+            described["clamps"]["value"] = self.clamps
         return described

@@ -13,12 +13,13 @@ GEL = {"youngs_modulus": 40.0, "fracture_strain": 0.5, "poisson_ratio": 0.45}
 
 
 def test_no_dump_after_the_peak_enters_the_poisson_ratio(tmp_path):
-    """A nu 0.45 gel pulled to fracture at 3 mm: after the break the pieces unload and the middle of the gauge
-    passes back through the linear range; that dump must not count (a 1.5 mm pull read nu 0.57 from such dumps,
-    docs/studies/fidelity.md). The Poisson ratio is the regression over the range's dumps before the peak,
-    recomputed here from the dumps; taking the later one too gives another number (the case exercises the rule)."""
+    """A nu 0.45 gel pulled to fracture at 3 mm by rigid clamps (it breaks at their corners, at strain 0.33): after
+    the break the pieces unload and the middle of the gauge passes back through the linear range; that dump must
+    not count (a 1.5 mm pull read nu 0.57 from such dumps, docs/studies/fidelity.md). The Poisson ratio is the
+    regression over the range's dumps before the peak, recomputed here from the dumps; taking the later one too
+    gives another number (the case exercises the rule)."""
     run = lmpgel.run("tensile", GEL, out=tmp_path / "pull", progress=False, report=False, resolution=3.0,
-                     restart_interval=0.0)
+                     restart_interval=0.0, clamps="rigid")
     series, _ = read_timeseries(run.folder)
     peak = int(series["stress"].to_numpy().argmax())
     low, high = (f * series["strain"].iloc[peak] for f in LINEAR_RANGE)
@@ -32,6 +33,6 @@ def test_no_dump_after_the_peak_enters_the_poisson_ratio(tmp_path):
     assert m["dumps"] == len(before)
     assert m["poisson_ratio"] == pytest.approx(nu(before), rel=1e-12)
     assert abs(nu(rows) - nu(before)) > 1e-3
-    # and it is the gel's: within 0.03 of the asked 0.45 with the rigid clamps of the scene (docs/poisson.md)
+    # and it is the gel's: within 0.03 of the asked 0.45 with rigid clamps (measured 0.426; docs/poisson.md)
     assert m["poisson_ratio"] == pytest.approx(0.45, abs=0.03)
     assert run.summary["poisson_ratio"] == pytest.approx(m["poisson_ratio"], rel=1e-12)

@@ -91,3 +91,19 @@ def test_the_fcc_3d_pull_has_the_modulus_asked_at_small_strain(tmp_path):
     assert small == pytest.approx(40.0, rel=0.03)
     assert small > table > late
     assert result["moduli"][workflow["RANGES"][0]]["poisson_ratio"] == pytest.approx(0.45, abs=0.02)
+
+
+def test_a_gel_with_the_term_breaks_at_the_fracture_it_asks(tmp_path):
+    """nu 0.45, fracture strain 0.3 asked, the default pull at 4 mm: its clamps slide (auto) and the break strain
+    comes from the fracture table times the measured factors of lmpgel/data/volumetric_fracture.json (measured at
+    2 mm). Measured: fracture strain 0.2972 / 0.2982 / 0.2989 and strength 10.68 / 10.68 / 10.70 kPa at 4 / 2 / 1
+    mm against the expected 0.3 and 10.64 (before the factors: 16-17 % and 25-30 % short, docs/poisson.md);
+    asserted at 4 mm within 2 %."""
+    gel = material({"youngs_modulus": 40.0, "fracture_strain": 0.3, "poisson_ratio": 0.45})
+    run = lmpgel.run("tensile", gel, out=tmp_path / "run", progress=False, report=False, resolution=4.0,
+                     restart_interval=0.0)
+    origin = run.record["bond_law"]["origin"]
+    assert run.record["parameters"]["clamps"]["value"] == "sliding"
+    assert origin["volumetric"]["fracture"].startswith("measured")
+    assert run.summary["fracture_strain"] == pytest.approx(0.3, rel=0.02)
+    assert run.summary["tensile_strength"] == pytest.approx(origin["expected_tensile_strength"], rel=0.02)

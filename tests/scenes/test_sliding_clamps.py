@@ -133,10 +133,10 @@ def test_sliding_clamps_contract_with_a_gel_with_a_poisson_ratio(tmp_path):
     """nu 0.45 (the volumetric term), the default pull to fracture at 4 mm. Measured: the sliding clamps' end rows
     contract from 56.0 to 46.0 mm by the dump before the peak (rigid: not at all), their mean x stays on the sample's
     mirror line to 1e-12 mm (the symmetric lattice and its zero x momentum: no sideways drift), and the peak stress
-    is 14.41 kPa against the rigid clamps' 11.01 (x 1.31: the rigid clamps' corners break first). The sliding
-    clamps' strength converges (14.42 / 14.43 / 14.42 kPa at 4 / 2 / 1 mm), the rigid ones' does not (11.01 / 9.43 /
-    7.98); neither is the asked 20, whose break strain comes from the fracture table of the pair bonds at nu near 0
-    (docs/poisson.md, "Fracture in tension"). Asserted: sliding at least 1.2 x rigid. The first bonds to break are
+    is 20.48 kPa (the asked 20: the break strain of the term's measured fracture, docs/poisson.md, "Fracture in
+    tension") against the rigid clamps' 16.11 (x 1.27: the rigid clamps' corners break first; with the pair-bond
+    table's break strain 14.41 against 11.01). The sliding clamps' strength converges, the rigid ones' does not.
+    Asserted: sliding at least 1.2 x rigid. The first bonds to break are
     shear breaks (Mohr-Coulomb) between the second and third rows (the held end row the first), next to the free
     faces, at both ends at once (the symmetric lattice)."""
     gel = {**GEL, "poisson_ratio": 0.45}
@@ -198,17 +198,17 @@ def test_a_sliding_run_resumes_from_a_restart_file_as_it_ran(tmp_path):
 
 def test_the_convergence_workflow_pulls_with_sliding_clamps_when_asked(tmp_path):
     """workflows/gel_convergence.py --clamps sliding (and --clamp-lengths): both tensile runs get clamps = sliding
-    (and the clamp_length), in their own folders; its default (rigid) cases are lmpgel.calibrate's, without the
-    key."""
+    (and the clamp_length), in their own folders; its default (auto: the scene's) cases are lmpgel.calibrate's,
+    without the key."""
     workflow = runpy.run_path(str(Path(__file__).resolve().parents[2] / "workflows" / "gel_convergence.py"))
     gel = material({**GEL, "poisson_ratio": 0.45})
-    rigid, _ = workflow["tensile"](tmp_path, gel, 2, "hexagonal", 4.0)
+    auto, _ = workflow["tensile"](tmp_path, gel, 2, "hexagonal", 4.0)
     sliding, _ = workflow["tensile"](tmp_path, gel, 2, "hexagonal", 4.0, clamps={"clamps": "sliding"})
     row, _ = workflow["tensile"](tmp_path, gel, 2, "hexagonal", 4.0, clamps={"clamps": "sliding", "clamp_length": 5.3})
     calibrate = measure_cases(gel, 2, "hexagonal", 4.0, tmp_path, keep=True)[1]
-    assert [c.params for c in rigid] == [c.params for c in calibrate]
-    assert all("clamps" not in c.params for c in rigid)
-    assert [c.params for c in sliding] == [{**c.params, "clamps": "sliding"} for c in rigid]
+    assert [c.params for c in auto] == [c.params for c in calibrate]
+    assert all("clamps" not in c.params for c in auto)
+    assert [c.params for c in sliding] == [{**c.params, "clamps": "sliding"} for c in auto]
     assert [c.out.parent.name for c in sliding] == ["tensile-hexagonal-2d-4mm-sliding"] * 2
     assert [c.params for c in row] == [{**c.params, "clamp_length": 5.3} for c in sliding]
     assert row[0].out.parent.name == "tensile-hexagonal-2d-4mm-sliding-clamp_length5.3"
