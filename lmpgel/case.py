@@ -94,8 +94,9 @@ def with_defaults(scene_name: str, params: dict) -> dict:
     return at_defaults(params, scene_class(scene_name).all_parameters())
 
 
-def case_differences(there: dict, asked: dict) -> list[str]:
-    """What differs between two scene specs ("wall_friction 0.5 there, 0.1 asked").
+def case_differences(there: dict, asked: dict, skip: tuple = ()) -> list[str]:
+    """What differs between two scene specs ("wall_friction 0.5 there, 0.1 asked"), but for the scene
+    parameters of ``skip`` (compared as resolved by the caller).
 
     A scene or material parameter the run there does not record ran at its default (:func:`with_defaults`;
     a material key added later, such as ``g_bond``): asked at its default, it is no difference.
@@ -106,7 +107,8 @@ def case_differences(there: dict, asked: dict) -> list[str]:
     recorded = {"material": at_defaults(there["material"], MATERIAL),
                 "params": with_defaults(asked["scene"], there["params"])}
     return [f"{key} {there[group].get(key)!r} there, {value!r} asked" for group in ("material", "params")
-            for key, value in asked[group].items() if recorded[group].get(key) != value]
+            for key, value in asked[group].items()
+            if recorded[group].get(key) != value and not (group == "params" and key in skip)]
 
 
 def template_folder(record: dict):

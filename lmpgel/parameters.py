@@ -86,7 +86,7 @@ class Parameter:
 
     def range_text(self) -> str:
         if self.choices:
-            return "one of " + ", ".join(map(str, self.choices))
+            return "one of " + ", ".join(map(str, self.choices)) + (f" (or '{self.auto}')" if self.auto else "")
         parts = []
         if self.low is not None:
             parts.append(f"{'>' if self.low_open else '>='} {self.low:g}")

@@ -125,12 +125,12 @@ def finished_run(folder: str | Path, scene) -> "RunFolder | None":
     run = RunFolder(folder)
     if not run.finished:
         return None
-    differences = case_differences(run.record["spec"], spec_of(scene))
-    # what an auto value resolves to can change with lmpgel (the fidelity presets, the held 3D puncture):
-    # compare the resolved ones
+    differences = case_differences(run.record["spec"], spec_of(scene), skip=scene.follows_gel)
+    # what an auto value resolves to can change with lmpgel (the fidelity presets, the held 3D puncture, the
+    # tensile clamps of a gel with the volumetric term, rigid before auto): compare the resolved ones
     resolved = run.record.get("parameters", {})
     differences += [f"{key} {resolved[key]['value']!r} there, {getattr(scene, key)!r} asked"
-                    for key in ("resolution", "step_budget", "hold_tolerance")
+                    for key in ("resolution", "step_budget", "hold_tolerance", *scene.follows_gel)
                     if key in resolved and resolved[key]["value"] != getattr(scene, key)]
     law = run.record.get("bond_law")        # how a gel maps to bonds can change too (a size table)
     if law is not None and law != json.loads(json.dumps(scene.bonds.describe(), default=jsonable)):

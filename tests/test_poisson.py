@@ -137,16 +137,20 @@ def test_a_bond_material_with_k_v_renders_the_keyword():
     assert built.bonds.volumetric_coeff == 1234.5
 
 
-@pytest.mark.parametrize("dim", (2,))
+@pytest.mark.parametrize("dim", (2, 3))
 def test_the_packaged_study_states_the_tensile_poisson_ratio_s_error_at_every_preset(dim):
     """A gel with the volumetric term in the tensile test: its Poisson ratio's expected error is the fidelity
-    study's series of such a gel (E40-fs0.5-nu0.45; docs/studies/fidelity.md), a difference at every preset:
-    the resolution term at draft and default, the time step at the default's resolution, 'reference' at fine."""
+    study's series of such a gel (E40-fs0.5-nu0.45, its sliding clamps; docs/studies/fidelity.md), a difference:
+    the resolution term at draft, the time step at the default's resolution; the finest resolution run is the
+    reference (2D: 1 mm, fine's; 3D: 3 mm, the default's: 2 mm was not run, so fine's says 'not measured')."""
     gel = material({**GEL, "poisson_ratio": 0.45})
     e = {level: expected_error(scene("tensile", gel, dim=dim, fidelity=level))["poisson_ratio"] for level in LEVELS}
-    assert isinstance(e["draft"]["resolution"], float) and isinstance(e["default"]["resolution"], float), e
+    assert isinstance(e["draft"]["resolution"], float) and abs(e["draft"]["resolution"]) < 0.02, e
     assert isinstance(e["default"]["time step"], float) and abs(e["default"]["time step"]) < 0.01, e
-    assert e["fine"]["resolution"] == "reference", e
+    if dim == 2:
+        assert isinstance(e["default"]["resolution"], float) and e["fine"]["resolution"] == "reference", e
+    else:
+        assert e["default"]["resolution"] == "reference" and e["fine"]["resolution"] == "not measured", e
     assert "poisson_ratio" not in expected_error(scene("puncture", material(GEL), resolution=4.0))
 
 

@@ -205,6 +205,21 @@ def test_resume_refuses_a_finished_run_and_keep_returns_it(tmp_path, capsys):
     assert "kept" in capsys.readouterr().err
 
 
+def test_a_kept_run_s_clamps_are_compared_as_resolved(tmp_path):
+    """The tensile clamps' default became auto (rigid, but sliding for a gel with the volumetric term): a run made
+    with rigid clamps is the case of a pair-bond gel asked at auto (kept), not of a gel with the term (its auto is
+    sliding: refused, naming the clamps)."""
+    pair = lmpgel.run("tensile", out=tmp_path / "pair", progress=False, report=False, clamps="rigid", **COARSE[2],
+                      **QUICK)
+    assert lmpgel.run("tensile", out=tmp_path / "pair", keep=True, progress=False, **COARSE[2],
+                      **QUICK).summary == pair.summary
+    bulk = {"youngs_modulus": 40.0, "tensile_strength": 20.0, "poisson_ratio": 0.45}
+    lmpgel.run("tensile", bulk, out=tmp_path / "bulk", progress=False, report=False, clamps="rigid", **COARSE[2],
+               **QUICK)
+    with pytest.raises(prepare.RunFolderError, match="clamps 'rigid' there, 'sliding' asked"):
+        lmpgel.run("tensile", bulk, out=tmp_path / "bulk", keep=True, progress=False, **COARSE[2], **QUICK)
+
+
 def test_resume_without_a_restart_file_starts_again_and_says_so(tmp_path, capsys):
     """Issue 27, item 12: a resume of a run with no restart file silently ran it again from step 0 over the rows it
     had computed ("resumed from step 0"); now it says so, and asks for force where rows would be replaced."""

@@ -112,9 +112,10 @@ SERIES = {
                               {"step_budget": 150000}),
     "tensile-nu-budget": ("tensile", "tensile-nu", "step_budget", (20000, 50000, 150000, 600000), (1,),
                           {"resolution": 2.0}),
-    "tensile-nu-resolution-3d": ("tensile", "tensile-nu", "resolution", (6.0, 4.0, 3.0, 2.0), (1,),
+    # (in 3D to the default's resolution and three times its budget: 2 mm and 600,000 steps were not run)
+    "tensile-nu-resolution-3d": ("tensile", "tensile-nu", "resolution", (6.0, 4.0, 3.0), (1,),
                                  {"dim": 3, "step_budget": 150000}),
-    "tensile-nu-budget-3d": ("tensile", "tensile-nu", "step_budget", (20000, 50000, 150000, 600000), (1,),
+    "tensile-nu-budget-3d": ("tensile", "tensile-nu", "step_budget", (20000, 50000, 150000), (1,),
                              {"dim": 3, "resolution": 3.0}),
 }
 

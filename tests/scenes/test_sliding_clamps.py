@@ -103,7 +103,7 @@ def test_a_bad_value_is_refused_in_one_line():
         scene("tensile", clamps="loose")
     message = str(error.value)
     assert "\n" not in message
-    assert message.startswith("clamps = 'loose'") and "allowed: one of rigid, sliding" in message
+    assert message.startswith("clamps = 'loose'") and "allowed: one of rigid, sliding (or 'auto')" in message
 
 
 def _pull(tmp_path, gel: dict, clamps: str, **params):
