@@ -91,8 +91,7 @@ def study_parameters(built) -> dict:
     follows the gel (sliding clamps for one with the volumetric term), not a knob. The hold is not among them:
     resolved, it may change with the resolution (auto holds a 3D puncture of coarse spheres), so each point
     records its own (``hold_tolerance``) and a run must share that."""
-    resolved = built.parameters()
-    return {name: resolved[name]["value"] if d["value"] is None and name in built.follows_gel else d["value"]
+    return {name: getattr(built, name) if d["value"] is None and name in built.follows_gel else d["value"]
             for name, d in built.params.describe().items() if name not in UNMATCHED and name != "hold_tolerance"}
 
 
@@ -205,11 +204,16 @@ def percent(fraction: float, signed: bool = False) -> str:
     return f"{float(f'{100 * fraction:.2g}'):{'+' if signed else ''}g} %"
 
 
+def difference(value: float, signed: bool = False) -> str:
+    """The error of a quantity of :data:`ABSOLUTE` as written: its difference to two significant digits, '+0.0053'."""
+    return f"{value:{'+' if signed else ''}.2g}"
+
+
 def error_text(errors: dict, name: str = "") -> str:
     """One property's expected error as a report says it: '+-0.5 % (time step), +-9 % (packing)'; for a property
     of :data:`ABSOLUTE` (``name``) the difference itself: '+-0.004 (resolution)'."""
     def one(term, value):
         if isinstance(value, str):
             return f"{value} ({term})"
-        return f"±{abs(value):.2g} ({term})" if name in ABSOLUTE else f"±{percent(abs(value))} ({term})"
+        return f"±{difference(abs(value)) if name in ABSOLUTE else percent(abs(value))} ({term})"
     return ", ".join(one(term, value) for term, value in errors.items())

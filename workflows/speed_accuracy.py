@@ -29,7 +29,7 @@ import pandas as pd
 
 from lmpgel.analysis import knob_summary, speed_against_error
 from lmpgel.campaign import Case, add_arguments, finished
-from lmpgel.fidelity import ABSOLUTE, POST_PEAK, percent, same_at_every_resolution
+from lmpgel.fidelity import ABSOLUTE, POST_PEAK, difference, percent, same_at_every_resolution
 from lmpgel.materials import material
 from lmpgel.report.figures import save, speed_error
 from lmpgel.scenes import scene as make_scene, scene_names
@@ -103,7 +103,7 @@ def pct(value, signed=True, name: str = "") -> str:
     :data:`lmpgel.fidelity.ABSOLUTE` (``name``) its difference; '-' for none."""
     if value is None or value != value:
         return "-"
-    return f"{value:{'+' if signed else ''}.2g}" if name in ABSOLUTE else percent(value, signed)
+    return difference(value, signed) if name in ABSOLUTE else percent(value, signed)
 
 
 def markdown(summary: pd.DataFrame, knob: str, after_the_peak: bool = False) -> str:

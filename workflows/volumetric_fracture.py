@@ -52,9 +52,8 @@ def pull(out: Path, packing: str, dim: int, break_strain: float, nu: float | Non
     """The pull to fracture of the gel at ``nu`` (None: the pair-bond gel) whose bonds break at ``break_strain``
     (sigma_n = sigma_s = break strain x k_n: given per bond, k_n and K_v by the elastic map of a gel by measured
     properties, so the fracture mapping under test takes no part), and its row once it ran."""
-    c, d = gels.coefficients(packing, dim), gels.coefficients(packing, dim).resolution
-    sample = scene("tensile", "high", packing=packing, dim=dim, resolution=d, seed=seed)
-    edge = gels.edge_factor(d, sample.params.width, sample.depth if dim == 3 else None, dim)
+    c = gels.coefficients(packing, dim)
+    d, edge = c.resolution, sample_edge(dim, c.resolution)
     if nu is None:
         kn, k_v = YOUNGS_MODULUS / c.modulus_at(1.0, edge, d), 0.0
     else:           # the elastic map of the term (lmpgel.bondlaw, as a gel by measured properties gets it)
@@ -77,12 +76,18 @@ def pull(out: Path, packing: str, dim: int, break_strain: float, nu: float | Non
     return case, row
 
 
+def sample_edge(dim: int, resolution: float) -> float:
+    """The free-face factor (:func:`lmpgel.gels.edge_factor`) of the tensile scene's sample at ``resolution``."""
+    sample = scene("tensile", "high", dim=dim, resolution=resolution)
+    return gels.edge_factor(resolution, sample.params.width, sample.depth if dim == 3 else None, dim)
+
+
 def table_fracture(packing: str, dim: int, break_strain: float) -> tuple[float, float]:
     """The micro-macro table's fracture strain and strength [kPa] of the pair-bond gel (E = 40 kPa, k_s = k_n) at
     ``break_strain`` on the tensile scene's sample at the table's resolution (its size and free-face factors)."""
     c = gels.coefficients(packing, dim)
-    d, width = c.resolution, scene("tensile", "high").params.width
-    edge = gels.edge_factor(d, width, width if dim == 3 else None, dim)
+    d = c.resolution
+    edge = sample_edge(dim, d)
     strength = YOUNGS_MODULUS * c.strength_at(break_strain, 1.0, edge, d) / c.modulus_at(1.0, edge, d)
     return c.fracture_strain_at(break_strain, 1.0, d), strength
 
